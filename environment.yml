@@ -1,0 +1,30 @@
+# Conda environment for the project: the same packages at the same versions as
+# requirements.txt (tests/test_environment.py checks that they agree).
+#   conda env create -f environment.yml && conda activate parking && pip install -e .
+name: parking
+channels:
+  - conda-forge
+dependencies:
+  - python=3.11
+  - pip
+  - pip:
+      # the package
+      - numpy==2.4.6
+      - numba==0.68.1
+      - opencv-python-headless==5.1.0.95
+      - pymunk==7.4.0
+      - pandas==3.1.2
+      - matplotlib==3.11.2
+      # experiments and the book
+      - papermill==2.7.0
+      - ipykernel==7.4.0
+      - jupyter-book==1.0.4.post1
+      - jupyter-server-mathjax==0.2.6
+      # tests
+      - pytest==9.2.0
+      - hypothesis==6.173.2
+      - scipy==1.17.1
+      # benchmark peers
+      - pyastar2d==1.1.4
+      - scikit-image==0.26.0
+      - networkx==3.6.1

@@ -1,0 +1,205 @@
+"""The lot file: the paper's 14 slots, geometry that holds together, clear errors."""
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.path import Path as MplPath
+
+import parking
+from parking.paths import SCENES
+from parking.scene import LotError
+
+PAPER_TOML = (SCENES / "paper_lot.toml").read_text()
+
+
+def test_paper_lot_has_the_papers_fourteen_slots(lot):
+    assert [s.number for s in lot.slots] == list(range(1, 15))
+    kinds = {s.number: s.kind for s in lot.slots}
+    assert {n for n, k in kinds.items() if k == "perpendicular"} == {1, 2, 3, 4, 11, 12, 13, 14}
+    assert {n for n, k in kinds.items() if k == "parallel"} == {5, 6, 7, 8, 9, 10}
+    for s in lot.slots:
+        expected = {"forward", "backward"} if s.kind == "perpendicular" else {"parallel"}
+        assert set(s.poses) == expected
+        assert s.polygon_m.shape == (4, 2)
+
+
+def test_lot_is_about_as_large_as_the_papers_camera_view(lot):
+    view_m = 512 * 0.01075269
+    x0, y0, x1, y1 = lot.interior_m
+    all_walls = np.vstack(lot.walls)
+    extent = all_walls.max(axis=0) - all_walls.min(axis=0)
+    assert np.all(extent <= view_m) and np.all(extent >= 0.95 * view_m)
+    assert x1 - x0 < extent[0] and y1 - y0 < extent[1]
+
+
+def _sample_points(lot, step_m=0.01):
+    x0, y0, x1, y1 = lot.interior_m
+    xs = np.arange(x0 - 0.2, x1 + 0.2, step_m) + step_m / 3  # off the grid of slot edges
+    ys = np.arange(y0 - 0.2, y1 + 0.2, step_m) + step_m / 3
+    return np.array(np.meshgrid(xs, ys)).reshape(2, -1).T
+
+
+def test_slots_lie_inside_the_walls_and_do_not_overlap(lot):
+    # Independent of the loader's own checks: point membership by matplotlib.
+    points = _sample_points(lot)
+    x0, y0, x1, y1 = lot.interior_m
+    inside_interior = (points[:, 0] > x0) & (points[:, 0] < x1) & (points[:, 1] > y0) & (points[:, 1] < y1)
+    in_wall = np.zeros(len(points), bool)
+    for w in lot.walls:
+        in_wall |= MplPath(w).contains_points(points)
+    count = np.zeros(len(points), int)
+    for s in lot.slots:
+        inside = MplPath(s.polygon_m).contains_points(points)
+        assert inside.any()
+        assert np.all(inside_interior[inside]), f"slot {s.number} reaches outside the walls"
+        assert not np.any(in_wall[inside]), f"slot {s.number} runs into a wall"
+        count += inside
+    assert count.max() == 1, "two slots share floor"
+
+
+def test_slot_sizes_fit_the_pioneer_with_room_to_spare(lot):
+    robot = parking.Pioneer3DX()
+    for s in lot.slots:
+        size = s.polygon_m.max(axis=0) - s.polygon_m.min(axis=0)
+        short, long_ = sorted(size)
+        inner_short = short - lot.line_width_m  # half a line on each side
+        if s.kind == "perpendicular":
+            assert inner_short - robot.width_m >= 0.2 and long_ - robot.length_m >= 0.2
+        else:
+            assert long_ >= 1.9 * robot.length_m and inner_short - robot.width_m >= 0.1
+
+
+def test_target_poses_and_approach_points(lot):
+    for s in lot.slots:
+        cx, cy = s.centre_m
+        mouth_normal = {"east": (1, 0), "north": (0, 1), "west": (-1, 0), "south": (0, -1)}[s.opening]
+        for way, pose in s.poses.items():
+            assert (pose.x_m, pose.y_m) == pytest.approx((cx, cy))
+            facing = (math.cos(pose.heading_rad), math.sin(pose.heading_rad))
+            if way == "forward":  # nose towards the back of the slot
+                assert np.dot(facing, mouth_normal) == pytest.approx(-1)
+            elif way == "backward":  # nose towards the aisle
+                assert np.dot(facing, mouth_normal) == pytest.approx(1)
+            else:  # parallel: along the mouth
+                assert np.dot(facing, mouth_normal) == pytest.approx(0, abs=1e-12)
+        a = np.array([s.approach.x_m, s.approach.y_m])
+        assert not MplPath(s.polygon_m).contains_point(a)
+        assert np.dot(a - np.array([cx, cy]), mouth_normal) > 0  # in front of the mouth
+
+
+def test_lines_are_painted_on_every_side_but_the_opening(lot):
+    assert len(lot.lines) == 3 * len(lot.slots)
+    for s in lot.slots:
+        cx, cy = s.centre_m
+        mouth = np.array({"east": (1, 0), "north": (0, 1), "west": (-1, 0), "south": (0, -1)}[s.opening])
+        half = (s.polygon_m.max(axis=0) - s.polygon_m.min(axis=0)) / 2
+        mouth_mid = np.array([cx, cy]) + mouth * half
+        back_mid = np.array([cx, cy]) - mouth * half
+        painted = [MplPath(p) for p in lot.lines]
+        assert not any(p.contains_point(mouth_mid) for p in painted)
+        assert any(p.contains_point(back_mid) for p in painted)
+
+
+def test_start_pose_is_at_the_entrance(lot):
+    s = lot.start_pose
+    gap = lot.entrance_polygon_m
+    assert gap[:, 1].min() < s.y_m < gap[:, 1].max()
+    assert abs(s.x_m - gap[:, 0].mean()) < 0.5
+
+
+def test_load_by_path_and_name_agree(lot):
+    again = parking.load_lot(SCENES / "paper_lot.toml")
+    assert [s.number for s in again.slots] == [s.number for s in lot.slots]
+    assert parking.load_lot("paper_lot").name == lot.name
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "lot.toml"
+    p.write_text(text)
+    return p
+
+
+def _replace_slot(text, number, field, value):
+    """Change one field of one [[slots]] block."""
+    blocks = text.split("[[slots]]")
+    for i, b in enumerate(blocks):
+        if re.search(rf"^number = {number}$", b, re.M):
+            blocks[i] = re.sub(rf"^{field} = .*$", f"{field} = {value}", b, count=1, flags=re.M)
+    return "[[slots]]".join(blocks)
+
+
+def test_missing_file_names_the_path(tmp_path):
+    with pytest.raises(FileNotFoundError, match="nowhere.toml"):
+        parking.load_lot(tmp_path / "nowhere.toml")
+    with pytest.raises(FileNotFoundError, match="known lots: paper"):
+        parking.load_lot("no_such_lot")
+
+
+def test_malformed_toml(tmp_path):
+    with pytest.raises(LotError, match="malformed TOML"):
+        parking.load_lot(_write(tmp_path, PAPER_TOML + "\n[[slots]\n"))
+
+
+def test_overlapping_slots(tmp_path):
+    text = _replace_slot(PAPER_TOML, 2, "rect_m", "[-0.90, 1.87, -0.25, 2.62]")
+    with pytest.raises(LotError, match="slots 1 and 2 overlap"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_slot_outside_the_walls(tmp_path):
+    text = _replace_slot(PAPER_TOML, 4, "rect_m", "[0.60, 1.87, 1.25, 2.80]")
+    with pytest.raises(LotError, match="slot 4 is outside the walls"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_slot_into_an_interior_wall(tmp_path):
+    text = _replace_slot(PAPER_TOML, 5, "rect_m", "[-1.35, 0.00, -0.45, 0.60]")
+    with pytest.raises(LotError, match="slot 5 runs into a wall"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_missing_slot_number(tmp_path):
+    text = _replace_slot(PAPER_TOML, 7, "number", "15")
+    with pytest.raises(LotError, match=r"missing \[7\]"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_repeated_slot_number(tmp_path):
+    text = _replace_slot(PAPER_TOML, 9, "number", "8")
+    with pytest.raises(LotError, match=r"repeated \[8\]"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('kind = "parallel"', 'kind = "diagonal"', "'kind' must be one of perpendicular, parallel"),
+    ("m_per_px = 0.01075269", "m_per_px = -1.0", "'m_per_px' must be positive"),
+    ("m_per_px = 0.01075269", 'm_per_px = "small"', "'m_per_px' must be float"),
+    ("width_m = 0.03", "width_m = 0.03\ncolour = 'yellow'", "unknown key"),
+    ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-2.45, 1.235]", "'start_pose' must be a list of 3 numbers"),
+    ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-3.5, 1.235, 0.0]", "start_pose .* is not inside the lot"),
+    ('travel = "east"', 'travel = "south"', "'travel' .* must run along the opening side"),
+    ("[approach]\n", "[approach_]\n", "missing key 'approach'"),
+    ('name = "paper_lot"', 'name = "paper_lot"\nscale = 2', "lot file: unknown key.*'scale'"),
+])
+def test_malformed_fields_are_named(tmp_path, old, new, message):
+    assert old in PAPER_TOML
+    with pytest.raises(LotError, match=message):
+        parking.load_lot(_write(tmp_path, PAPER_TOML.replace(old, new, 1)))
+
+
+def test_missing_key_is_named(tmp_path):
+    text = PAPER_TOML.replace("offset_m = 2.74\n", "", 1)
+    with pytest.raises(LotError, match=r"\[camera\]: missing key 'offset_m'"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_error_names_the_file(tmp_path):
+    p = _write(tmp_path, PAPER_TOML.replace("half_size_m = 2.70", "half_size_m = 0.05"))
+    with pytest.raises(LotError, match=re.escape(str(p))):
+        parking.load_lot(p)

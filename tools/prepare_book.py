@@ -1,0 +1,40 @@
+"""Put what the book needs offline into book/_static before Sphinx runs.
+
+MathJax comes from the pinned jupyter-server-mathjax wheel (MathJax 2.7), so the
+rendered book typesets its equations without reaching a CDN. It goes to
+book/_extra (copied to the site root by html_extra_path), not book/_static:
+Jupyter Book adds every .js file under _static to every page. It also fails
+early, with a message, when a figure the chapters refer to has not been made.
+"""
+
+import re
+import shutil
+import sys
+from pathlib import Path
+
+import jupyter_server_mathjax
+
+BOOK = Path(__file__).resolve().parent.parent / "book"
+
+
+def copy_mathjax() -> None:
+    src = Path(jupyter_server_mathjax.__file__).parent / "static"
+    dst = BOOK / "_extra" / "mathjax"
+    if not (dst / "MathJax.js").is_file():
+        shutil.rmtree(dst, ignore_errors=True)
+        shutil.copytree(src, dst)
+
+
+def check_generated() -> None:
+    missing = []
+    for page in BOOK.glob("*.md"):
+        for ref in re.findall(r"(generated/[\w./-]+)", page.read_text(encoding="utf-8")):
+            if not (BOOK / ref).is_file():
+                missing.append(f"{page.name}: {ref}")
+    if missing:
+        sys.exit("the book refers to generated files that do not exist (run `make experiments`):\n  " + "\n  ".join(missing))
+
+
+if __name__ == "__main__":
+    copy_mathjax()
+    check_generated()
