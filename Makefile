@@ -9,6 +9,8 @@ STAMP := $(VENV)/.installed
 PIP_VERSION := 26.3
 NOTEBOOKS := $(sort $(wildcard experiments/[0-9]*.ipynb))
 EXECUTED := experiments/executed
+# Two cores: a multithreaded BLAS only fights the other process for them.
+export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: reproduce test setup experiments book clean distclean
 

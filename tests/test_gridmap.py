@@ -128,3 +128,17 @@ def test_gridmap_rejects_bad_arrays():
         GridMap(np.zeros((3, 3, 3)))
     with pytest.raises(ValueError, match="m_per_px"):
         GridMap(np.zeros((3, 3)), m_per_px=0)
+
+
+def test_clearance_matches_brute_force():
+    rng = np.random.default_rng(1)
+    occ = (rng.random((30, 40)) < 0.05).astype(np.uint8)
+    g = GridMap(occ, m_per_px=0.02)
+    cells = np.argwhere(np.ones_like(occ))
+    obstacles = np.argwhere(occ)
+    brute = np.sqrt(((cells[:, None, :] - obstacles[None, :, :]) ** 2).sum(-1).min(axis=1)) * 0.02
+    assert np.allclose(g.clearance_m(cells), brute, atol=1e-5)
+    assert g.clearance_m((0.4, 0.6)) == pytest.approx(brute[1], abs=1e-5)  # the point rounds to cell (0, 1)
+    assert np.isinf(GridMap(np.zeros((3, 3))).clearance_m([[1, 1]])).all()
+    with pytest.raises(ValueError, match="on the 30 x 40 grid"):
+        g.clearance_m([[-3, 0]])

@@ -38,9 +38,13 @@ def grid_graph(free):
 
 
 @pytest.fixture(scope="module")
-def distances(lot):
-    cspace = parking.threshold(parking.render_topview(lot)).inflate(
+def cspace(lot):
+    return parking.threshold(parking.render_topview(lot)).inflate(
         parking.PlannerConfig().inflation_radius_m(parking.Pioneer3DX()))
+
+
+@pytest.fixture(scope="module")
+def distances(lot, cspace):
     free = cspace.occupancy == 0
     graph, index = grid_graph(free)
     start = index[cspace.cell(lot.start_pose.as_tuple()[:2])]
@@ -62,3 +66,27 @@ def test_every_approach_point_is_reachable_from_the_entrance(distances):
 def test_lower_numbers_are_nearer_the_entrance(distances, group):
     lengths = [distances[n] for n in group]
     assert all(a < b for a, b in zip(lengths, lengths[1:])), dict(zip(group, lengths))
+
+
+def test_gridmap_plan_in_metres_is_as_short_as_scipys_dijkstra(lot, cspace, distances):
+    start = lot.start_pose.as_tuple()
+    for s in lot.slots:
+        wp = cspace.plan(start, s.approach.as_tuple(), smooth=True)
+        assert wp.found
+        assert wp.length_m == pytest.approx(distances[s.number], rel=1e-12)
+        half_px = 0.5 * cspace.m_per_px * np.sqrt(2)
+        assert np.hypot(*(wp.path_m[0] - start[:2])) <= half_px
+        assert np.hypot(*(wp.path_m[-1] - (s.approach.x_m, s.approach.y_m))) <= half_px
+        # the smoothed path keeps its ends and stays off the inflated obstacles
+        assert np.array_equal(wp.smoothed_m[[0, -1]], wp.path_m[[0, -1]])
+        cells = np.rint(cspace.to_pixel(wp.smoothed_m)).astype(int)
+        assert not cspace.occupancy[cells[:, 0], cells[:, 1]].any()
+
+
+def test_gridmap_plan_names_bad_points(cspace):
+    with pytest.raises(ValueError, match=r"start \(0, 0\) m lies on an obstacle"):
+        cspace.plan((0.0, 0.0), (0.9, 1.235))
+    with pytest.raises(ValueError, match="goal: point .* outside the 512 x 512 px view"):
+        cspace.plan((-2.45, 1.235), (9.0, 0.0))
+    with pytest.raises(ValueError, match=r"goal must be \(x, y\)"):
+        cspace.plan((-2.45, 1.235), (1.0,))

@@ -1,0 +1,553 @@
+"""A* grid path planning (Celebi et al. 2021, Section 2, Eqs. 1-5).
+
+The paper plans on an occupancy grid (obstacle = 1, free = 0, Section 3.1) with A*
+and one of three heuristics built from d_x = |node_x - goal_x| (Eq. 1) and
+d_y = |node_y - goal_y| (Eq. 2):
+
+* ``"manhattan"``  D * (d_x + d_y)                                  (Eq. 3)
+* ``"diagonal"``   D * (d_x + d_y) + (D2 - 2 D) * min(d_x, d_y),
+                   D2 = sqrt(2) * D: the octile distance. This is our reading of
+                   Eq. 4; the paper prints ``D^2`` where the usual formula [15] has
+                   the diagonal step cost D2.
+* ``"euclidean"``  D * sqrt(d_x^2 + d_y^2)                           (Eq. 5)
+* ``"chebyshev"``  Eq. 4 exactly as printed, D * (d_x + d_y) + (D**2 - 2 D) *
+                   min(d_x, d_y); for D = 1 this is max(d_x, d_y).
+* ``"zero"``       h = 0, i.e. Dijkstra's algorithm.
+
+Moves: ``connectivity=4`` steps N/S/W/E at cost D each; ``connectivity=8`` adds
+diagonal steps at cost sqrt(2) * D, allowed only when both orthogonally adjacent
+cells are free (no corner cutting, the rule of the Moving AI / GPPC benchmarks).
+
+Admissibility (see :func:`heuristic_admissible`): ``zero``, ``diagonal`` and
+``euclidean`` are admissible and consistent on both connectivities; ``manhattan``
+is exact on an empty 4-connected grid but over-estimates diagonal moves, so on 8
+it is inadmissible and the returned cost may exceed the optimum; ``chebyshev``
+equals D*max + (D**2 - D)*min, which is admissible and consistent on 8 iff
+D <= sqrt(2) and on 4 iff D <= 2. Every admissible pair here is also consistent,
+so a closed node is never reopened and the returned cost is optimal. With an
+inadmissible pair closed nodes are still not reopened (each node is expanded at
+most once), so the path is legal but possibly longer than optimal.
+
+Tie-breaking (deterministic): the open list is a binary min-heap ordered by the key
+(f, h, cell): lowest f = g + h first; among equal f the smaller h (equivalently
+the larger g, i.e. the node closer to the goal) first, which keeps the search from
+fanning out over the many equal-f nodes of open grids; among equal f and h the
+smaller flat cell index, i.e. the smaller (row, col) in lexicographic order. The h
+tie-break compares h rounded to float32 (f is compared exactly); this packs a heap
+entry into 16 bytes, see the kernel notes. (We use the cell index rather than an
+insertion counter as the last key for the same reason; both are deterministic.)
+Neighbours are generated in the fixed order N, S, W, E, NW, NE, SW, SE, and a
+node's parent is replaced only on a strictly smaller g.
+
+Implementation: :func:`plan` validates and converts the inputs, then calls the
+private numba kernel ``_astar`` (compiled once and cached on disk by
+``cache=True``; the first call in a fresh environment compiles for several
+seconds, later processes load the cache). The kernel keeps g (float64), the parent
+flat index (int32) and a per-node state (0 unseen, 1 open, 2 closed, 3 blocked;
+uint8) in flat arrays over the grid padded with a ring of blocked cells. Only the
+state array is written per query (from the grid); g and parent are read only for
+opened nodes. Outdated heap entries are skipped when popped (lazy deletion).
+Why a reused workspace: a fresh 512 x 512 float64 array costs nothing to allocate,
+but every page the search first touches is a page fault, and a diagonal search
+touches a new page per row (about 1.5 ms per 512 x 512 query, more than the search
+itself). So :func:`plan` keeps one set of work arrays per thread and reuses it for
+padded grids of up to ``_WORKSPACE_MAX_CELLS`` cells (about 55 MB); larger grids
+get fresh arrays per call. Grids must satisfy (H + 2) * (W + 2) < 2**31.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import operator
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "Plan",
+    "plan",
+    "path_length",
+    "heuristic_names",
+    "heuristic_distance",
+    "heuristic_admissible",
+]
+
+#: Heuristic names accepted by :func:`plan`, in kernel-code order.
+heuristic_names = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
+_HEURISTIC_CODE = {name: code for code, name in enumerate(heuristic_names)}
+_CONNECTIVITIES = (4, 8)
+_SQRT2 = math.sqrt(2.0)
+_MAX_CELLS = 2**31 - 1  # padded flat indices must fit int32 parents and 32 key bits
+_WORKSPACE_MAX_CELLS = 2**22  # reuse work arrays up to 4.2 M cells (~55 MB)
+_workspace = threading.local()
+
+
+def _work_arrays(n_cells: int):
+    """(g, parent, state) of length >= n_cells; reused per thread when small."""
+    if n_cells > _WORKSPACE_MAX_CELLS:
+        return (
+            np.empty(n_cells, dtype=np.float64),
+            np.empty(n_cells, dtype=np.int32),
+            np.empty(n_cells, dtype=np.uint8),
+        )
+    arrays = getattr(_workspace, "arrays", None)
+    if arrays is None or arrays[0].size < n_cells:
+        arrays = (
+            np.empty(n_cells, dtype=np.float64),
+            np.empty(n_cells, dtype=np.int32),
+            np.empty(n_cells, dtype=np.uint8),
+        )
+        _workspace.arrays = arrays
+    return arrays
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """Result of one A* query.
+
+    path: (N, 2) int64 array of (row, col) cells from start to goal inclusive
+        (read-only; shape (0, 2) when no path exists).
+    cost: sum of step costs, D per straight and sqrt(2) * D per diagonal step
+        (0 when start == goal, inf when not found).
+    expanded: number of nodes popped from the open list and closed.
+    found: whether the goal was reached.
+    heuristic, connectivity, D: the query's settings, kept for records.
+    closed: with ``plan(..., keep_closed=True)``, the (H, W) bool mask of the
+        expanded cells (for heat maps of the search); otherwise None.
+    """
+
+    path: np.ndarray
+    cost: float
+    expanded: int
+    found: bool
+    heuristic: str
+    connectivity: int
+    D: float
+    closed: np.ndarray | None = None
+
+    def __repr__(self) -> str:  # arrays make the default repr unwieldy
+        return (
+            f"Plan(found={self.found}, cost={self.cost!r}, n_cells={len(self.path)}, "
+            f"expanded={self.expanded}, heuristic={self.heuristic!r}, "
+            f"connectivity={self.connectivity}, D={self.D!r})"
+        )
+
+
+# --------------------------------------------------------------------------- kernel
+#
+# Layout: the kernel works on a copy of the grid padded with a ring of blocked
+# cells, so neighbours never need bounds checks. Cell (r, c) has the flat index
+# (r + 1) * (W + 2) + (c + 1); this index is row-major, so comparing indices
+# compares (row, col) lexicographically.
+#
+# Heap entries are two int64 words, compared lexicographically:
+#   key0 = bit pattern of f (float64; for f >= 0 the bits order like the values),
+#   key1 = (bit pattern of float32(h)) << 32 | flat index.
+# Sixteen bytes per entry with integer compares made the heap about 30% faster
+# than a four-field float entry. The h tie-break is therefore at float32 precision
+# (f itself is exact float64; the tie-break order does not affect optimality).
+# Heap indices are uint64 because numba skips negative-index wraparound checks
+# for unsigned indices (about 10% faster). A one-entry "pending" slot in front of
+# the heap (see _astar) saves a push + pop for successors that would be popped
+# next anyway, e.g. along corridors.
+
+
+@njit(cache=True)
+def _h(code, r, c, goal_r, goal_c, D, D2):
+    """Heuristic value of cell (r, c); code indexes ``heuristic_names``."""
+    dy = float(abs(r - goal_r))
+    dx = float(abs(c - goal_c))
+    if code == 0:
+        return 0.0
+    if code == 1:
+        h = D * (dx + dy)
+    elif code == 2:
+        h = D * (dx + dy) + (D2 - 2.0 * D) * min(dx, dy)
+    elif code == 3:
+        h = D * math.sqrt(dx * dx + dy * dy)
+    else:
+        h = D * (dx + dy) + (D * D - 2.0 * D) * min(dx, dy)
+    # Keep h >= 0 against rounding (chebyshev with tiny D), so the key bits order.
+    return max(h, 0.0)
+
+
+@njit(cache=True)
+def _before(heap, i, key0, key1):
+    """Whether heap entry i precedes the key (key0, key1)."""
+    a = heap[i, 0]
+    if a != key0:
+        return a < key0
+    return heap[i, 1] < key1
+
+
+@njit(cache=True)
+def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, parent, state):
+    """A* on a C-contiguous uint8 grid (nonzero = blocked).
+
+    g (float64), parent (int32) and state (uint8) are work arrays of length
+    >= (H + 2) * (W + 2); their contents on entry do not matter. Inputs are
+    assumed valid (checked by ``plan``). Returns
+    (path (N, 2) int64, cost, expanded, found).
+    """
+    H, W = grid.shape
+    Wp = W + 2
+    n_pad = (H + 2) * Wp
+    D2 = math.sqrt(2.0) * D
+    zero = np.uint64(0)
+    one = np.uint64(1)
+    low32 = np.int64(0xFFFFFFFF)
+
+    # Neighbour offsets: N, S, W, E, then NW, NE, SW, SE.
+    n_moves = 4 if connectivity == 4 else 8
+    move_dr = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
+    move_dc = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
+    move_off = move_dr * Wp + move_dc
+    move_cost = np.array([D, D, D, D, D2, D2, D2, D2], dtype=np.float64)
+
+    # state: 0 unseen, 1 open, 2 closed, 3 blocked (including the padding ring).
+    # g and parent are valid only where state is 1 or 2, so they need no clearing.
+    for q in range(Wp):
+        state[q] = 3
+        state[n_pad - Wp + q] = 3
+    for r in range(H):
+        base = (r + 1) * Wp
+        state[base] = 3
+        state[base + Wp - 1] = 3
+        for c in range(W):
+            state[base + 1 + c] = 3 if grid[r, c] != 0 else 0
+
+    # Scratch for reinterpreting f and h as integer bit patterns.
+    f_buf = np.empty(1, dtype=np.float64)
+    f_bits = f_buf.view(np.int64)
+    h_buf = np.empty(1, dtype=np.float32)
+    h_bits = h_buf.view(np.int32)
+
+    cap = np.uint64(4096)
+    heap = np.empty((cap, 2), dtype=np.int64)
+    size = zero
+
+    start = (start_r + 1) * Wp + start_c + 1
+    goal = (goal_r + 1) * Wp + goal_c + 1
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = 1
+    h0 = _h(h_code, start_r, start_c, goal_r, goal_c, D, D2)
+    f_buf[0] = h0
+    h_buf[0] = h0
+
+    # Pending slot: at most one entry that precedes every heap entry. A successor
+    # that would be popped next anyway waits here instead of a push + pop. The
+    # pop order is exactly that of a plain heap (keys are unique: a node is
+    # re-pushed only with a strictly smaller f).
+    pending = True
+    p0 = f_bits[0]
+    p1 = (np.int64(h_bits[0]) << 32) | start
+
+    expanded = 0
+    found = False
+    while pending or size > zero:
+        if pending:
+            node = p1 & low32
+            pending = False
+        else:
+            node = heap[0, 1] & low32
+            size -= one
+            if size > zero:
+                # Pop (Floyd): walk the hole down along smaller children to a
+                # leaf, then sift the former last entry up from there.
+                l0 = heap[size, 0]
+                l1 = heap[size, 1]
+                i = zero
+                while True:
+                    child = i + i + one
+                    if child >= size:
+                        break
+                    right = child + one
+                    if right < size and _before(heap, right, heap[child, 0], heap[child, 1]):
+                        child = right
+                    heap[i, 0] = heap[child, 0]
+                    heap[i, 1] = heap[child, 1]
+                    i = child
+                while i > zero:
+                    up = (i - one) >> one
+                    if _before(heap, up, l0, l1):
+                        break
+                    heap[i, 0] = heap[up, 0]
+                    heap[i, 1] = heap[up, 1]
+                    i = up
+                heap[i, 0] = l0
+                heap[i, 1] = l1
+
+        u_node = np.uint64(node)
+        if state[u_node] == 2:  # outdated entry (lazy deletion)
+            continue
+        state[u_node] = 2
+        expanded += 1
+        if node == goal:
+            found = True
+            break
+
+        r = node // Wp - 1
+        c = node - (r + 1) * Wp - 1
+        g_node = g[u_node]
+        # The shape of this loop was tuned by measurement: seemingly equivalent
+        # rewrites (a `continue` instead of the to_heap flag, an int64 copy of nb)
+        # ran 20-40% slower with numba 0.68. Re-measure after editing.
+        for k in range(n_moves):
+            nb = np.uint64(node + move_off[k])
+            st = state[nb]
+            if st >= 2:  # closed or blocked
+                continue
+            if k >= 4:
+                # No corner cutting: both orthogonal neighbours must be free.
+                if state[np.uint64(node + move_dc[k])] == 3:
+                    continue
+                if state[np.uint64(node + move_dr[k] * Wp)] == 3:
+                    continue
+            g_new = g_node + move_cost[k]
+            if st == 1 and g_new >= g[nb]:
+                continue
+            g[nb] = g_new
+            parent[nb] = node
+            state[nb] = 1
+            h_nb = _h(h_code, r + move_dr[k], c + move_dc[k], goal_r, goal_c, D, D2)
+            f_nb = g_new + h_nb
+            f_buf[0] = f_nb
+            h_buf[0] = h_nb
+            k0 = f_bits[0]
+            k1 = (np.int64(h_bits[0]) << 32) | np.int64(nb)
+
+            to_heap = True
+            if pending:
+                if k0 < p0 or (k0 == p0 and k1 < p1):
+                    # The new entry goes first: it becomes pending, the old one is pushed.
+                    k0, p0 = p0, k0
+                    k1, p1 = p1, k1
+            elif size == zero or not _before(heap, zero, k0, k1):
+                pending = True
+                p0 = k0
+                p1 = k1
+                to_heap = False
+            if to_heap:
+                if size == cap:
+                    cap = cap + cap
+                    grown = np.empty((cap, 2), dtype=np.int64)
+                    grown[:size] = heap[:size]
+                    heap = grown
+                # Push: sift the hole up from the end.
+                i = size
+                size += one
+                while i > zero:
+                    up = (i - one) >> one
+                    if _before(heap, up, k0, k1):
+                        break
+                    heap[i, 0] = heap[up, 0]
+                    heap[i, 1] = heap[up, 1]
+                    i = up
+                heap[i, 0] = k0
+                heap[i, 1] = k1
+
+    if not found:
+        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False
+
+    n_path = 1
+    node = goal
+    while parent[node] != -1:
+        node = parent[node]
+        n_path += 1
+    path = np.empty((n_path, 2), dtype=np.int64)
+    node = goal
+    for j in range(n_path - 1, -1, -1):
+        row_p = node // Wp
+        path[j, 0] = row_p - 1
+        path[j, 1] = node - row_p * Wp - 1
+        node = parent[node]
+    return path, g[goal], expanded, True
+
+
+# --------------------------------------------------------------------------- public
+
+
+def _as_cell(value, name: str, shape: tuple[int, int]) -> tuple[int, int]:
+    """Convert a (row, col) pair of integers, rejecting floats and bools."""
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ValueError(f"{name} must be a (row, col) pair of integers, got {value!r}") from None
+    if len(items) != 2:
+        raise ValueError(f"{name} must be a (row, col) pair of integers, got {value!r}")
+    cell = []
+    for v in items:
+        if isinstance(v, (bool, np.bool_)):
+            raise ValueError(f"{name} must be a (row, col) pair of integers, got {value!r}")
+        try:
+            cell.append(operator.index(v))
+        except TypeError:
+            raise ValueError(
+                f"{name} must be a (row, col) pair of integers, got {value!r}"
+            ) from None
+    r, c = cell
+    H, W = shape
+    if not (0 <= r < H and 0 <= c < W):
+        raise ValueError(f"{name} ({r}, {c}) is outside the {H} x {W} grid")
+    return r, c
+
+
+def _check_grid(grid) -> np.ndarray:
+    """Validated uint8 C-contiguous occupancy array (1 = blocked)."""
+    arr = np.asarray(grid)
+    if arr.ndim != 2:
+        raise ValueError(f"grid must be a 2-D array, got {arr.ndim}-D with shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"grid must not be empty, got shape {arr.shape}")
+    if arr.dtype.kind not in "biuf":
+        raise ValueError(f"grid must have a bool, integer or float dtype, got {arr.dtype}")
+    if (arr.shape[0] + 2) * (arr.shape[1] + 2) > _MAX_CELLS:
+        raise ValueError(
+            f"grid is too large: (H + 2) * (W + 2) must not exceed {_MAX_CELLS}, "
+            f"got shape {arr.shape}"
+        )
+    # NaN != 0 is True, so a NaN cell counts as an obstacle.
+    return np.ascontiguousarray(arr != 0).view(np.uint8)
+
+
+def _check_D(D) -> float:
+    if isinstance(D, (bool, np.bool_)) or not isinstance(D, numbers.Real):
+        raise ValueError(f"D must be a finite number > 0, got {D!r}")
+    D_value = float(D)
+    if not math.isfinite(D_value) or D_value <= 0.0:
+        raise ValueError(f"D must be a finite number > 0, got {D!r}")
+    return D_value
+
+
+def _check_heuristic(heuristic) -> str:
+    if not isinstance(heuristic, str) or heuristic not in _HEURISTIC_CODE:
+        raise ValueError(f"heuristic must be one of {heuristic_names}, got {heuristic!r}")
+    return heuristic
+
+
+def _check_connectivity(connectivity) -> int:
+    if isinstance(connectivity, (bool, np.bool_)) or connectivity not in _CONNECTIVITIES:
+        raise ValueError(f"connectivity must be one of {_CONNECTIVITIES}, got {connectivity!r}")
+    return int(connectivity)
+
+
+def plan(
+    grid, start, goal, heuristic: str = "diagonal", connectivity: int = 8, D: float = 1.0,
+    keep_closed: bool = False,
+) -> Plan:
+    """Plan a shortest grid path from ``start`` to ``goal`` with A*.
+
+    grid: 2-D array, nonzero = obstacle (bool, integer or float; NaN = obstacle).
+    start, goal: (row, col) integer cells; must be inside the grid and free.
+    heuristic: one of :data:`heuristic_names` (see the module docstring).
+    connectivity: 4 or 8 (8 forbids corner cutting).
+    D: cost of a straight step (> 0); a diagonal step costs sqrt(2) * D.
+    keep_closed: also return the mask of expanded cells as ``Plan.closed``.
+
+    An unreachable goal is not an error: the Plan has found=False, an empty
+    (0, 2) path and cost inf. Invalid input raises ValueError.
+    """
+    heuristic = _check_heuristic(heuristic)
+    connectivity = _check_connectivity(connectivity)
+    D_value = _check_D(D)
+    occ = _check_grid(grid)
+    start_rc = _as_cell(start, "start", occ.shape)
+    goal_rc = _as_cell(goal, "goal", occ.shape)
+    for name, (r, c) in (("start", start_rc), ("goal", goal_rc)):
+        if occ[r, c]:
+            raise ValueError(f"{name} ({r}, {c}) is on an obstacle")
+
+    H, W = occ.shape
+    if not math.isfinite(D_value * _SQRT2 * (H * W + 1)):
+        raise ValueError(
+            f"D is too large for a {H} x {W} grid (path costs could overflow), got {D!r}"
+        )
+    g, parent, state = _work_arrays((H + 2) * (W + 2))
+    path, cost, expanded, found = _astar(
+        occ,
+        np.int64(start_rc[0]),
+        np.int64(start_rc[1]),
+        np.int64(goal_rc[0]),
+        np.int64(goal_rc[1]),
+        np.int64(_HEURISTIC_CODE[heuristic]),
+        np.int64(connectivity),
+        np.float64(D_value),
+        g,
+        parent,
+        state,
+    )
+    path.flags.writeable = False
+    closed = None
+    if keep_closed:
+        # state is laid out over the padded grid; 2 marks a closed node.
+        padded = state[: (H + 2) * (W + 2)].reshape(H + 2, W + 2)
+        closed = padded[1:-1, 1:-1] == 2
+        closed.flags.writeable = False
+    return Plan(
+        path=path,
+        cost=float(cost),
+        expanded=int(expanded),
+        found=bool(found),
+        heuristic=heuristic,
+        connectivity=connectivity,
+        D=D_value,
+        closed=closed,
+    )
+
+
+def path_length(path) -> float:
+    """Length of a cell path in cells: 1 per straight step, sqrt(2) per diagonal.
+
+    Works for any (N, 2) sequence of points (Euclidean length of the polyline),
+    so it also measures smoothed, non-integer paths. Empty or single-point paths
+    have length 0.
+    """
+    pts = np.asarray(path, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"path must have shape (N, 2), got {pts.shape}")
+    if len(pts) < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(pts, axis=0).T).sum())
+
+
+def heuristic_distance(heuristic: str, d_row, d_col, D: float = 1.0):
+    """Heuristic value for offsets (d_row, d_col) to the goal (numpy, vectorised).
+
+    Same formulas as the kernel (Eqs. 3-5 and the two readings of Eq. 4); handy
+    for plots and tables.
+    """
+    heuristic = _check_heuristic(heuristic)
+    D_value = _check_D(D)
+    dy = np.abs(np.asarray(d_row, dtype=np.float64))
+    dx = np.abs(np.asarray(d_col, dtype=np.float64))
+    if heuristic == "zero":
+        return np.zeros(np.broadcast(dx, dy).shape)
+    if heuristic == "manhattan":
+        return D_value * (dx + dy)
+    if heuristic == "diagonal":
+        return D_value * (dx + dy) + (_SQRT2 * D_value - 2.0 * D_value) * np.minimum(dx, dy)
+    if heuristic == "euclidean":
+        return D_value * np.sqrt(dx * dx + dy * dy)
+    return D_value * (dx + dy) + (D_value**2 - 2.0 * D_value) * np.minimum(dx, dy)
+
+
+def heuristic_admissible(heuristic: str, connectivity: int, D: float = 1.0) -> bool:
+    """Whether ``heuristic`` never over-estimates the cost on ``connectivity`` moves.
+
+    For every pair this returns True the heuristic is also consistent, so
+    :func:`plan` returns an optimal cost. Chebyshev (Eq. 4 as printed) is
+    D*max + (D**2 - D)*min: admissible on 8 iff D <= sqrt(2), on 4 iff D <= 2.
+    """
+    heuristic = _check_heuristic(heuristic)
+    connectivity = _check_connectivity(connectivity)
+    D_value = _check_D(D)
+    if heuristic in ("zero", "diagonal", "euclidean"):
+        return True
+    if heuristic == "manhattan":
+        return connectivity == 4
+    limit = _SQRT2 if connectivity == 8 else 2.0
+    return D_value <= limit * (1.0 + 1e-12)
