@@ -3,3 +3,4 @@ root: intro
 chapters:
   - file: lot
   - file: planning
+  - file: performance
