@@ -117,52 +117,29 @@ class SmoothResult:
 
 
 @njit(cache=True)
-def _smooth_gs(raw, new, fixed, weight_data, weight_smooth, tolerance, max_iterations):
-    """In-place (Gauss-Seidel order) sweeps; new is updated in place.
+def _smooth_sweeps(raw, new, fixed, weight_data, weight_smooth, tolerance, max_iterations, jacobi):
+    """Sweeps of Eqs. 6-7 over the free interior points; ``new`` is updated in place.
 
-    Returns (iterations, converged, final_change).
+    The updates read from ``src``: ``new`` itself in Gauss-Seidel order (points
+    before i are already this sweep's), a copy of the previous sweep in Jacobi
+    order. Returns (iterations, converged, final_change).
     """
     n = raw.shape[0]
+    src = new.copy() if jacobi else new
     change = 0.0
     for it in range(1, max_iterations + 1):
+        if jacobi:
+            src[:, :] = new
         change = 0.0
         for i in range(1, n - 1):
             if fixed[i]:
                 continue
             for j in range(2):
-                old = new[i, j]
+                old = src[i, j]
                 upd = (
                     old
                     + weight_data * (raw[i, j] - old)
-                    + weight_smooth * (new[i - 1, j] + new[i + 1, j] - 2.0 * old)
-                )
-                new[i, j] = upd
-                change += abs(upd - old)
-        if not math.isfinite(change):
-            return it, False, change
-        if change < tolerance:
-            return it, True, change
-    return max_iterations, False, change
-
-
-@njit(cache=True)
-def _smooth_jacobi(raw, new, fixed, weight_data, weight_smooth, tolerance, max_iterations):
-    """Jacobi-order sweeps (every update from the previous sweep's values)."""
-    n = raw.shape[0]
-    prev = new.copy()
-    change = 0.0
-    for it in range(1, max_iterations + 1):
-        prev[:, :] = new
-        change = 0.0
-        for i in range(1, n - 1):
-            if fixed[i]:
-                continue
-            for j in range(2):
-                old = prev[i, j]
-                upd = (
-                    old
-                    + weight_data * (raw[i, j] - old)
-                    + weight_smooth * (prev[i - 1, j] + prev[i + 1, j] - 2.0 * old)
+                    + weight_smooth * (src[i - 1, j] + src[i + 1, j] - 2.0 * old)
                 )
                 new[i, j] = upd
                 change += abs(upd - old)
@@ -411,13 +388,13 @@ def smooth_report(
         fixed[:] = True
         return SmoothResult(raw.copy(), 0, True, 0.0, 0, 0, fixed)
 
-    kernel = _smooth_gs if order == "gauss-seidel" else _smooth_jacobi
+    jacobi = order == "jacobi"
     rounds = 0
     while True:
         rounds += 1
         new = raw.copy()
-        iterations, converged, change = kernel(
-            raw, new, fixed.view(np.uint8), wd, ws, tol, np.int64(max_it)
+        iterations, converged, change = _smooth_sweeps(
+            raw, new, fixed.view(np.uint8), wd, ws, tol, np.int64(max_it), jacobi
         )
         if occ is None:
             break
