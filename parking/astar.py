@@ -53,6 +53,17 @@ touches a new page per row (about 1.5 ms per 512 x 512 query, more than the sear
 itself). So :func:`plan` keeps one set of work arrays per thread and reuses it for
 padded grids of up to ``_WORKSPACE_MAX_CELLS`` cells (about 55 MB); larger grids
 get fresh arrays per call. Grids must satisfy (H + 2) * (W + 2) < 2**31.
+
+Jump Point Search: ``plan(..., algorithm="jps")`` runs the kernel of
+:mod:`parking.jps` instead (Harabor & Grastien 2011, in the variant without
+corner cutting), which needs ``connectivity=8`` and accepts every heuristic
+name. It returns the same optimal cost as A* for the admissible heuristics
+(``zero``, ``diagonal``, ``euclidean``, ``chebyshev`` with D <= sqrt(2)) and a
+legal, possibly longer path for the others; among several optimal paths it may
+return a different one than A*. Its ``expanded`` counts the jump points popped
+and closed, not comparable with A*'s count (every JPS expansion also scans
+cells it never queues), and ``keep_closed=True`` marks just those jump points.
+The work arrays, heap layout and tie-breaking keys are shared with A*.
 """
 
 from __future__ import annotations
@@ -79,6 +90,7 @@ __all__ = [
 heuristic_names = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
 _HEURISTIC_CODE = {name: code for code, name in enumerate(heuristic_names)}
 _CONNECTIVITIES = (4, 8)
+_ALGORITHMS = ("astar", "jps")
 _SQRT2 = math.sqrt(2.0)
 _MAX_CELLS = 2**31 - 1  # padded flat indices must fit int32 parents and 32 key bits
 _WORKSPACE_MAX_CELLS = 2**22  # reuse work arrays up to 4.2 M cells (~55 MB)
@@ -117,6 +129,8 @@ class Plan:
     heuristic, connectivity, D: the query's settings, kept for records.
     closed: with ``plan(..., keep_closed=True)``, the (H, W) bool mask of the
         expanded cells (for heat maps of the search); otherwise None.
+    algorithm: ``"astar"`` or ``"jps"``; with ``"jps"``, ``expanded`` and
+        ``closed`` count and mark jump points only (see the module docstring).
     """
 
     path: np.ndarray
@@ -127,12 +141,13 @@ class Plan:
     connectivity: int
     D: float
     closed: np.ndarray | None = None
+    algorithm: str = "astar"
 
     def __repr__(self) -> str:  # arrays make the default repr unwieldy
         return (
             f"Plan(found={self.found}, cost={self.cost!r}, n_cells={len(self.path)}, "
             f"expanded={self.expanded}, heuristic={self.heuristic!r}, "
-            f"connectivity={self.connectivity}, D={self.D!r})"
+            f"connectivity={self.connectivity}, D={self.D!r}, algorithm={self.algorithm!r})"
         )
 
 
@@ -435,9 +450,19 @@ def _check_connectivity(connectivity) -> int:
     return int(connectivity)
 
 
+def _check_algorithm(algorithm, connectivity: int) -> str:
+    if not isinstance(algorithm, str) or algorithm not in _ALGORITHMS:
+        raise ValueError(f"algorithm must be one of {_ALGORITHMS}, got {algorithm!r}")
+    if algorithm == "jps" and connectivity != 8:
+        raise ValueError(
+            f"algorithm 'jps' needs connectivity=8, got connectivity={connectivity!r}"
+        )
+    return algorithm
+
+
 def plan(
     grid, start, goal, heuristic: str = "diagonal", connectivity: int = 8, D: float = 1.0,
-    keep_closed: bool = False,
+    keep_closed: bool = False, algorithm: str = "astar",
 ) -> Plan:
     """Plan a shortest grid path from ``start`` to ``goal`` with A*.
 
@@ -446,13 +471,17 @@ def plan(
     heuristic: one of :data:`heuristic_names` (see the module docstring).
     connectivity: 4 or 8 (8 forbids corner cutting).
     D: cost of a straight step (> 0); a diagonal step costs sqrt(2) * D.
-    keep_closed: also return the mask of expanded cells as ``Plan.closed``.
+    keep_closed: also return the mask of expanded cells as ``Plan.closed``
+        (with ``"jps"``: of the closed jump points).
+    algorithm: ``"astar"`` or ``"jps"`` (Jump Point Search, ``connectivity=8``
+        only; same optimal cost, see the module docstring).
 
     An unreachable goal is not an error: the Plan has found=False, an empty
     (0, 2) path and cost inf. Invalid input raises ValueError.
     """
     heuristic = _check_heuristic(heuristic)
     connectivity = _check_connectivity(connectivity)
+    algorithm = _check_algorithm(algorithm, connectivity)
     D_value = _check_D(D)
     occ = _check_grid(grid)
     start_rc = _as_cell(start, "start", occ.shape)
@@ -467,19 +496,16 @@ def plan(
             f"D is too large for a {H} x {W} grid (path costs could overflow), got {D!r}"
         )
     g, parent, state = _work_arrays((H + 2) * (W + 2))
-    path, cost, expanded, found = _astar(
-        occ,
-        np.int64(start_rc[0]),
-        np.int64(start_rc[1]),
-        np.int64(goal_rc[0]),
-        np.int64(goal_rc[1]),
-        np.int64(_HEURISTIC_CODE[heuristic]),
-        np.int64(connectivity),
-        np.float64(D_value),
-        g,
-        parent,
-        state,
-    )
+    query = (np.int64(start_rc[0]), np.int64(start_rc[1]), np.int64(goal_rc[0]),
+             np.int64(goal_rc[1]), np.int64(_HEURISTIC_CODE[heuristic]))
+    if algorithm == "jps":
+        from .jps import _jps  # deferred: parking.jps imports this module
+
+        path, cost, expanded, found = _jps(occ, *query, np.float64(D_value), g, parent, state)
+    else:
+        path, cost, expanded, found = _astar(
+            occ, *query, np.int64(connectivity), np.float64(D_value), g, parent, state
+        )
     path.flags.writeable = False
     closed = None
     if keep_closed:
@@ -496,6 +522,7 @@ def plan(
         connectivity=connectivity,
         D=D_value,
         closed=closed,
+        algorithm=algorithm,
     )
 
 

@@ -149,11 +149,12 @@ class GridMap:
         return out[0] if single else out
 
     def plan(self, start, goal, heuristic: str = "diagonal", connectivity: int = 8, smooth: bool = False,
-             weight_data: float = 0.1, weight_smooth: float = 0.65) -> WorldPlan:
+             weight_data: float = 0.1, weight_smooth: float = 0.65, algorithm: str = "astar") -> WorldPlan:
         """A* between two points in metres, (x, y) or poses (x, y, heading).
 
         The points are mapped to cells with Eq. 9 (:meth:`to_pixel`), the path
-        back to metres with Eq. 8. With ``smooth=True`` the path is also smoothed
+        back to metres with Eq. 8. ``algorithm="jps"`` (8-connected only) finds
+        the same optimal path with jump point search, faster. With ``smooth=True`` the path is also smoothed
         (Eq. 6-7) so that it stays collision-free on this grid. A start or goal
         off the view or on an obstacle raises ``ValueError`` naming it; an
         unreachable goal gives ``found == False``.
@@ -170,7 +171,8 @@ class GridMap:
             if self.occupancy[cell]:
                 raise ValueError(f"{name} ({xy[0]:g}, {xy[1]:g}) m lies on an obstacle (cell {cell}) of the grid")
             cells.append(cell)
-        result = plan_cells(self.occupancy, cells[0], cells[1], heuristic=heuristic, connectivity=connectivity)
+        result = plan_cells(self.occupancy, cells[0], cells[1], heuristic=heuristic, connectivity=connectivity,
+                            algorithm=algorithm)
         path_m = self.to_world(result.path) if result.found else np.zeros((0, 2))
         length_m = path_length(result.path) * self.m_per_px if result.found else float("inf")
         if not (smooth and result.found):

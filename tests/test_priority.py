@@ -74,6 +74,7 @@ def test_gridmap_plan_in_metres_is_as_short_as_scipys_dijkstra(lot, cspace, dist
         wp = cspace.plan(start, s.approach.as_tuple(), smooth=True)
         assert wp.found
         assert wp.length_m == pytest.approx(distances[s.number], rel=1e-12)
+        assert cspace.plan(start, s.approach.as_tuple(), algorithm="jps").length_m == pytest.approx(wp.length_m)
         half_px = 0.5 * cspace.m_per_px * np.sqrt(2)
         assert np.hypot(*(wp.path_m[0] - start[:2])) <= half_px
         assert np.hypot(*(wp.path_m[-1] - (s.approach.x_m, s.approach.y_m))) <= half_px

@@ -1,0 +1,327 @@
+"""Tests for Jump Point Search: ``plan(..., algorithm="jps")`` (parking/jps.py)."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from parking.astar import Plan, heuristic_admissible, heuristic_names, path_length, plan
+from parking.movingai import read_map, read_scenarios
+
+try:
+    from tests import naive
+except ImportError:  # tests/ itself on sys.path (pytest rootdir-less import)
+    import naive
+
+SQRT2 = math.sqrt(2.0)
+DATA = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "movingai"
+MAPS = sorted(p.name for p in DATA.glob("*.map"))
+PROPERTY = settings(
+    max_examples=200,
+    derandomize=True,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+@st.composite
+def grid_problems(draw, max_side=30):
+    """A random grid with free start and goal cells.
+
+    Obstacles are either independent cells at one of several densities or a few
+    random rectangles (walls and rooms: long open runs whose ends create the
+    forced neighbours JPS must find).
+    """
+    low = max_side // 2 if draw(st.booleans()) else 1
+    h = draw(st.integers(low, max_side))
+    w = draw(st.integers(low, max_side))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    if draw(st.booleans()):
+        density = draw(st.sampled_from([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7]))
+        grid = rng.random((h, w)) < density
+    else:
+        grid = np.zeros((h, w), dtype=bool)
+        for _ in range(draw(st.integers(1, 12))):
+            r0, c0 = rng.integers(0, h), rng.integers(0, w)
+            grid[r0 : r0 + rng.integers(1, 10), c0 : c0 + rng.integers(1, 10)] = True
+    if draw(st.booleans()):  # far apart: start top-left, goal bottom-right
+        start = (draw(st.integers(0, (h - 1) // 3)), draw(st.integers(0, (w - 1) // 3)))
+        goal = (
+            h - 1 - draw(st.integers(0, (h - 1) // 3)),
+            w - 1 - draw(st.integers(0, (w - 1) // 3)),
+        )
+    else:
+        start = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
+        goal = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
+    grid[start] = False
+    grid[goal] = False
+    return grid.astype(np.uint8), start, goal
+
+
+def assert_legal_path(grid, p: Plan, start, goal):
+    """Every cell free, every step to one of the 8 neighbours, no corner cut,
+    start -> goal, and the recomputed length equals ``p.cost``."""
+    path = p.path
+    assert path.dtype == np.int64 and path.ndim == 2 and path.shape[1] == 2
+    assert tuple(path[0]) == tuple(start) and tuple(path[-1]) == tuple(goal)
+    H, W = grid.shape
+    length = 0.0
+    for i, (r, c) in enumerate(path.tolist()):
+        assert 0 <= r < H and 0 <= c < W and grid[r, c] == 0, (r, c)
+        if i == 0:
+            continue
+        pr, pc = path[i - 1].tolist()
+        dr, dc = r - pr, c - pc
+        assert max(abs(dr), abs(dc)) == 1, f"step {i} is not to a neighbour"
+        if dr and dc:
+            assert grid[pr + dr, pc] == 0 and grid[pr, pc + dc] == 0, f"corner cut at step {i}"
+            length += SQRT2 * p.D
+        else:
+            length += p.D
+    assert length == pytest.approx(p.cost, rel=1e-12, abs=1e-9)
+    assert path_length(path) * p.D == pytest.approx(p.cost, rel=1e-12, abs=1e-9)
+
+
+# --------------------------------------------------------------------------- properties
+
+
+@PROPERTY
+@given(grid_problems())
+def test_matches_naive_dijkstra(problem):
+    grid, start, goal = problem
+    opt_cost, naive_expanded = naive.dijkstra(grid, start, goal, 8)
+    for heuristic in heuristic_names:
+        p = plan(grid, start, goal, heuristic=heuristic, algorithm="jps")
+        assert p.algorithm == "jps" and p.heuristic == heuristic and p.connectivity == 8
+        assert p.found == math.isfinite(opt_cost)
+        if not p.found:
+            assert p.path.shape == (0, 2) and p.path.dtype == np.int64
+            assert p.cost == math.inf
+            continue
+        assert_legal_path(grid, p, start, goal)
+        if heuristic_admissible(heuristic, 8):
+            assert p.cost == pytest.approx(opt_cost, rel=1e-12, abs=1e-9)
+            # Each closed jump point is a distinct cell with distance <= cost.
+            assert 1 <= p.expanded <= naive_expanded
+        else:  # manhattan on 8: legal but possibly longer
+            assert p.cost >= opt_cost - 1e-9
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(grid_problems(max_side=16), st.sampled_from([0.25, 0.5, 1.5, 2.0, 3.0]))
+def test_D_scales_cost(problem, D):
+    grid, start, goal = problem
+    opt_cost, _ = naive.dijkstra(grid, start, goal, 8, D=D)
+    for heuristic in heuristic_names:
+        p = plan(grid, start, goal, heuristic=heuristic, D=D, algorithm="jps")
+        assert p.found == math.isfinite(opt_cost) and p.D == D
+        if not p.found:
+            continue
+        assert_legal_path(grid, p, start, goal)
+        if heuristic_admissible(heuristic, 8, D):
+            assert p.cost == pytest.approx(opt_cost, rel=1e-12, abs=1e-9)
+        else:
+            assert p.cost >= opt_cost - 1e-9
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(grid_problems())
+def test_keep_closed_marks_the_jump_points(problem):
+    grid, start, goal = problem
+    p = plan(grid, start, goal, algorithm="jps", keep_closed=True)
+    assert p.closed.shape == grid.shape and p.closed.dtype == bool
+    assert int(p.closed.sum()) == p.expanded
+    assert not np.any(p.closed & (grid != 0))
+    assert p.closed[start]
+    if p.found:
+        assert p.closed[goal]
+        # The turning cells of the path are all jump points (closed).
+        steps = np.diff(p.path, axis=0)
+        turns = np.flatnonzero(np.any(steps[1:] != steps[:-1], axis=1)) + 1
+        assert p.closed[tuple(p.path[turns].T)].all()
+    assert plan(grid, start, goal, algorithm="jps").closed is None
+
+
+def test_larger_grids_match_astar():
+    # Bigger than the property tests (longer jumps, heap growth past its initial
+    # 1024 entries with the zero heuristic); A* is the reference here.
+    rng = np.random.default_rng(2021)
+    for n, density in [(64, 0.1), (96, 0.3), (128, 0.2), (200, 0.35)]:
+        grid = (rng.random((n, n)) < density).astype(np.uint8)
+        for _ in range(6):
+            r0, c0 = rng.integers(0, n, size=2)
+            grid[r0 : r0 + rng.integers(2, n // 3), c0 : c0 + rng.integers(2, 6)] = 1
+        free = np.argwhere(grid == 0)
+        for q in range(12):
+            start, goal = (tuple(int(v) for v in free[i]) for i in rng.integers(0, len(free), 2))
+            for heuristic in ("diagonal", "zero") if q < 3 else ("diagonal",):
+                ref = plan(grid, start, goal, heuristic=heuristic)
+                p = plan(grid, start, goal, heuristic=heuristic, algorithm="jps")
+                assert p.found == ref.found
+                if p.found:
+                    assert p.cost == pytest.approx(ref.cost, rel=1e-12)
+                    assert_legal_path(grid, p, start, goal)
+
+
+def test_heap_helpers_sort_and_grow():
+    from parking.jps import _heap_pop, _heap_push
+
+    rng = np.random.default_rng(0)
+    keys = rng.integers(0, 50, size=(5000, 2))  # many equal first words
+    heap = np.empty((4, 2), dtype=np.int64)
+    size = np.uint64(0)
+    for k0, k1 in keys:
+        heap = _heap_push(heap, size, k0, k1)
+        size += np.uint64(1)
+    assert heap.shape[0] >= 5000
+    out = []
+    while size > 0:
+        out.append(_heap_pop(heap, size))
+        size -= np.uint64(1)
+    assert out == sorted(map(tuple, keys.tolist()))
+
+
+# --------------------------------------------------------------------------- hand-made
+
+
+def test_open_grid():
+    grid = np.zeros((6, 9), dtype=bool)
+    p = plan(grid, (0, 0), (5, 8), algorithm="jps", keep_closed=True)
+    assert p.cost == pytest.approx(5 * SQRT2 + 3)
+    assert p.path.tolist() == [[i, i] for i in range(6)] + [[5, 6], [5, 7], [5, 8]]
+    # Jump points: the start, the turn where the eastward scan sees the goal, the goal.
+    assert np.argwhere(p.closed).tolist() == [[0, 0], [5, 5], [5, 8]]
+    assert p.expanded == 3
+
+
+def test_corridor():
+    grid = np.ones((3, 7), dtype=np.uint8)
+    grid[1, :] = 0
+    for heuristic in heuristic_names:
+        p = plan(grid, (1, 0), (1, 6), heuristic=heuristic, algorithm="jps")
+        assert p.found and p.cost == 6.0
+        assert p.path.tolist() == [[1, c] for c in range(7)]
+        assert p.expanded == 2  # the whole corridor is one jump
+
+
+def test_forced_neighbours_round_a_wall_end():
+    # Without corner cutting the path cannot clip the wall's end (1, 1):
+    # . . . . .
+    # # # . . .      start (0, 0), goal (2, 0)
+    # . . . . .
+    grid = np.array([[0, 0, 0, 0, 0], [1, 1, 0, 0, 0], [0, 0, 0, 0, 0]], dtype=np.uint8)
+    p = plan(grid, (0, 0), (2, 0), algorithm="jps", keep_closed=True)
+    assert p.cost == 6.0 == naive.dijkstra(grid, (0, 0), (2, 0), 8)[0]
+    assert p.path.tolist() == [[0, 0], [0, 1], [0, 2], [1, 2], [2, 2], [2, 1], [2, 0]]
+    # (0, 2) has the forced neighbour (1, 2) of an eastward move, (2, 2) the forced
+    # neighbour (2, 1) of a southward one.
+    assert np.argwhere(p.closed).tolist() == [[0, 0], [0, 2], [2, 0], [2, 2]]
+
+
+def test_diagonal_squeeze_is_refused():
+    grid = np.array([[0, 1], [1, 0]], dtype=np.uint8)
+    for heuristic in heuristic_names:
+        p = plan(grid, (0, 0), (1, 1), heuristic=heuristic, algorithm="jps")
+        assert not p.found and p.cost == math.inf
+        assert p.path.shape == (0, 2) and p.path.dtype == np.int64
+        assert p.expanded == 1
+
+
+def test_one_blocked_corner_forces_detour():
+    grid = np.array([[0, 1], [0, 0]], dtype=np.uint8)
+    p = plan(grid, (0, 0), (1, 1), algorithm="jps")
+    assert p.cost == 2.0 and p.path.tolist() == [[0, 0], [1, 0], [1, 1]]
+
+
+def test_unreachable_goal():
+    grid = np.zeros((5, 5), dtype=np.uint8)
+    grid[:, 2] = 1
+    p = plan(grid, (0, 0), (4, 4), heuristic="euclidean", algorithm="jps")
+    assert not p.found and p.cost == math.inf
+    assert p.path.shape == (0, 2) and p.path.dtype == np.int64
+
+
+def test_start_equals_goal():
+    grid = np.zeros((3, 4), dtype=np.uint8)
+    p = plan(grid, (1, 2), (1, 2), algorithm="jps")
+    assert p.found and p.cost == 0.0 and p.path.tolist() == [[1, 2]] and p.expanded == 1
+    p1 = plan(np.zeros((1, 1)), (0, 0), (0, 0), algorithm="jps")
+    assert p1.found and p1.cost == 0.0
+
+
+def test_deterministic_read_only_and_recorded():
+    rng = np.random.default_rng(7)
+    grid = rng.random((60, 80)) < 0.3
+    grid[0, 0] = grid[59, 79] = False
+    a = plan(grid, (0, 0), (59, 79), algorithm="jps")
+    b = plan(grid, (0, 0), (59, 79), algorithm="jps")
+    assert np.array_equal(a.path, b.path) and a.cost == b.cost and a.expanded == b.expanded
+    assert a.algorithm == "jps" and "algorithm='jps'" in repr(a)
+    with pytest.raises(ValueError):
+        a.path[0, 0] = 5
+    ref = plan(grid, (0, 0), (59, 79))
+    assert ref.algorithm == "astar" and a.cost == pytest.approx(ref.cost, rel=1e-12)
+    # Any nonzero value is an obstacle, any layout is accepted, as for A*.
+    for variant in (grid.astype(np.float64) * 2.5, np.asfortranarray(grid), grid.tolist()):
+        v = plan(variant, (0, 0), (59, 79), algorithm="jps")
+        assert np.array_equal(v.path, a.path) and v.cost == a.cost
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"algorithm": "dijkstra"}, r"algorithm must be one of \('astar', 'jps'\), got 'dijkstra'"),
+        ({"algorithm": "JPS"}, r"algorithm must be one of \('astar', 'jps'\), got 'JPS'"),
+        ({"algorithm": None}, r"algorithm must be one of \('astar', 'jps'\), got None"),
+        (
+            {"algorithm": "jps", "connectivity": 4},
+            "algorithm 'jps' needs connectivity=8, got connectivity=4",
+        ),
+        ({"algorithm": "jps", "heuristic": "octile"}, "heuristic must be one of"),
+        ({"algorithm": "jps", "D": 0.0}, "D must be a finite number > 0"),
+    ],
+)
+def test_bad_parameters(kwargs, message):
+    grid = np.zeros((4, 5), dtype=np.uint8)
+    with pytest.raises(ValueError, match=message):
+        plan(grid, (0, 0), (3, 4), **kwargs)
+
+
+def test_bad_cells_are_checked_as_for_astar():
+    grid = np.zeros((4, 5), dtype=np.uint8)
+    grid[2, 2] = 1
+    with pytest.raises(ValueError, match=r"goal \(2, 2\) is on an obstacle"):
+        plan(grid, (0, 0), (2, 2), algorithm="jps")
+    with pytest.raises(ValueError, match="outside the 4 x 5 grid"):
+        plan(grid, (0, 0), (4, 0), algorithm="jps")
+
+
+# --------------------------------------------------------------------------- Moving AI
+
+
+def sample(scenarios, k=50):
+    """k rows at a fixed stride, plus the first row of the longest bucket."""
+    stride = max(1, len(scenarios) // k)
+    rows = scenarios[::stride][:k]
+    top = max(s.bucket for s in scenarios)
+    rows.append(next(s for s in scenarios if s.bucket == top))
+    return rows
+
+
+@pytest.mark.parametrize("name", MAPS)
+def test_movingai_optimal_lengths(name):
+    grid = read_map(DATA / name)
+    for s in sample(read_scenarios(DATA / f"{name}.scen")):
+        p = plan(grid, s.start, s.goal, heuristic="diagonal", algorithm="jps")
+        assert p.found, (name, s)
+        assert abs(p.cost - s.optimal_length) <= 1e-4 * s.optimal_length + 0.01, (name, s, p.cost)
+        ref = plan(grid, s.start, s.goal, heuristic="diagonal", algorithm="astar")
+        assert p.cost == pytest.approx(ref.cost, rel=1e-12), (name, s)
+        assert_legal_path(grid, p, s.start, s.goal)
