@@ -7,6 +7,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from strategies import draw_endpoints
+
 from parking.astar import (
     Plan,
     heuristic_admissible,
@@ -47,15 +49,7 @@ def grid_problems(draw, max_side=20):
     dtype = draw(st.sampled_from([np.uint8, np.bool_, np.int64, np.int32]))
     rng = np.random.default_rng(seed)
     grid = rng.random((h, w)) < density
-    if draw(st.booleans()):  # far apart: start in the top-left, goal in the bottom-right
-        start = (draw(st.integers(0, (h - 1) // 3)), draw(st.integers(0, (w - 1) // 3)))
-        goal = (
-            h - 1 - draw(st.integers(0, (h - 1) // 3)),
-            w - 1 - draw(st.integers(0, (w - 1) // 3)),
-        )
-    else:
-        start = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
-        goal = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
+    start, goal = draw_endpoints(draw, h, w)
     grid[start] = False
     grid[goal] = False
     if dtype is not np.bool_:

@@ -8,6 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from strategies import draw_endpoints
+
 from parking.astar import Plan, heuristic_admissible, heuristic_names, path_length, plan
 from parking.movingai import read_map, read_scenarios
 
@@ -51,15 +53,7 @@ def grid_problems(draw, max_side=30):
         for _ in range(draw(st.integers(1, 12))):
             r0, c0 = rng.integers(0, h), rng.integers(0, w)
             grid[r0 : r0 + rng.integers(1, 10), c0 : c0 + rng.integers(1, 10)] = True
-    if draw(st.booleans()):  # far apart: start top-left, goal bottom-right
-        start = (draw(st.integers(0, (h - 1) // 3)), draw(st.integers(0, (w - 1) // 3)))
-        goal = (
-            h - 1 - draw(st.integers(0, (h - 1) // 3)),
-            w - 1 - draw(st.integers(0, (w - 1) // 3)),
-        )
-    else:
-        start = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
-        goal = (draw(st.integers(0, h - 1)), draw(st.integers(0, w - 1)))
+    start, goal = draw_endpoints(draw, h, w)
     grid[start] = False
     grid[goal] = False
     return grid.astype(np.uint8), start, goal
