@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 
 from .gridmap import GridMap  # noqa: E402
 from .scene import Lot  # noqa: E402
+from .topview import camera_scale  # noqa: E402
 
 
 def _axis(ax):
@@ -29,7 +30,8 @@ def draw_topview(image: np.ndarray, lot: Lot | None = None, grid: GridMap | None
     ax = _axis(ax)
     ax.imshow(image, interpolation="nearest")
     if lot is not None:
-        frame = grid if grid is not None else GridMap(np.zeros((1, 1)), *_scale(lot, image))
+        frame = grid if grid is not None else GridMap(
+            np.zeros((1, 1)), camera_scale(lot, image.shape[1])[1], lot.camera.offset_m)
         if numbers:
             for slot in lot.slots:
                 r, c = frame.to_pixel(slot.centre_m)
@@ -55,11 +57,6 @@ def draw_grid(grid: GridMap, ax=None, title: str | None = None, base: GridMap | 
     ax.imshow(shown, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
     _pixel_axes(ax, title)
     return ax
-
-
-def _scale(lot: Lot, image: np.ndarray) -> tuple[float, float]:
-    cam = lot.camera
-    return cam.m_per_px * cam.resolution_px / image.shape[1], cam.offset_m
 
 
 def _pixel_axes(ax, title):
