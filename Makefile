@@ -35,7 +35,7 @@ test: $(STAMP)
 SCHEDULER ?=
 FORCE ?=
 experiments: $(STAMP)
-	$(PY) -m parking.runner $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(FORCE),--force) \
+	$(PY) -m parking.workflow.runner $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(FORCE),--force) \
 	  --timings book/generated/tables/reproduce_runs.csv
 
 book: $(STAMP)

@@ -1,21 +1,27 @@
 """Autonomous self-parking with A* (Celebi et al., 2021), reproduced in Python.
 
-The public API, re-exported from the modules that define it.
+The public API, re-exported from the modules that define it. The book's
+experiments are in :mod:`parking.studies`; the build that runs them is
+:mod:`parking.workflow`.
 """
 
 from .astar import Plan, heuristic_admissible, heuristic_distance, heuristic_names, path_length, plan
 from .config import (
-    ControlConfig, ManoeuvreConfig, MissionConfig, PIDGains, PlannerConfig, Pioneer3DX, RobotDynamics, SimConfig,
+    ControlConfig, ManoeuvreConfig, MissionConfig, PIDGains, PlannerConfig, Pioneer3DX, RobotDynamics, SafetyConfig,
+    SimConfig,
 )
-from .manoeuvres import STYLES, Manoeuvre, plan_manoeuvre
+from .geometry import wrap_angle
+from .gridmap import GridMap
+from .manoeuvres import Manoeuvre, plan_manoeuvre
 from .metrics import Metrics
-from .mission import LotFull, ParkingRun, ScenarioResult, choose_slot, park, run_scenario, table1_pairs
+from .mission import LotFull, ParkingRun, ScenarioResult, choose_slot, judge, park, run_scenario, table1_pairs
+from .movingai import Scenario, read_map, read_scenarios
+from .planner import WorldPlan, cspace, plan_route, route_goal
 from .robot import Robot, footprint_world
+from .route import Drive, Turn
+from .scene import WAYS, Lot, LotError, Pose, Slot, load_lot
 from .sensors import PoseSensor, SlotRays
 from .sim import World
-from .gridmap import GridMap, WorldPlan
-from .movingai import Scenario, read_map, read_scenarios
-from .scene import Lot, LotError, Pose, Slot, load_lot
 from .smoothing import (
     PAPER_WEIGHT_DATA, PAPER_WEIGHT_SMOOTH, SmoothResult, is_collision_free, path_collisions, smooth,
     smooth_report, smoothing_converges, smoothing_orders, smoothing_spectral_radius, smoothing_weight_limit,
@@ -23,14 +29,14 @@ from .smoothing import (
 from .topview import read_image, render_topview, threshold, write_image
 
 __all__ = [
-    "ControlConfig", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics", "MissionConfig", "PIDGains",
-    "ParkingRun", "PoseSensor", "Robot", "RobotDynamics", "STYLES", "ScenarioResult", "SimConfig", "SlotRays",
-    "World", "choose_slot", "footprint_world", "park", "plan_manoeuvre", "run_scenario", "table1_pairs",
-    "GridMap", "Lot", "LotError", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "Pioneer3DX", "Plan",
-    "PlannerConfig", "Pose", "Scenario", "Slot", "SmoothResult", "WorldPlan",
-    "heuristic_admissible", "heuristic_distance", "heuristic_names", "is_collision_free", "load_lot",
-    "path_collisions", "path_length", "plan", "read_image", "read_map", "read_scenarios", "render_topview",
+    "ControlConfig", "Drive", "GridMap", "Lot", "LotError", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics",
+    "MissionConfig", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "PIDGains", "ParkingRun", "Pioneer3DX", "Plan",
+    "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "Scenario", "ScenarioResult",
+    "SimConfig", "Slot", "SlotRays", "SmoothResult", "Turn", "WAYS", "World", "WorldPlan",
+    "choose_slot", "cspace", "footprint_world", "heuristic_admissible", "heuristic_distance", "heuristic_names",
+    "is_collision_free", "judge", "load_lot", "park", "path_collisions", "path_length", "plan", "plan_manoeuvre",
+    "plan_route", "read_image", "read_map", "read_scenarios", "render_topview", "route_goal", "run_scenario",
     "smooth", "smooth_report", "smoothing_converges", "smoothing_orders", "smoothing_spectral_radius",
-    "smoothing_weight_limit", "threshold", "write_image",
+    "smoothing_weight_limit", "table1_pairs", "threshold", "wrap_angle", "write_image",
 ]
 __version__ = "0.1.0"

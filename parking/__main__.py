@@ -4,10 +4,15 @@
         load and validate a lot, list its slots, optionally write its top view
         and its (inflated) occupancy grid as PNG files.
 
-    python -m parking plan --slot 8 [--heuristic diagonal] [--connectivity 8]
+    python -m parking plan --slot 8 [--way parallel] [--heuristic diagonal] [--connectivity 8]
                            [--algorithm astar|jps] [--smooth] [--csv path.csv]
-        plan from the lot's entrance to a slot's approach point on the inflated
-        grid and report the path's length, the nodes expanded and the time.
+        plan from the lot's entrance to where the slot's manoeuvre begins, in
+        configuration space, and report the path's length, the nodes expanded
+        and the time.
+
+    python -m parking park --slot 6 --way parallel [--occupied 5,7] [--json]
+    python -m parking scenario --free 1,5,10 [--way backward] [--json]
+        park once, or let the mission choose the slot, in the physics world.
 """
 
 from __future__ import annotations
@@ -21,11 +26,18 @@ import time
 import numpy as np
 
 from . import __version__
-from .astar import heuristic_names
-from .config import ManoeuvreConfig, MissionConfig, Pioneer3DX, PlannerConfig
-from .manoeuvres import STYLES
-from .scene import LotError, load_lot
-from .topview import render_topview, threshold, write_image
+from .config import ALGORITHMS, HEURISTICS, ManoeuvreConfig, MissionConfig, PlannerConfig
+from .planner import cspace, plan_route, route_goal, warm_kernels
+from .scene import WAYS, LotError, load_lot
+from .topview import camera_scale, render_topview, threshold, write_image
+
+
+class _DeprecatedAlias(argparse.Action):
+    """An old flag that still works, with a note on stderr naming the new one."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"note: {option_string} is deprecated; use {self.metavar}", file=sys.stderr)
+        setattr(namespace, self.dest, values)
 
 
 def _lot(args) -> int:
@@ -40,9 +52,11 @@ def _lot(args) -> int:
     if args.out:
         print(f"top view -> {write_image(args.out, image)}")
     if args.grid:
-        grid = threshold(image)
+        _, m_per_px = camera_scale(lot, args.resolution)
+        grid = threshold(image, m_per_px=m_per_px, offset_m=lot.camera.offset_m)
         if args.inflate:
-            grid = grid.inflate(PlannerConfig().inflation_radius_m(Pioneer3DX()))
+            config = MissionConfig()
+            grid = grid.inflate(config.planner.inflation_radius_m(config.robot))
         picture = np.repeat((255 * (1 - grid.occupancy))[:, :, None], 3, axis=2).astype(np.uint8)
         print(f"grid ({grid.occupancy.mean():.1%} obstacle) -> {write_image(args.grid, picture)}")
     return 0
@@ -53,22 +67,21 @@ def _plan(args) -> int:
     slot = lot.slot(args.slot) if args.slot in {s.number for s in lot.slots} else None
     if slot is None:
         raise ValueError(f"--slot {args.slot}: lot {lot.name!r} has slots 1 to {len(lot.slots)}")
-    grid = threshold(render_topview(lot, occupied=_flat(args.occupied)))
-    cspace = grid.inflate(PlannerConfig().inflation_radius_m(Pioneer3DX()))
-    start, goal = lot.start_pose.as_tuple(), slot.approach.as_tuple()
-    def run():
-        return cspace.plan(start, goal, heuristic=args.heuristic, connectivity=args.connectivity,
-                           algorithm=args.algorithm, smooth=args.smooth)
-
-    run()  # the first call loads (or compiles) the numba kernels; time the second
-    t0 = time.perf_counter()
-    route = run()
-    elapsed_ms = (time.perf_counter() - t0) * 1e3
+    occupied = _flat(args.occupied)
+    if slot.number in occupied:
+        raise ValueError(f"--slot {slot.number} is taken: it is among the --occupied slots")
+    way = args.way or slot.ways_of_parking[0]
+    config = MissionConfig()
+    planner = PlannerConfig(heuristic=args.heuristic, connectivity=args.connectivity, algorithm=args.algorithm)
+    grid = cspace(lot, occupied, config)
+    goal = route_goal(slot, way, config.manoeuvre)
+    warm_kernels()  # load (or compile) the numba kernels first, so the time is the plan's
+    route = plan_route(grid, lot.start_pose.as_tuple(), goal.as_tuple(), planner, smooth=args.smooth)
     if not route.found:
         print(f"slot {slot.number}: no path from the entrance on the inflated grid")
         return 1
-    print(f"slot {slot.number} ({slot.kind}): {route.length_m:.3f} m, {len(route.path_m)} cells, "
-          f"{route.cells.expanded} expanded, {elapsed_ms:.2f} ms ({args.algorithm}, {args.heuristic}, "
+    print(f"slot {slot.number} ({slot.kind}, {way}): {route.length_m:.3f} m, {len(route.path_m)} cells, "
+          f"{route.cells.expanded} expanded, {1e3 * route.pgt_s:.2f} ms ({args.algorithm}, {args.heuristic}, "
           f"{args.connectivity}-connected{', smoothed' if args.smooth else ''})")
     if args.csv:
         points = route.smoothed_m if args.smooth else route.path_m
@@ -104,7 +117,7 @@ def _config(args) -> MissionConfig:
     radius = args.turn_radius
     if not (math.isfinite(radius) and radius >= 0):
         raise ValueError(f"--turn-radius must be a finite number >= 0 (metres); got {radius}")
-    return MissionConfig(manoeuvre=ManoeuvreConfig(min_turn_radius_m=radius, preference=getattr(args, "preference", "forward")))
+    return MissionConfig(manoeuvre=ManoeuvreConfig(min_turn_radius_m=radius))
 
 
 def _print_run(run, as_json: bool) -> None:
@@ -116,9 +129,9 @@ def _print_run(run, as_json: bool) -> None:
         return
     m = run.metrics
     rows = [
-        ("slot", f"{run.slot} ({run.style})"),
+        ("slot", f"{run.slot} ({run.way})"),
         ("success", "yes" if run.success else f"no: {run.failure}"),
-        ("contacts with walls or cars", f"{m.collisions}"),
+        ("contacts with walls or cars", f"{m.contacts}"),
         ("slot-line crossings", f"{m.line_crossings}"),
         ("final position error", f"{m.final_position_error_m * 100:.2f} cm"),
         ("final heading error", f"{m.final_heading_error_deg:.2f} deg"),
@@ -140,8 +153,10 @@ def _park(args) -> int:
     from .mission import park
 
     _check_seed(args.seed)
+    if args.way is None:
+        raise ValueError(f"--way is required: one of {', '.join(WAYS)}")
     lot = load_lot(args.lot)
-    run = park(lot, args.slot, args.style, occupied=_flat(args.occupied), seed=args.seed, config=_config(args))
+    run = park(lot, args.slot, args.way, occupied=_flat(args.occupied), seed=args.seed, config=_config(args))
     _print_run(run, args.json)
     return 0 if run.success else 1
 
@@ -151,13 +166,13 @@ def _scenario(args) -> int:
 
     _check_seed(args.seed)
     lot = load_lot(args.lot)
-    result = run_scenario(lot, _flat(args.free), preference=args.preference, seed=args.seed, config=_config(args))
+    result = run_scenario(lot, _flat(args.free), way=args.way, seed=args.seed, config=_config(args))
     if result.slot is None:
         print(f"the lot is full: all {len(result.readings)} slot sensors report a car; nowhere to park",
               file=sys.stderr)
         return EXIT_LOT_FULL
     if not args.json:
-        print(f"free slots {', '.join(map(str, result.free))}: the mission chooses slot {result.slot} ({result.style})")
+        print(f"free slots {', '.join(map(str, result.free))}: the mission chooses slot {result.slot} ({result.way})")
     _print_run(result.run, args.json)
     return 0 if result.run.success else 1
 
@@ -178,16 +193,18 @@ def main(argv=None) -> int:
     q.add_argument("--lot", default="paper", help="lot name in data/scenes or path to a .toml file")
     q.add_argument("--slot", type=int, required=True, help="slot number")
     q.add_argument("--occupied", type=_slot_list, nargs="*", default=[], help="slots holding a car, e.g. 2,3")
-    q.add_argument("--heuristic", default="diagonal", choices=heuristic_names)
-    q.add_argument("--connectivity", type=int, default=8, choices=(4, 8))
-    q.add_argument("--algorithm", default="astar", choices=("astar", "jps"))
+    q.add_argument("--way", choices=WAYS, help="way of parking (default: the slot's first, forward or parallel)")
+    q.add_argument("--heuristic", default=PlannerConfig.heuristic, choices=HEURISTICS)
+    q.add_argument("--connectivity", type=int, default=PlannerConfig.connectivity, choices=(4, 8))
+    q.add_argument("--algorithm", default=PlannerConfig.algorithm, choices=ALGORITHMS)
     q.add_argument("--smooth", action="store_true", help="smooth the path (Eq. 6-7), keeping it off obstacles")
     q.add_argument("--csv", help="write the path's (x, y) metres here")
     q.set_defaults(run=_plan)
     k = sub.add_parser("park", help="park once in the physics world and print the metrics")
     k.add_argument("--lot", default="paper", help="lot name in data/scenes or path to a .toml file")
     k.add_argument("--slot", type=int, required=True, help="slot number")
-    k.add_argument("--style", required=True, choices=STYLES, help="way of parking")
+    k.add_argument("--way", choices=WAYS, help="way of parking (required)")
+    k.add_argument("--style", dest="way", choices=WAYS, action=_DeprecatedAlias, metavar="--way", help=argparse.SUPPRESS)
     k.add_argument("--occupied", type=_slot_list, nargs="*", default=[], help="slots holding a car, e.g. 2,3")
     k.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (none by default)")
     k.add_argument("--turn-radius", type=float, default=0.0,
@@ -197,8 +214,10 @@ def main(argv=None) -> int:
     c = sub.add_parser("scenario", help="cars everywhere but --free; the mission chooses and parks")
     c.add_argument("--lot", default="paper", help="lot name in data/scenes or path to a .toml file")
     c.add_argument("--free", type=_slot_list, nargs="*", default=[], help="the free slots, e.g. 1,5,10")
-    c.add_argument("--preference", default="forward", choices=("forward", "backward"),
+    c.add_argument("--way", default="forward", choices=("forward", "backward"),
                    help="way of parking a perpendicular slot")
+    c.add_argument("--preference", dest="way", choices=("forward", "backward"), action=_DeprecatedAlias,
+                   metavar="--way", help=argparse.SUPPRESS)
     c.add_argument("--seed", type=int, default=0, help="seed of the sensor noise (none by default)")
     c.add_argument("--turn-radius", type=float, default=0.0,
                    help="minimum turning radius in m (0: the Pioneer turns on the spot)")

@@ -1,11 +1,25 @@
 """Frozen configuration records with units in their names.
 
 Every result records ``dataclasses.asdict`` of the configuration that made it,
-so a table can always be traced back to the numbers behind it.
+so a table can always be traced back to the numbers behind it. Each field
+carries its unit and the source of its value as field metadata (``unit``,
+``source``); :func:`parameter_table` in :mod:`parking.studies.parameters`
+builds the book's provenance table from it, so the table is never retyped.
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+#: Heuristic names the grid planner accepts (the kernels' order; see parking.gridsearch).
+HEURISTICS = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
+ALGORITHMS = ("astar", "jps")
+OURS = "ours"
+DATASHEET = "Adept MobileRobots Pioneer 3-DX datasheet"
+
+
+def _p(default, unit: str = "–", source: str = OURS):
+    """A dataclass field with its unit and the source of its value."""
+    return field(default=default, metadata={"unit": unit, "source": source})
 
 
 def _number(obj, name: str, low: float = 0.0, strict: bool = True, high: float = math.inf) -> None:
@@ -26,6 +40,18 @@ def _check(obj, positive=(), non_negative=()) -> None:
         _number(obj, name, strict=False)
 
 
+def _choice(obj, name: str, options) -> None:
+    value = getattr(obj, name)
+    if isinstance(value, bool) or value not in options:
+        raise ValueError(f"{type(obj).__name__}.{name} must be one of {', '.join(map(str, options))}; got {value!r}")
+
+
+def _parts(obj, parts: dict) -> None:
+    for name, cls in parts.items():
+        if not isinstance(getattr(obj, name), cls):
+            raise ValueError(f"{type(obj).__name__}.{name} must be a {cls.__name__}; got {getattr(obj, name)!r}")
+
+
 @dataclass(frozen=True)
 class Pioneer3DX:
     """Dimensions of the Pioneer 3-DX used in the paper.
@@ -38,14 +64,14 @@ class Pioneer3DX:
     including its bumpers, which still fits inside the swing circle.
     """
 
-    length_m: float = 0.455
-    width_m: float = 0.381
-    wheel_radius_m: float = 0.0975
-    axle_track_m: float = 0.33
+    length_m: float = _p(0.455, "m", DATASHEET + " (body 455 x 381 mm)")
+    width_m: float = _p(0.381, "m", DATASHEET + " (body 455 x 381 mm)")
+    wheel_radius_m: float = _p(0.0975, "m", DATASHEET + " (195 mm drive wheels)")
+    axle_track_m: float = _p(0.33, "m", "wheel separation of the public Gazebo and Webots models (2 x 0.165 m)")
     # Radius of the circle, centred on the point the robot turns about, that
     # contains the whole body in every heading: a disc of this radius is the
     # robot's footprint for planning when it may turn on the spot.
-    swing_radius_m: float = 0.267
+    swing_radius_m: float = _p(0.267, "m", DATASHEET + " (26.7 cm swing radius)")
 
     def __post_init__(self):
         _check(self, positive=("length_m", "width_m", "wheel_radius_m", "axle_track_m", "swing_radius_m"))
@@ -53,14 +79,24 @@ class Pioneer3DX:
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    """How the occupancy grid is turned into configuration space."""
+    """How the grid is searched and the path smoothed (Section 2), and how obstacles are grown."""
 
+    heuristic: str = _p("diagonal", source="the paper's heuristic for 8 directions of movement (Section 2)")
+    connectivity: int = _p(8, source="the paper's 8 directions of movement (Section 2)")
+    algorithm: str = _p("astar", source="the paper's A* (Section 2); 'jps' finds the same cost")
+    weight_data: float = _p(0.1, source="the paper (Eq. 6)")
+    weight_smooth: float = _p(0.65, source="the paper (Eq. 7)")
     # Margin added to the swing radius so that a path exactly on the edge of
     # configuration space still leaves a little air between robot and paint.
-    clearance_m: float = 0.03
+    clearance_m: float = _p(0.03, "m")
 
     def __post_init__(self):
-        _check(self, non_negative=("clearance_m",))
+        _choice(self, "heuristic", HEURISTICS)
+        _choice(self, "connectivity", (4, 8))
+        _choice(self, "algorithm", ALGORITHMS)
+        if self.algorithm == "jps" and self.connectivity != 8:
+            raise ValueError("PlannerConfig.algorithm 'jps' needs connectivity 8")
+        _check(self, non_negative=("clearance_m", "weight_data", "weight_smooth"))
 
     def inflation_radius_m(self, robot: Pioneer3DX = Pioneer3DX()) -> float:
         return robot.swing_radius_m + self.clearance_m
@@ -78,11 +114,11 @@ class RobotDynamics:
     (rubber on concrete is about 0.7-0.9); beyond it the wheel slips.
     """
 
-    mass_kg: float = 9.0
-    max_wheel_speed_m_s: float = 1.2         # rim speed, either wheel
-    max_wheel_accel_m_s2: float = 1.0        # rim acceleration, either wheel
-    tyre_friction: float = 0.8
-    gravity_m_s2: float = 9.81
+    mass_kg: float = _p(9.0, "kg", DATASHEET)
+    max_wheel_speed_m_s: float = _p(1.2, "m/s", DATASHEET + " (top speed)")         # rim speed, either wheel
+    max_wheel_accel_m_s2: float = _p(1.0, "m/s²", "ours: ARIA's motion defaults (0.3 m/s², 100 deg/s²) rounded up")
+    tyre_friction: float = _p(0.8, "–", "rubber on concrete, about 0.7 to 0.9")
+    gravity_m_s2: float = _p(9.81, "m/s²", "standard gravity")
 
     def __post_init__(self):
         _check(self, positive=("mass_kg", "max_wheel_speed_m_s", "max_wheel_accel_m_s2", "tyre_friction",
@@ -97,8 +133,8 @@ class SimConfig:
     scenes); results do not change materially at 1/120 s (a test checks it).
     """
 
-    dt_s: float = 1 / 60
-    max_time_s: float = 300.0                # a run that has not parked by then has failed
+    dt_s: float = _p(1 / 60, "s", "CoppeliaSim's default simulation step; checked at a finer step below")
+    max_time_s: float = _p(300.0, "s", "ours: a run that has not parked by then has failed")
 
     def __post_init__(self):
         _number(self, "dt_s", high=0.1)
@@ -116,33 +152,42 @@ class PIDGains:
         _check(self, positive=("integral_limit",), non_negative=("kp", "ki", "kd"))
 
 
+def _gains(default: PIDGains, units: dict, source: str, sources: dict | None = None):
+    """A PID field: ``units`` and ``sources`` name each gain's unit and source (default: ``source``)."""
+    return field(default=default, metadata={"unit": units, "source": source, "sources": sources or {}})
+
+
+_TUNED = "tuned in this chapter (sweep below)"
+
+
 @dataclass(frozen=True)
 class ControlConfig:
     """Gains and speeds of the path follower and the manoeuvres (tuned in the book)."""
 
     # Heading loop: heading error (rad) -> turn rate (rad/s).
-    heading: PIDGains = PIDGains(kp=4.0, ki=0.0, kd=0.15)
+    heading: PIDGains = _gains(PIDGains(kp=4.0, ki=0.0, kd=0.15),
+                               {"kp": "1/s", "ki": "1/s²", "kd": "–", "integral_limit": "rad·s"},
+                               OURS, {"kp": _TUNED, "kd": _TUNED})
     # Speed loop: distance still to go along the segment (m) -> speed (m/s).
-    speed: PIDGains = PIDGains(kp=1.5, ki=0.0, kd=0.0)
+    speed: PIDGains = _gains(PIDGains(kp=1.5, ki=0.0, kd=0.0),
+                             {"kp": "1/s", "ki": "1/s²", "kd": "–", "integral_limit": "m·s"}, OURS)
     # The controller runs at a fixed rate, whatever the physics step: ARIA, the Pioneer's own
     # control library, cycles at 10 Hz; 20 Hz keeps the look-ahead well sampled at cruise speed.
-    rate_hz: float = 20.0
-    cruise_speed_m_s: float = 0.4
-    manoeuvre_speed_m_s: float = 0.2
-    max_turn_rate_rad_s: float = 1.5
+    rate_hz: float = _p(20.0, "Hz", "ours: ARIA cycles at 10 Hz; 20 Hz samples the look-ahead finely enough")
+    cruise_speed_m_s: float = _p(0.4, "m/s")
+    manoeuvre_speed_m_s: float = _p(0.2, "m/s")
+    max_turn_rate_rad_s: float = _p(1.5, "rad/s")
     # Below the robot's own 1.0 m/s^2, so that the commanded speed is the speed driven and a
     # turn-rate cap of |v| / radius really bounds the radius.
-    max_accel_m_s2: float = 0.8
-    lookahead_m: float = 0.12
-    position_tolerance_m: float = 0.005
-    heading_tolerance_rad: float = 0.5 * 3.141592653589793 / 180
+    max_accel_m_s2: float = _p(0.8, "m/s²", "ours: below the wheels' limit, so the commanded speed is the speed driven")
+    lookahead_m: float = _p(0.12, "m")
+    position_tolerance_m: float = _p(0.005, "m")
+    heading_tolerance_rad: float = _p(0.5 * 3.141592653589793 / 180, "rad")
 
     def __post_init__(self):
         _check(self, positive=("rate_hz", "cruise_speed_m_s", "manoeuvre_speed_m_s", "max_turn_rate_rad_s",
                                "max_accel_m_s2", "lookahead_m", "position_tolerance_m", "heading_tolerance_rad"))
-        for name in ("heading", "speed"):
-            if not isinstance(getattr(self, name), PIDGains):
-                raise ValueError(f"ControlConfig.{name} must be PIDGains; got {getattr(self, name)!r}")
+        _parts(self, {"heading": PIDGains, "speed": PIDGains})
 
 
 @dataclass(frozen=True)
@@ -152,17 +197,22 @@ class ManoeuvreConfig:
     ``min_turn_radius_m = 0`` lets the Pioneer turn on the spot, as the real
     robot (and the paper's VREP model) can; a positive radius restricts it to
     car-like arcs, the manoeuvres of the self-parking cars that motivate the
-    paper. ``preference`` is the way of parking a perpendicular slot.
+    paper. The way of parking a perpendicular slot is the mission's choice
+    (:func:`parking.run_scenario`'s ``way``), not the manoeuvre's.
     """
 
-    min_turn_radius_m: float = 0.0
-    preference: str = "forward"
-    lead_in_m: float = 0.3                   # straight run before an arc, to settle the heading
+    min_turn_radius_m: float = _p(0.0, "m", "the Pioneer turns on the spot (car-like radii compared below)")
+    lead_in_m: float = _p(0.3, "m")          # straight run before an arc, to settle the heading
+    # The parallel S when the robot may turn on the spot: the radius of its two arcs, how far
+    # out from the slot's mouth the robot stops before reversing in, and how far behind the
+    # slot's centre the S ends (the robot then pulls forward to the centre).
+    parallel_arc_radius_m: float = _p(0.5, "m")
+    parallel_offset_m: float = _p(0.34, "m")
+    parallel_settle_m: float = _p(0.1, "m")
 
     def __post_init__(self):
-        _check(self, non_negative=("min_turn_radius_m", "lead_in_m"))
-        if self.preference not in ("forward", "backward"):
-            raise ValueError(f"ManoeuvreConfig.preference must be 'forward' or 'backward'; got {self.preference!r}")
+        _check(self, positive=("parallel_arc_radius_m",),
+               non_negative=("min_turn_radius_m", "lead_in_m", "parallel_offset_m", "parallel_settle_m"))
 
 
 @dataclass(frozen=True)
@@ -179,15 +229,18 @@ class SafetyConfig:
     stop is final and the mission deals with it.
     """
 
-    sonar: bool = True
-    hold_s: float = 1.5
-    cone_deg: float = 30.0
-    margin_m: float = 0.06
-    brake_decel_m_s2: float = 0.8
-    max_range_m: float = 1.0
+    sonar: bool = _p(True)
+    hold_s: float = _p(1.5, "s")
+    cone_deg: float = _p(30.0, "deg")
+    margin_m: float = _p(0.06, "m")
+    brake_decel_m_s2: float = _p(0.8, "m/s²")
+    max_range_m: float = _p(1.0, "m")
 
     def __post_init__(self):
         _check(self, positive=("brake_decel_m_s2", "max_range_m"), non_negative=("hold_s", "cone_deg", "margin_m"))
+
+
+_POSE_KNOWN = "the paper assumes the pose is known"
 
 
 @dataclass(frozen=True)
@@ -200,27 +253,17 @@ class MissionConfig:
     control: ControlConfig = ControlConfig()
     manoeuvre: ManoeuvreConfig = ManoeuvreConfig()
     planner: PlannerConfig = PlannerConfig()
-    heuristic: str = "diagonal"
-    connectivity: int = 8
-    algorithm: str = "astar"
-    weight_data: float = 0.1                 # Eq. 6, the paper's value
-    weight_smooth: float = 0.65              # Eq. 7, the paper's value
-    gps_sigma_m: float = 0.0
-    gyro_sigma_rad: float = 0.0
+    gps_sigma_m: float = _p(0.0, "m", _POSE_KNOWN)
+    gyro_sigma_rad: float = _p(0.0, "rad", _POSE_KNOWN)
     # Relative Gaussian noise on each wheel's speed command (0.02: 2 %), fresh every control step.
-    wheel_speed_sigma: float = 0.0
+    wheel_speed_sigma: float = _p(0.0)
     safety: SafetyConfig = SafetyConfig()
     # Success: the whole footprint in the slot and the pose this close to the target.
-    max_position_error_m: float = 0.05
-    max_heading_error_deg: float = 5.0
+    max_position_error_m: float = _p(0.05, "m", "ours: success tolerance")
+    max_heading_error_deg: float = _p(5.0, "deg", "ours: success tolerance")
 
     def __post_init__(self):
         _check(self, positive=("max_position_error_m", "max_heading_error_deg"),
-               non_negative=("weight_data", "weight_smooth", "gps_sigma_m", "gyro_sigma_rad", "wheel_speed_sigma"))
-        if self.connectivity not in (4, 8) or isinstance(self.connectivity, bool):
-            raise ValueError(f"MissionConfig.connectivity must be 4 or 8; got {self.connectivity!r}")
-        parts = dict(robot=Pioneer3DX, dynamics=RobotDynamics, sim=SimConfig, control=ControlConfig,
-                     manoeuvre=ManoeuvreConfig, planner=PlannerConfig, safety=SafetyConfig)
-        for name, cls in parts.items():
-            if not isinstance(getattr(self, name), cls):
-                raise ValueError(f"MissionConfig.{name} must be a {cls.__name__}; got {getattr(self, name)!r}")
+               non_negative=("gps_sigma_m", "gyro_sigma_rad", "wheel_speed_sigma"))
+        _parts(self, dict(robot=Pioneer3DX, dynamics=RobotDynamics, sim=SimConfig, control=ControlConfig,
+                          manoeuvre=ManoeuvreConfig, planner=PlannerConfig, safety=SafetyConfig))

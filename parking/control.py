@@ -5,11 +5,8 @@ controller". This module knows nothing of pymunk: it turns a measured pose
 into a command (v, omega), which :func:`parking.robot.wheel_speeds` turns into
 wheel speeds.
 
-A route is a list of segments, each either
-
-* :class:`Drive`: follow a polyline forward (``direction=+1``) or in reverse
-  (``-1``) and stop at its end, or
-* :class:`Turn`: turn on the spot to a heading.
+A route is a list of segments (:mod:`parking.route`): :class:`Drive` follows
+a polyline forward or in reverse, :class:`Turn` turns on the spot.
 
 Two loops act on a :class:`Drive`. The heading loop is a PID on the angle
 between the robot's direction of travel and a look-ahead point on the
@@ -26,17 +23,11 @@ spot.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from .config import ControlConfig, PIDGains
-
-
-def wrap_angle(angle_rad: float) -> float:
-    """The angle in (-pi, pi]."""
-    a = math.remainder(angle_rad, 2 * math.pi)
-    return math.pi if a == -math.pi else a
+from .geometry import wrap_angle
+from .route import Drive, Turn, resample
 
 
 class PID:
@@ -57,48 +48,6 @@ class PID:
         self._last_error = error
         out = g.kp * error + g.ki * self.integral + g.kd * derivative
         return min(max(out, -self.output_limit), self.output_limit)
-
-
-@dataclass(frozen=True)
-class Drive:
-    """Follow ``points`` ((N, 2) metres, N >= 2) forward (+1) or in reverse (-1), stopping at the end.
-
-    ``speed_m_s`` caps the speed on this segment (None: the manoeuvre speed).
-    """
-
-    points: np.ndarray
-    direction: int = 1
-    speed_m_s: float | None = None
-    name: str = "drive"
-
-    def __post_init__(self):
-        pts = np.asarray(self.points, dtype=float)
-        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
-            raise ValueError(f"{self.name}: points must be a finite (N, 2) array with N >= 2")
-        if self.direction not in (1, -1):
-            raise ValueError(f"{self.name}: direction must be +1 or -1; got {self.direction}")
-        object.__setattr__(self, "points", pts)
-
-
-@dataclass(frozen=True)
-class Turn:
-    """Turn on the spot to ``heading_rad``."""
-
-    heading_rad: float
-    name: str = "turn"
-
-
-def resample(points: np.ndarray, spacing_m: float) -> np.ndarray:
-    """The polyline with points every ``spacing_m`` along it (ends kept), duplicates removed."""
-    pts = np.asarray(points, dtype=float)
-    keep = np.r_[True, np.hypot(*np.diff(pts, axis=0).T) > 1e-12]
-    pts = pts[keep]
-    if len(pts) < 2:
-        return pts
-    s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(pts, axis=0).T))]
-    n = max(int(math.ceil(s[-1] / spacing_m)), 1)
-    t = np.linspace(0.0, s[-1], n + 1)
-    return np.column_stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])])
 
 
 class _Track:

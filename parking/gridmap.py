@@ -32,35 +32,12 @@ from types import MappingProxyType
 import cv2
 import numpy as np
 
-from .astar import Plan, path_length
-from .astar import plan as plan_cells
-from .smoothing import SmoothResult, smooth_report
 
 PAPER_M_PER_PX = 0.01075269  # Eq. 8 scaling factor
 PAPER_OFFSET_M = 2.74  # Eq. 8 offset
 PAPER_PX_PER_M = 93.0  # Eq. 9 scaling factor
 PAPER_EQ9_OFFSET_PX = 256.0  # Eq. 9 offset as printed (the exact inverse of Eq. 8 gives 254.82)
 PAPER_RESOLUTION_PX = 512
-
-
-@dataclass(frozen=True, eq=False)
-class WorldPlan:
-    """A plan between two points in metres (see :meth:`GridMap.plan`).
-
-    ``cells`` is the grid search's :class:`~parking.astar.Plan`; ``path_m`` its
-    cells' centres as (x, y) metres; ``smoothed`` the smoother's report (in
-    cells) and ``smoothed_m`` the smoothed path in metres, when asked for.
-    """
-
-    cells: Plan
-    path_m: np.ndarray
-    length_m: float
-    smoothed: SmoothResult | None = None
-    smoothed_m: np.ndarray | None = None
-
-    @property
-    def found(self) -> bool:
-        return self.cells.found
 
 
 def _points(values, name: str) -> tuple[np.ndarray, bool]:
@@ -149,41 +126,6 @@ class GridMap:
             raise ValueError(f"pixels must lie on the {h} x {w} grid")
         out = dist_px[cells[:, 0], cells[:, 1]].astype(float) * self.m_per_px
         return out[0] if single else out
-
-    def plan(self, start, goal, heuristic: str = "diagonal", connectivity: int = 8, smooth: bool = False,
-             weight_data: float = 0.1, weight_smooth: float = 0.65, algorithm: str = "astar") -> WorldPlan:
-        """A* between two points in metres, (x, y) or poses (x, y, heading).
-
-        The points are mapped to cells with Eq. 9 (:meth:`to_pixel`), the path
-        back to metres with Eq. 8. ``algorithm="jps"`` (8-connected only) finds
-        the same optimal path with jump point search, faster. With ``smooth=True`` the path is also smoothed
-        (Eq. 6-7) so that it stays collision-free on this grid. A start or goal
-        off the view or on an obstacle raises ``ValueError`` naming it; an
-        unreachable goal gives ``found == False``.
-        """
-        cells = []
-        for name, point in (("start", start), ("goal", goal)):
-            try:
-                xy = np.asarray(point, dtype=float).ravel()
-            except (TypeError, ValueError, OverflowError):
-                raise ValueError(f"{name} must be (x, y) or (x, y, heading) in metres; got {point!r}") from None
-            if xy.size not in (2, 3) or not np.all(np.isfinite(xy)):
-                raise ValueError(f"{name} must be (x, y) or (x, y, heading) in metres; got {point!r}")
-            try:
-                cell = self.cell(xy[:2])
-            except ValueError as exc:
-                raise ValueError(f"{name}: {exc}") from None
-            if self.occupancy[cell]:
-                raise ValueError(f"{name} ({xy[0]:g}, {xy[1]:g}) m lies on an obstacle (cell {cell}) of the grid")
-            cells.append(cell)
-        result = plan_cells(self.occupancy, cells[0], cells[1], heuristic=heuristic, connectivity=connectivity,
-                            algorithm=algorithm)
-        path_m = self.to_world(result.path) if result.found else np.zeros((0, 2))
-        length_m = path_length(result.path) * self.m_per_px if result.found else float("inf")
-        if not (smooth and result.found):
-            return WorldPlan(result, path_m, length_m)
-        report = smooth_report(result.path, weight_data=weight_data, weight_smooth=weight_smooth, grid=self.occupancy)
-        return WorldPlan(result, path_m, length_m, report, self.to_world(report.path))
 
     def inflate(self, radius_m: float) -> GridMap:
         """Grow obstacles by ``radius_m``: configuration space for a disc robot.

@@ -31,21 +31,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import ManoeuvreConfig
-from .control import Drive, Turn
-from .scene import SIDES, Pose, Slot
-
-STYLES = ("forward", "backward", "parallel")
-# Arc radius of the parallel S when the robot may turn on the spot, and how far
-# from the slot's mouth (m) it stops before reversing in.
-PARALLEL_ARC_RADIUS_M = 0.5
-PARALLEL_OFFSET_M = 0.34
-PARALLEL_SETTLE_M = 0.1
+from .geometry import wrap_angle
+from .route import Drive, Turn
+from .scene import SIDES, WAYS, Pose, Slot
 
 
 @dataclass(frozen=True)
 class Manoeuvre:
     slot: int
-    style: str
+    way: str                     # forward, backward or parallel
     entry: Pose                  # where the planned path must end (the planner's goal)
     segments: tuple              # Drive and Turn segments from entry to target
     target: Pose                 # the slot's target pose
@@ -84,33 +78,33 @@ def _s_curve(start, t, u, lateral_m: float, radius_m: float) -> tuple[np.ndarray
     return pts, 2.0 * radius_m * math.sin(phi)
 
 
-def plan_manoeuvre(slot: Slot, style: str, config: ManoeuvreConfig = ManoeuvreConfig()) -> Manoeuvre:
-    """The entry pose and segments that park in ``slot`` the way ``style`` says."""
-    if style not in STYLES:
-        raise ValueError(f"unknown way of parking {style!r}; choose from {', '.join(STYLES)}")
-    if style not in slot.ways_of_parking:
+def plan_manoeuvre(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig()) -> Manoeuvre:
+    """The entry pose and segments that park in ``slot`` the way ``way`` says."""
+    if way not in WAYS:
+        raise ValueError(f"unknown way of parking {way!r}; choose from {', '.join(WAYS)}")
+    if way not in slot.ways_of_parking:
         raise ValueError(f"slot {slot.number} is {slot.kind}: it can be parked {' or '.join(slot.ways_of_parking)}, "
-                         f"not {style}")
+                         f"not {way}")
     radius = config.min_turn_radius_m
     if not (math.isfinite(radius) and radius >= 0):
         raise ValueError(f"min_turn_radius_m must be a finite number >= 0; got {radius}")
     n = np.array(SIDES[slot.opening], dtype=float)        # out of the slot, into the aisle
     t = np.array(SIDES[slot.travel], dtype=float)         # along the aisle, the way the robot drives
     u = -n                                                # into the slot
-    target = slot.poses[style]
+    target = slot.poses[way]
     centre = np.array([target.x_m, target.y_m])
     approach = np.array([slot.approach.x_m, slot.approach.y_m])
     travel_heading = math.atan2(t[1], t[0])
     into_heading = math.atan2(u[1], u[0])
     depth_to_centre = float((approach - centre) @ n)      # aisle centre line to slot centre
 
-    if style in ("forward", "backward"):
-        sign = 1 if style == "forward" else -1
+    if way in ("forward", "backward"):
+        sign = 1 if way == "forward" else -1
         if radius == 0:
-            heading = into_heading if style == "forward" else wrap(into_heading + math.pi)
-            segments = (Turn(heading, "turn to the slot"), Drive(np.vstack([approach, centre]), sign, name=f"{style} in"),
+            heading = into_heading if way == "forward" else wrap_angle(into_heading + math.pi)
+            segments = (Turn(heading, "turn to the slot"), Drive(np.vstack([approach, centre]), sign, name=f"{way} in"),
                         Turn(target.heading_rad, "square up"))
-            return Manoeuvre(slot.number, style, Pose(*approach, travel_heading), segments, target)
+            return Manoeuvre(slot.number, way, Pose(*approach, travel_heading), segments, target)
         if radius > depth_to_centre:
             raise ValueError(f"min_turn_radius_m {radius} m exceeds the {depth_to_centre:.3f} m from the aisle's "
                              f"centre line to slot {slot.number}'s centre")
@@ -122,18 +116,18 @@ def plan_manoeuvre(slot: Slot, style: str, config: ManoeuvreConfig = ManoeuvreCo
         sweep = math.copysign(math.pi / 2, _cross(sign * t, u))
         arc = _arc(c, radius, a0, sweep)
         points = np.vstack([entry, arc, centre])
-        segments = (Drive(points, sign, name=f"{style} in"),)
-        return Manoeuvre(slot.number, style, Pose(*entry, travel_heading), segments, target)
+        segments = (Drive(points, sign, name=f"{way} in"),)
+        return Manoeuvre(slot.number, way, Pose(*entry, travel_heading), segments, target)
 
-    # Parallel: stop beyond the slot, PARALLEL_OFFSET_M out from its mouth, then reverse along an S.
+    # Parallel: stop beyond the slot, parallel_offset_m out from its mouth, then reverse along an S.
     half_depth = abs(float(np.ptp(slot.polygon_m, axis=0) @ n)) / 2
-    lateral = PARALLEL_OFFSET_M + half_depth
-    arc_radius = max(radius, PARALLEL_ARC_RADIUS_M)
+    lateral = config.parallel_offset_m + half_depth
+    arc_radius = max(radius, config.parallel_arc_radius_m)
     if lateral > 2 * arc_radius:
         raise ValueError(f"slot {slot.number}: an S with {arc_radius} m arcs cannot shift the robot {lateral:.3f} m")
     # The S ends a little behind the centre; pulling forward to the centre then straightens the robot,
     # as a driver does after reversing in.
-    settle = PARALLEL_SETTLE_M
+    settle = config.parallel_settle_m
     start_guess = centre + lateral * n
     s_points, length_along = _s_curve(start_guess, t, u, lateral, arc_radius)
     shift = (length_along - settle) * t
@@ -142,8 +136,4 @@ def plan_manoeuvre(slot: Slot, style: str, config: ManoeuvreConfig = ManoeuvreCo
     segments = [Drive(s_points, -1, name="parallel in"), Drive(np.vstack([s_points[-1], centre]), 1, name="pull forward")]
     if radius == 0:
         segments = [Turn(travel_heading, "line up")] + segments + [Turn(target.heading_rad, "square up")]
-    return Manoeuvre(slot.number, style, Pose(*start, travel_heading), tuple(segments), target)
-
-
-def wrap(angle_rad: float) -> float:
-    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
+    return Manoeuvre(slot.number, way, Pose(*start, travel_heading), tuple(segments), target)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .geometry import wrap_angle
 from .gridmap import PAPER_M_PER_PX
 
 TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s", "error_to_goal_m", "segment")
@@ -41,7 +42,7 @@ class Metrics:
     braking_j: float
     final_position_error_m: float
     final_heading_error_deg: float
-    collisions: int
+    contacts: int                # touches of a wall or a parked car
     line_crossings: int
 
 
@@ -81,11 +82,11 @@ def eq10_eq11(t_s: np.ndarray, xy: np.ndarray, step_m: float = PAPER_M_PER_PX) -
 
 
 def heading_error_deg(theta_rad: float, target_rad: float) -> float:
-    return abs(math.degrees(math.atan2(math.sin(theta_rad - target_rad), math.cos(theta_rad - target_rad))))
+    return abs(math.degrees(wrap_angle(theta_rad - target_rad)))
 
 
 def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, braking_j: float,
-            collisions: int, line_crossings: int) -> Metrics:
+            contacts: int, line_crossings: int) -> Metrics:
     """The metrics of one run from its trajectory and what the world counted."""
     xy = trajectory[["x_m", "y_m"]].to_numpy()
     t = trajectory["t_s"].to_numpy()
@@ -102,7 +103,7 @@ def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, bra
         braking_j=braking_j,
         final_position_error_m=math.hypot(last.x_m - target.x_m, last.y_m - target.y_m),
         final_heading_error_deg=heading_error_deg(last.theta_rad, target.heading_rad),
-        collisions=collisions,
+        contacts=contacts,
         line_crossings=line_crossings,
     )
 

@@ -3,41 +3,40 @@
 1. Read the IR ray of every slot (:class:`parking.sensors.SlotRays`); the
    mission learns occupancy from the rays alone.
 2. Choose the free slot with the lowest number, "closer to the entrance", and
-   the way of parking its kind allows: forward or backward (by preference) for
-   a perpendicular slot, parallel otherwise. A full lot is reported.
-3. Photograph the lot from above, threshold the image into an occupancy grid
-   (Section 3.1), grow its obstacles by the robot's swing radius plus a
-   margin, and plan with A* (Section 2) from the robot's pose to the
-   manoeuvre's entry pose; smooth the path (Eq. 6-7) keeping it off
-   obstacles. The wall clock of A* plus smoothing is the PGT.
-4. Follow the path and the manoeuvre under PID control in the physics world,
+   the way of parking its kind allows: forward or backward (the caller's
+   choice) for a perpendicular slot, parallel otherwise. A full lot is reported.
+3. Plan from the robot's pose to the manoeuvre's entry pose in configuration
+   space and smooth the path (:mod:`parking.planner`); the wall clock of A*
+   plus smoothing is the PGT.
+4. Drive the path and the manoeuvre in the physics world (:mod:`parking.closedloop`),
    reading the pose from GPS and gyroscope, until the route is done or time
-   runs out.
+   runs out, and judge the result (:func:`judge`).
 
-:func:`park` does steps 3-4 for a given slot; :func:`run_scenario` does all of them.
+This module only wires those pieces together. :func:`park` does steps 3-4 for
+a given slot; :func:`run_scenario` does all of them.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import pandas as pd
 
 from . import metrics as metrics_
+from .closedloop import Leg, back_out, drive_route
 from .config import MissionConfig
-from .control import Drive, Follower
-from .gridmap import GridMap, WorldPlan
-from .manoeuvres import STYLES, Manoeuvre, plan_manoeuvre
-from .robot import footprint_world, wheel_speeds
-from .scene import Lot, Pose, Slot, load_lot
+from .control import Follower
+from .manoeuvres import Manoeuvre, plan_manoeuvre
+from .planner import WorldPlan, cspace, plan_route, warm_kernels
+from .robot import footprint_world
+from .route import Drive
+from .scene import WAYS, Lot, Pose, Slot, load_lot
 from .sensors import PoseSensor, SlotRays, SonarRing
 from .sim import Contact, World
-from .topview import render_topview, threshold
 
-PERPENDICULAR_STYLES = ("forward", "backward")
+PERPENDICULAR_WAYS = ("forward", "backward")
 
 
 class LotFull(Exception):
@@ -49,7 +48,7 @@ class ParkingRun:
     """One parking: what was asked, what happened and what it measured."""
 
     slot: int
-    style: str
+    way: str
     success: bool
     failure: str                      # "" on success, otherwise why not
     metrics: metrics_.Metrics
@@ -72,7 +71,7 @@ class ParkingRun:
 
     def summary(self) -> dict:
         """The run as one flat dict: what the command line's --json prints."""
-        out = {"slot": self.slot, "style": self.style, "success": self.success, "failure": self.failure,
+        out = {"slot": self.slot, "way": self.way, "success": self.success, "failure": self.failure,
                "occupied": list(self.occupied), "seed": self.seed}
         out.update(asdict(self.metrics))
         out["emergency_stop"] = self.emergency_stop
@@ -85,22 +84,25 @@ class ScenarioResult:
     free: tuple[int, ...]
     readings: dict[int, bool]             # what the rays reported (after any injected fault)
     slot: int | None
-    style: str | None
+    way: str | None
     run: ParkingRun | None                # the last attempt
     attempts: list = field(default_factory=list)       # every attempt, in order
     found_occupied: list = field(default_factory=list) # slots the rays called free but the sonar found taken
     full: str = ""                        # why there was nowhere to park, when there was not
 
 
-def choose_slot(lot: Lot, readings: dict[int, bool], preference: str = "forward") -> tuple[int, str]:
-    """The free slot with the lowest number and its way of parking; :class:`LotFull` if none is free."""
-    if preference not in PERPENDICULAR_STYLES:
-        raise ValueError(f"preference must be forward or backward; got {preference!r}")
+def choose_slot(lot: Lot, readings: dict[int, bool], way: str = "forward") -> tuple[int, str]:
+    """The free slot with the lowest number and its way of parking; :class:`LotFull` if none is free.
+
+    ``way`` is how to park a perpendicular slot (forward or backward); a parallel slot is parked parallel.
+    """
+    if way not in PERPENDICULAR_WAYS:
+        raise ValueError(f"way must be forward or backward; got {way!r}")
     free = sorted(n for n, taken in readings.items() if not taken)
     if not free:
         raise LotFull(f"lot {lot.name!r} is full: all {len(readings)} slot sensors report a car")
     slot = lot.slot(free[0])
-    return slot.number, (preference if slot.kind == "perpendicular" else "parallel")
+    return slot.number, (way if slot.kind == "perpendicular" else "parallel")
 
 
 def _slot(lot: Lot, number) -> Slot:
@@ -110,7 +112,7 @@ def _slot(lot: Lot, number) -> Slot:
     return lot.slot(int(number))
 
 
-def _slot_numbers(lot: Lot, values, what: str) -> tuple[int, ...]:
+def slot_numbers(lot: Lot, values, what: str) -> tuple[int, ...]:
     """Validated, sorted, distinct slot numbers; ValueError naming ``what`` and the bad entry otherwise."""
     if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
         raise ValueError(f"{what} must be a list of slot numbers; got {values!r}")
@@ -125,46 +127,29 @@ def _slot_numbers(lot: Lot, values, what: str) -> tuple[int, ...]:
     return tuple(sorted(out))
 
 
-def _cspace(lot: Lot, occupied, config: MissionConfig) -> GridMap:
-    grid = threshold(render_topview(lot, occupied=list(occupied)))
-    return grid.inflate(config.planner.inflation_radius_m(config.robot))
-
-
-_WARM = False
-
-
-def _warm_kernels() -> None:
-    """Load (or compile) the numba kernels once, so that PGT measures planning, not compilation."""
-    global _WARM
-    if not _WARM:
-        tiny = GridMap(np.zeros((8, 8), dtype=np.uint8))
-        for algorithm in ("astar", "jps"):
-            tiny.plan(tiny.to_world((1, 1)), tiny.to_world((6, 5)), smooth=True, algorithm=algorithm)
-        _WARM = True
-
-
-def park(lot: Lot | str, slot: int, style: str, occupied=(), seed: int = 0,
+def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
          config: MissionConfig = MissionConfig(), start_pose: Pose | None = None) -> ParkingRun:
-    """Plan from the entrance (or ``start_pose``) and park in ``slot`` the way ``style`` says.
+    """Plan from the entrance (or ``start_pose``) and park in ``slot`` the way ``way`` says.
 
     ``occupied`` slots hold parked cars; the target slot must not be one of
     them. ``seed`` drives the sensor noise, if the configuration has any.
     """
     lot = load_lot(lot) if not isinstance(lot, Lot) else lot
     target_slot = _slot(lot, slot)
-    occupied = _slot_numbers(lot, occupied, "occupied")
+    occupied = slot_numbers(lot, occupied, "occupied")
     if target_slot.number in occupied:
         raise ValueError(f"slot {target_slot.number} is occupied; it cannot be parked in")
-    manoeuvre = plan_manoeuvre(target_slot, style, config.manoeuvre)
+    manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre)
     world = World(lot, occupied, start_pose, config.robot, config.dynamics, config.sim)
     return _drive(world, target_slot, manoeuvre, seed, config)
 
 
-def run_scenario(lot: Lot | str, free, preference: str = "forward", seed: int = 0,
+def run_scenario(lot: Lot | str, free, way: str = "forward", seed: int = 0,
                  config: MissionConfig = MissionConfig(), ray_faults: dict | None = None,
                  start_pose: Pose | None = None) -> ScenarioResult:
     """The paper's scenarios: cars in every slot but ``free``; the mission chooses where to park.
 
+    ``way`` is how a perpendicular slot is parked (forward or backward).
     ``ray_faults`` maps slot numbers to what their ray wrongly reports
     (``{5: False}``: slot 5's ray says free whatever stands there). When the
     robot then finds a car in the slot it chose, the sonar stops it; it backs
@@ -172,9 +157,9 @@ def run_scenario(lot: Lot | str, free, preference: str = "forward", seed: int = 
     gives a result with ``slot = None`` and no run.
     """
     lot = load_lot(lot) if not isinstance(lot, Lot) else lot
-    free = _slot_numbers(lot, free, "free")
+    free = slot_numbers(lot, free, "free")
     ray_faults = dict(ray_faults or {})
-    _slot_numbers(lot, ray_faults, "ray_faults")
+    slot_numbers(lot, ray_faults, "ray_faults")
     faults = {int(n): bool(v) for n, v in ray_faults.items()}
     occupied = [s.number for s in lot.slots if s.number not in free]
     world = World(lot, occupied, start_pose, config.robot, config.dynamics, config.sim)
@@ -185,18 +170,18 @@ def run_scenario(lot: Lot | str, free, preference: str = "forward", seed: int = 
     while True:
         known = {n: (taken or n in found) for n, taken in readings.items()}
         try:
-            number, style = choose_slot(lot, known, preference)
+            number, chosen_way = choose_slot(lot, known, way)
         except LotFull as exc:
             last = attempts[-1] if attempts else None
             return ScenarioResult(free, readings, None, None, last, attempts, found, str(exc))
-        manoeuvre = plan_manoeuvre(lot.slot(number), style, config.manoeuvre)
+        manoeuvre = plan_manoeuvre(lot.slot(number), chosen_way, config.manoeuvre)
         run = _drive(world, lot.slot(number), manoeuvre, base_seed + [len(attempts)], config)
         attempts.append(run)
         if not (run.emergency_stop and run.stopped_in_segment >= 1):
-            return ScenarioResult(free, readings, number, style, run, attempts, found)
+            return ScenarioResult(free, readings, number, chosen_way, run, attempts, found)
         # Stopped inside the manoeuvre: something stands in the slot the rays called free.
         found.append(number)
-        _retreat(world, run, config, base_seed + [len(attempts), 1])
+        back_out(world, run, config, base_seed + [len(attempts), 1])
 
 
 def footprint_inside(slot: Slot, pose, config: MissionConfig = MissionConfig()) -> bool:
@@ -206,113 +191,15 @@ def footprint_inside(slot: Slot, pose, config: MissionConfig = MissionConfig()) 
     return bool(np.all((pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)))
 
 
-@dataclass
-class _Leg:
-    """What one stretch of driving recorded."""
+def judge(slot: Slot, final_pose, metrics: metrics_.Metrics, leg: Leg, follower: Follower,
+          contacts: list[Contact], config: MissionConfig) -> list[str]:
+    """Why a parking failed, one reason an entry; empty when it succeeded.
 
-    rows: list
-    done: bool
-    emergency_stop: str
-    wall_s: float
-
-
-def _simulate(world: World, follower: Follower, sensor: PoseSensor, config: MissionConfig, target: Pose,
-              rng: np.random.Generator, sonar: SonarRing | None) -> _Leg:
-    """Step the world under the follower until the route is done and the robot rests, or the sonar stops it."""
-    robot = world.robot
-    dt = config.sim.dt_s
-    # The controller's period, a whole number of physics steps (at least one).
-    every = max(1, round(1.0 / (config.control.rate_hz * dt)))
-    control_dt = every * dt
-    max_steps = int(math.ceil(config.sim.max_time_s / dt))
-    safety, wheel_sigma = config.safety, config.wheel_speed_sigma
-    tx, ty = target.x_m, target.y_m
-    rows = []
-    append = rows.append
-    settle = 0
-    left = right = 0.0
-    stop = ""
-    blocked_since = None
-    t_wall = time.perf_counter()
-    for step in range(max_steps):
-        x, y, theta = robot.pose
-        vel = robot.body.velocity
-        v = vel.x * math.cos(theta) + vel.y * math.sin(theta)
-        omega = robot.body.angular_velocity
-        append((world.time_s, x, y, theta, v, omega, math.hypot(x - tx, y - ty), follower.index))
-        if follower.done or stop:
-            # Let the wheels come to rest before the leg ends.
-            if abs(v) < 1e-3 and abs(omega) < 1e-3:
-                settle += 1
-                if settle >= 3:
-                    break
-        if step % every == 0:
-            if stop:
-                v_cmd = omega_cmd = 0.0
-            else:
-                v_cmd, omega_cmd = follower.command(sensor.measure(x, y, theta), control_dt)
-                if sonar is not None and abs(v_cmd) > 1e-9:
-                    speed = max(abs(v), abs(v_cmd))
-                    reach = speed * speed / (2 * safety.brake_decel_m_s2) + safety.margin_m
-                    direction = 1 if v_cmd > 0 else -1
-                    echo = sonar.nearest_ahead(direction, safety.cone_deg)
-                    if echo < reach:
-                        # Hold: no travel towards the echo; a robot that may turn on the spot keeps turning.
-                        v_cmd = 0.0
-                        if config.manoeuvre.min_turn_radius_m > 0:
-                            omega_cmd = 0.0
-                        if blocked_since is None:
-                            blocked_since = world.time_s
-                        elif world.time_s - blocked_since >= safety.hold_s:
-                            stop = (f"sonar: obstacle {echo:.3f} m {'ahead' if direction > 0 else 'behind'} "
-                                    f"at ({x:.2f}, {y:.2f}) m, t = {world.time_s:.2f} s")
-                            omega_cmd = 0.0
-                    else:
-                        blocked_since = None
-            left, right = wheel_speeds(v_cmd, omega_cmd, config.robot)
-            if wheel_sigma > 0:
-                noise = rng.standard_normal(2)
-                left *= 1.0 + wheel_sigma * noise[0]
-                right *= 1.0 + wheel_sigma * noise[1]
-        world.step(left, right)
-    return _Leg(rows, follower.done, stop, time.perf_counter() - t_wall)
-
-
-def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: MissionConfig) -> ParkingRun:
-    _warm_kernels()
-    lot, robot = world.lot, world.robot
-    cspace = _cspace(lot, world.occupied, config)
-    start = robot.pose
-    contacts_before, crossings_before = len(world.log.contacts), world.log.line_crossings
-    energy_before, braking_before = robot.wheels.energy_j, robot.wheels.braking_j
-    t0 = time.perf_counter()
-    route = cspace.plan(start, manoeuvre.entry.as_tuple(), heuristic=config.heuristic,
-                        connectivity=config.connectivity, algorithm=config.algorithm, smooth=True,
-                        weight_data=config.weight_data, weight_smooth=config.weight_smooth)
-    pgt_s = time.perf_counter() - t0
-    target = manoeuvre.target
-    empty = pd.DataFrame({c: [] for c in metrics_.TRAJECTORY_COLUMNS})
-    if not route.found:
-        m = metrics_.Metrics(0.0, 0.0, 0.0, 0.0, 0.0, 1e3 * pgt_s, 0.0, 0.0, math.nan, math.nan, 0, 0)
-        return ParkingRun(slot.number, manoeuvre.style, False, "no path from the start to the slot on the grid", m,
-                          empty, route, manoeuvre, [], (), world.occupied, seed, 0.0, 0.0, config)
-
-    path = np.vstack([np.array(start[:2]), route.smoothed_m[1:]]) if len(route.smoothed_m) > 1 else route.smoothed_m
-    if len(path) < 2:
-        path = np.vstack([start[:2], manoeuvre.entry.as_tuple()[:2]])
-    segments = [Drive(path, 1, config.control.cruise_speed_m_s, "path")] + list(manoeuvre.segments)
-    follower = Follower(segments, config.control, config.manoeuvre.min_turn_radius_m)
-    seeds = np.random.SeedSequence(seed if isinstance(seed, (list, tuple)) else [int(seed)]).spawn(2)
-    sensor = PoseSensor(robot, config.gps_sigma_m, config.gyro_sigma_rad, seeds[0])
-    sonar = SonarRing(world, config.safety.max_range_m) if config.safety.sonar else None
-    sim_start = world.time_s
-    leg = _simulate(world, follower, sensor, config, target, np.random.default_rng(seeds[1]), sonar)
-    trajectory = pd.DataFrame(leg.rows, columns=list(metrics_.TRAJECTORY_COLUMNS))
-    contacts = list(world.log.contacts[contacts_before:])
-    m = metrics_.compute(trajectory, target, pgt_s, robot.wheels.energy_j - energy_before,
-                         robot.wheels.braking_j - braking_before, len(contacts),
-                         world.log.line_crossings - crossings_before)
-    final_pose = robot.pose
+    A parking succeeds when the route was driven to its end without an
+    emergency stop or a contact, the whole footprint ends inside the slot, and
+    the final pose is within ``max_position_error_m`` and ``max_heading_error_deg``
+    of the slot's target pose.
+    """
     failures = []
     if leg.emergency_stop:
         failures.append(f"emergency stop in segment {follower.index} ({follower.segment.name}): {leg.emergency_stop}")
@@ -324,38 +211,50 @@ def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: Mission
                         f"at t = {contacts[0].time_s:.2f} s")
     if not footprint_inside(slot, final_pose, config):
         failures.append("the footprint is not inside the slot")
-    if m.final_position_error_m > config.max_position_error_m:
-        failures.append(f"position error {m.final_position_error_m * 100:.1f} cm")
-    if m.final_heading_error_deg > config.max_heading_error_deg:
-        failures.append(f"heading error {m.final_heading_error_deg:.1f} deg")
-    return ParkingRun(slot.number, manoeuvre.style, not failures, "; ".join(failures), m, trajectory, route,
+    if metrics.final_position_error_m > config.max_position_error_m:
+        failures.append(f"position error {metrics.final_position_error_m * 100:.1f} cm")
+    if metrics.final_heading_error_deg > config.max_heading_error_deg:
+        failures.append(f"heading error {metrics.final_heading_error_deg:.1f} deg")
+    return failures
+
+
+def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: MissionConfig) -> ParkingRun:
+    warm_kernels()
+    lot, robot = world.lot, world.robot
+    grid = cspace(lot, world.occupied, config)
+    start = robot.pose
+    contacts_before, crossings_before = len(world.log.contacts), world.log.line_crossings
+    energy_before, braking_before = robot.wheels.energy_j, robot.wheels.braking_j
+    route = plan_route(grid, start, manoeuvre.entry.as_tuple(), config.planner)
+    target = manoeuvre.target
+    if not route.found:
+        empty = pd.DataFrame({c: [] for c in metrics_.TRAJECTORY_COLUMNS})
+        m = metrics_.Metrics(0.0, 0.0, 0.0, 0.0, 0.0, 1e3 * route.pgt_s, 0.0, 0.0, math.nan, math.nan, 0, 0)
+        return ParkingRun(slot.number, manoeuvre.way, False, "no path from the start to the slot on the grid", m,
+                          empty, route, manoeuvre, [], (), world.occupied, seed, 0.0, 0.0, config)
+
+    path = np.vstack([np.array(start[:2]), route.smoothed_m[1:]]) if len(route.smoothed_m) > 1 else route.smoothed_m
+    if len(path) < 2:
+        path = np.vstack([start[:2], manoeuvre.entry.as_tuple()[:2]])
+    segments = [Drive(path, 1, config.control.cruise_speed_m_s, "path")] + list(manoeuvre.segments)
+    follower = Follower(segments, config.control, config.manoeuvre.min_turn_radius_m)
+    seeds = np.random.SeedSequence(seed if isinstance(seed, (list, tuple)) else [int(seed)]).spawn(2)
+    sensor = PoseSensor(robot, config.gps_sigma_m, config.gyro_sigma_rad, seeds[0])
+    sonar = SonarRing(world, config.safety.max_range_m) if config.safety.sonar else None
+    sim_start = world.time_s
+    leg = drive_route(world, follower, sensor, config, target, np.random.default_rng(seeds[1]), sonar)
+    trajectory = pd.DataFrame(leg.rows, columns=list(metrics_.TRAJECTORY_COLUMNS))
+    contacts = list(world.log.contacts[contacts_before:])
+    m = metrics_.compute(trajectory, target, route.pgt_s, robot.wheels.energy_j - energy_before,
+                         robot.wheels.braking_j - braking_before, len(contacts),
+                         world.log.line_crossings - crossings_before)
+    failures = judge(slot, robot.pose, m, leg, follower, contacts, config)
+    return ParkingRun(slot.number, manoeuvre.way, not failures, "; ".join(failures), m, trajectory, route,
                       manoeuvre, contacts, tuple(sorted(world.log.lines_crossed)), world.occupied, seed,
                       world.time_s - sim_start, leg.wall_s, config, leg.emergency_stop,
                       follower.index if leg.emergency_stop else -1)
 
 
-def _retreat(world: World, run: ParkingRun, config: MissionConfig, seed) -> None:
-    """After an emergency stop inside a manoeuvre, drive back out the way the robot came in.
-
-    The robot retraces the positions it drove since the segment it was stopped
-    in began, in the other direction, which brings it back to where that
-    segment started (in the aisle), a path already known to be free.
-    """
-    traj = run.trajectory
-    segment = run.manoeuvre.segments[run.stopped_in_segment - 1] if run.stopped_in_segment >= 1 else None
-    if not isinstance(segment, Drive):
-        return
-    stretch = traj[traj.segment == run.stopped_in_segment][["x_m", "y_m"]].to_numpy()[::-1]
-    keep = np.r_[True, np.hypot(*np.diff(stretch, axis=0).T) > 1e-4] if len(stretch) > 1 else np.array([True])
-    stretch = stretch[keep]
-    if len(stretch) < 2:
-        return
-    follower = Follower([Drive(stretch, -segment.direction, name="back out")], config.control,
-                        config.manoeuvre.min_turn_radius_m)
-    sensor = PoseSensor(world.robot, config.gps_sigma_m, config.gyro_sigma_rad, seed)
-    _simulate(world, follower, sensor, config, run.manoeuvre.target, np.random.default_rng(seed), None)
-
-
 def table1_pairs(lot: Lot) -> list[tuple[int, str]]:
     """Every (slot, way of parking) pair the lot allows, in slot order: Table 1's 22 rows for the paper lot."""
-    return [(s.number, style) for s in lot.slots for style in STYLES if style in s.ways_of_parking]
+    return [(s.number, way) for s in lot.slots for way in WAYS if way in s.ways_of_parking]

@@ -40,7 +40,7 @@ from .config import MissionConfig
 from .mission import run_scenario
 from .robot import footprint_world
 from .scene import Lot, Pose, load_lot
-from .results import write_text
+from .workflow.results import write_text
 
 # Noise at noise_scale = 1: a decimetre-class indoor positioning system and a MEMS gyro.
 GPS_SIGMA_M = 0.005
@@ -125,12 +125,12 @@ def run_trial(spec: TrialSpec, lot: Lot | str = "paper", config: MissionConfig =
         attempts = result.attempts
         last = result.run
         row.update(
-            lot_full=result.slot is None, slot=result.slot, way=result.style,
+            lot_full=result.slot is None, slot=result.slot, way=result.way,
             found_occupied=",".join(map(str, result.found_occupied)), attempts=len(attempts),
             emergency_stops=sum(1 for a in attempts if a.emergency_stop),
             success=bool(result.slot is not None and last is not None and last.success),
             failure="" if last is None else last.failure,
-            contacts=sum(a.metrics.collisions for a in attempts),
+            contacts=sum(a.metrics.contacts for a in attempts),
             line_crossings=sum(a.metrics.line_crossings for a in attempts),
             final_position_error_m=math.nan if result.slot is None else last.metrics.final_position_error_m,
             final_heading_error_deg=math.nan if result.slot is None else last.metrics.final_heading_error_deg,

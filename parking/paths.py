@@ -14,6 +14,11 @@ RESULTS = DATA / "results"
 BOOK = ROOT / "book"
 FIGURES = BOOK / "generated" / "figures"
 TABLES = BOOK / "generated" / "tables"
+PAPER_TABLE1 = DATA / "paper" / "table1.csv"
+EXPERIMENTS = ROOT / "experiments"
+RUNS_FILE = EXPERIMENTS / "runs.yaml"
+EXECUTED = EXPERIMENTS / "executed"
+MOVINGAI = BENCHMARKS / "movingai"
 
 
 def outputs(root: str | Path = "") -> tuple[Path, Path, Path]:

@@ -66,16 +66,6 @@ def _pixel_axes(ax, title):
         ax.set_title(title)
 
 
-def save(fig, *paths) -> None:
-    """Save a figure as PNG at a fixed DPI to each path (atomically), then close it."""
-    from .results import atomic_path
-
-    for path in paths:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, bbox_inches="tight", metadata={"Software": None})
-    plt.close(fig)
-
-
 # ---------------------------------------------------------------- the physics world and parking runs
 # Scene-frame drawings, in metres (x east, y north), for the chapter "Robot and control".
 
@@ -226,7 +216,7 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(4
         body.set_xy(footprint_world((x[i], y[i], theta[i]), run.config.robot))
         nose.set_data([x[i], x[i] + half * np.cos(theta[i])], [y[i], y[i] + half * np.sin(theta[i])])
         seg = int(tr.segment.iloc[i])
-        label.set_text(f"slot {run.slot}, {run.style}: t = {t[i] - t[0]:4.1f} s, "
+        label.set_text(f"slot {run.slot}, {run.way}: t = {t[i] - t[0]:4.1f} s, "
                        f"{names[seg] if seg < len(names) else 'parked'}")
         return trail, body, nose, label
 

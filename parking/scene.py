@@ -17,11 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .geometry import wrap_angle
 from .paths import SCENES
 
 SLOT_KINDS = ("perpendicular", "parallel")
 # Ways of parking each kind allows (Section 3.2).
 WAYS_OF_PARKING = {"perpendicular": ("forward", "backward"), "parallel": ("parallel",)}
+WAYS = ("forward", "backward", "parallel")
 # Unit vectors of the compass sides, in the scene frame (x east, y north).
 SIDES = {"east": (1.0, 0.0), "north": (0.0, 1.0), "west": (-1.0, 0.0), "south": (0.0, -1.0)}
 # Overlap area (m^2) below which two polygons only touch: slots share edges.
@@ -324,17 +326,13 @@ def _slot(t: _Table, approach_m: float) -> Slot:
     if kind == "perpendicular":
         # Forward: nose first, facing the back of the slot; backward: tail first.
         poses = {
-            "forward": Pose(centre[0], centre[1], _wrap(out_heading + math.pi)),
+            "forward": Pose(centre[0], centre[1], wrap_angle(out_heading + math.pi)),
             "backward": Pose(centre[0], centre[1], out_heading),
         }
     else:
         poses = {"parallel": Pose(centre[0], centre[1], travel_heading)}
     a = mouth + n * approach_m
     return Slot(number, kind, polygon, opening, travel, poses, Pose(a[0], a[1], travel_heading))
-
-
-def _wrap(angle_rad: float) -> float:
-    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
 
 
 def _rect(x0, y0, x1, y1) -> np.ndarray:

@@ -61,6 +61,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .config import PlannerConfig
+
 __all__ = [
     "PAPER_WEIGHT_DATA",
     "PAPER_WEIGHT_SMOOTH",
@@ -76,9 +78,9 @@ __all__ = [
     "is_collision_free",
 ]
 
-#: Paper's weights (Section 2).
-PAPER_WEIGHT_DATA = 0.1
-PAPER_WEIGHT_SMOOTH = 0.65
+#: Paper's weights (Eq. 6-7), written once, in PlannerConfig.
+PAPER_WEIGHT_DATA = PlannerConfig.weight_data
+PAPER_WEIGHT_SMOOTH = PlannerConfig.weight_smooth
 #: Sweep orders accepted by :func:`smooth`.
 smoothing_orders = ("gauss-seidel", "jacobi")
 

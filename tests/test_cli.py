@@ -35,13 +35,17 @@ def test_plan_command(tmp_path, capsys):
     out_csv = tmp_path / "path.csv"
     assert main(["plan", "--slot", "8", "--algorithm", "jps", "--smooth", "--csv", str(out_csv)]) == 0
     out = capsys.readouterr().out
-    assert out.startswith("slot 8 (parallel): ")
+    assert out.startswith("slot 8 (parallel, parallel): ")
     points = np.loadtxt(out_csv, delimiter=",", skiprows=1)
     lot = parking.load_lot()
-    assert np.allclose(points[-1], (lot.slot(8).approach.x_m, lot.slot(8).approach.y_m), atol=0.01)
+    # The path ends where the parallel manoeuvre begins, the goal the mission plans to.
+    entry = parking.plan_manoeuvre(lot.slot(8), "parallel").entry
+    assert np.allclose(points[-1], (entry.x_m, entry.y_m), atol=0.01)
     length_m = float(out.split(": ")[1].split(" m")[0])
+    # The same plan by hand: the paper's image thresholded and grown by the swing radius plus 3 cm.
     grid = parking.threshold(parking.render_topview(lot)).inflate(0.297)
-    expected = grid.plan(lot.start_pose.as_tuple(), lot.slot(8).approach.as_tuple()).length_m
+    expected = parking.plan(grid.occupancy, grid.cell(lot.start_pose.as_tuple()[:2]), grid.cell((entry.x_m, entry.y_m)))
+    expected = parking.path_length(expected.path) * grid.m_per_px
     assert length_m == pytest.approx(expected, abs=5e-4)
 
 
@@ -50,7 +54,7 @@ def test_plan_command_errors():
     assert r.returncode == 2 and r.stderr.startswith("error: --slot 15") and "Traceback" not in r.stderr
 
 
-JSON_KEYS = {"slot", "style", "success", "collisions", "line_crossings", "td_cm", "tt_min", "pgt_ms", "f_d", "f_t",
+JSON_KEYS = {"slot", "way", "success", "contacts", "line_crossings", "td_cm", "tt_min", "pgt_ms", "f_d", "f_t",
              "energy_j", "final_position_error_m", "final_heading_error_deg"}
 
 
@@ -59,12 +63,12 @@ def _cli(*args):
 
 
 def test_park_command_json():
-    r = _cli("park", "--slot", "2", "--style", "backward", "--occupied", "1,3,4", "--json")
+    r = _cli("park", "--slot", "2", "--way", "backward", "--occupied", "1,3,4", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert JSON_KEYS <= out.keys()
-    assert out["slot"] == 2 and out["style"] == "backward" and out["success"] is True
-    assert out["collisions"] == 0 and out["occupied"] == [1, 3, 4]
+    assert out["slot"] == 2 and out["way"] == "backward" and out["success"] is True
+    assert out["contacts"] == 0 and out["occupied"] == [1, 3, 4]
     # The driven distance is at least the straight line from the entrance to the slot's centre.
     lot = parking.load_lot()
     s, target = lot.start_pose, lot.slot(2).poses["backward"]
@@ -73,7 +77,7 @@ def test_park_command_json():
 
 
 def test_park_command_table(capsys):
-    assert main(["park", "--slot", "5", "--style", "parallel"]) == 0
+    assert main(["park", "--slot", "5", "--way", "parallel"]) == 0
     out = capsys.readouterr().out
     assert "5 (parallel)" in out and "success" in out and "yes" in out
 
@@ -94,11 +98,11 @@ def test_scenario_command_full_lot():
 
 
 @pytest.mark.parametrize("args, message", [
-    (("park", "--slot", "15", "--style", "forward"), "slot 15"),
-    (("park", "--slot", "1", "--style", "parallel"), "not parallel"),
-    (("park", "--slot", "6", "--style", "forward"), "not forward"),
-    (("park", "--slot", "3", "--style", "forward", "--occupied", "3"), "occupied"),
-    (("park", "--slot", "3", "--style", "forward", "--turn-radius", "-1"), "--turn-radius"),
+    (("park", "--slot", "15", "--way", "forward"), "slot 15"),
+    (("park", "--slot", "1", "--way", "parallel"), "not parallel"),
+    (("park", "--slot", "6", "--way", "forward"), "not forward"),
+    (("park", "--slot", "3", "--way", "forward", "--occupied", "3"), "occupied"),
+    (("park", "--slot", "3", "--way", "forward", "--turn-radius", "-1"), "--turn-radius"),
     (("scenario", "--free", "1,99"), "slot 99"),
 ])
 def test_park_and_scenario_errors_are_one_line(args, message):
@@ -111,5 +115,5 @@ def test_park_and_scenario_errors_are_one_line(args, message):
 def test_park_command_malformed_lot(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("name = \n")
-    r = _cli("park", "--slot", "2", "--style", "forward", "--lot", str(bad))
+    r = _cli("park", "--slot", "2", "--way", "forward", "--lot", str(bad))
     assert r.returncode == 2 and "malformed TOML" in r.stderr and r.stderr.count("\n") == 1

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from parking.config import ControlConfig, PIDGains
-from parking.control import PID, Drive, Follower, Turn, resample, wrap_angle
+from parking.control import PID, Follower
+from parking.geometry import wrap_angle
+from parking.route import Drive, Turn, resample
 
 CFG = ControlConfig()
 DT = 1 / 60

@@ -1086,7 +1086,7 @@ def metric_point(draw, grid: parking.GridMap, blocked, valid: bool):
 @given(data=st.data(), mpp=st.floats(0.005, 0.5), off=st.floats(-2, 2), smooth=st.booleans(),
        algorithm=st.sampled_from(["astar", "jps"]),
        broken=st.one_of(st.just(frozenset()), st.frozensets(st.sampled_from(["start", "goal"]), min_size=1)))
-def test_gridmap_plan_in_metres_named_error_or_correct(data, mpp, off, smooth, algorithm, broken):
+def test_plan_route_in_metres_named_error_or_correct(data, mpp, off, smooth, algorithm, broken):
     grid_arr, blocked = data.draw(grids())
     grid = parking.GridMap(np.array(grid_arr), m_per_px=mpp, offset_m=off)
     assert np.array_equal(grid.occupancy, blocked.astype(np.uint8))
@@ -1103,11 +1103,11 @@ def test_gridmap_plan_in_metres_named_error_or_correct(data, mpp, off, smooth, a
     event("error" if problems else "valid")
     if problems:
         with pytest.raises(ValueError) as info:
-            grid.plan(start, goal, smooth=smooth, algorithm=algorithm)
+            parking.plan_route(grid, start, goal, parking.PlannerConfig(algorithm=algorithm), smooth=smooth)
         msg = str(info.value)
         assert any(msg.startswith(name) and what in msg for name, what in problems.items()), (problems, msg)
         return
-    route = grid.plan(start, goal, smooth=smooth, algorithm=algorithm)
+    route = parking.plan_route(grid, start, goal, parking.PlannerConfig(algorithm=algorithm), smooth=smooth)
     costs = _reachable_costs(blocked, s_cell, 8, 1.0)
     assert route.found == (g_cell in costs)
     event(f"found={route.found}")
@@ -1130,12 +1130,12 @@ def test_gridmap_plan_in_metres_named_error_or_correct(data, mpp, off, smooth, a
 @given(which=st.sampled_from(["start", "goal"]),
        bad=st.sampled_from(["ab", "1,2", {"x": 0.0, "y": 0.0}, (1j, 0.0), (0.0, [0.0]), (10**400, 0.0),
                             object()]))
-def test_bug_gridmap_plan_unconvertible_points(which, bad):
+def test_bug_plan_route_unconvertible_points(which, bad):
     grid = parking.GridMap(np.zeros((20, 20), np.uint8), m_per_px=0.1, offset_m=1.0)
     ok = grid.to_world((10, 10))
     args = {"start": ok, "goal": ok, which: bad}
     with pytest.raises(ValueError, match=which):
-        grid.plan(args["start"], args["goal"])
+        parking.plan_route(grid, args["start"], args["goal"])
 
 
 # ===================================================================== 4. command line
@@ -1176,16 +1176,16 @@ def cli_argv(draw, files):
                  "--connectivity": pick(st.just("8"), st.one_of(st.just("4"), number)),
                  "--algorithm": pick(st.sampled_from(["astar", "jps"]), GARBAGE),
                  "--smooth": None, "--csv": st.sampled_from(files["csvs"])},
-        "park": {**common, "--slot": number, "--style": pick(st.sampled_from(parking.STYLES), GARBAGE),
+        "park": {**common, "--slot": number, "--way": pick(st.sampled_from(parking.WAYS), GARBAGE),
                  "--seed": seed, "--turn-radius": radius, "--json": None},
         "scenario": {"--lot": common["--lot"],
                      "--free": pick(st.lists(slot_list.filter(bool), min_size=1, max_size=2), slot_lists),
-                     "--preference": pick(st.sampled_from(["forward", "backward"]), GARBAGE),
+                     "--way": pick(st.sampled_from(["forward", "backward"]), GARBAGE),
                      "--seed": seed, "--turn-radius": radius, "--json": None},
     }
     argv = [cmd] if cmd else []
     table = options.get(cmd, options["lot"])
-    required = {"plan": ["--slot"], "park": ["--slot", "--style"], "scenario": ["--free"] if sane else []}.get(cmd, [])
+    required = {"plan": ["--slot"], "park": ["--slot", "--way"], "scenario": ["--free"] if sane else []}.get(cmd, [])
     names = draw(st.lists(st.sampled_from(sorted(table)), unique=True, max_size=4))
     if sane or draw(st.integers(0, 4)):  # usually give the required options
         names = required + [n for n in names if n not in required]
@@ -1278,8 +1278,8 @@ def test_cli_valid_commands_succeed(cli_files, capsys):
     for argv in (["lot", "--resolution", "64", "--out", str(d / "v.png"), "--grid", str(d / "vg.png"), "--inflate"],
                  ["plan", "--slot", "12", "--connectivity", "4", "--heuristic", "manhattan", "--csv",
                   str(d / "v.csv")],
-                 ["park", "--slot", "6", "--style", "parallel", "--json"],
-                 ["scenario", "--free", "4,7", "--preference", "backward"]):
+                 ["park", "--slot", "6", "--way", "parallel", "--json"],
+                 ["scenario", "--free", "4,7", "--way", "backward"]):
         assert main(argv) == 0, argv
         out, err = capsys.readouterr()
         assert out and "error" not in err
@@ -1327,7 +1327,7 @@ def test_bug_cli_huge_resolution(n):
 @given(seed=st.integers(-(2**40), -1))
 def test_bug_cli_negative_seed_is_not_named(capsys, seed):
     capsys.readouterr()
-    rc = main(["park", "--slot", "5", "--style", "parallel", "--seed", str(seed)])
+    rc = main(["park", "--slot", "5", "--way", "parallel", "--seed", str(seed)])
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith("error: ") and "seed" in err, err
 
@@ -1341,23 +1341,23 @@ def _valid_slot(v) -> bool:
 
 bad_slot = st.one_of(st.integers(-3, 0), st.integers(N_SLOTS + 1, N_SLOTS + 3), st.booleans(), st.floats(0, 15),
                      st.integers(1, N_SLOTS).map(str), st.none(), st.just([3]))
-bad_style = st.one_of(st.sampled_from(["Forward", "reverse", "", "parallel ", "FORWARD"]), st.none(), st.integers(0, 2))
+bad_way = st.one_of(st.sampled_from(["Forward", "reverse", "", "parallel ", "FORWARD"]), st.none(), st.integers(0, 2))
 
 
 @fuzz(30)
 @given(data=st.data(), broken=st.one_of(st.just(frozenset()), st.frozensets(
-    st.sampled_from(["slot", "style", "wrong_way", "occupied", "target"]), min_size=1, max_size=2)))
+    st.sampled_from(["slot", "way", "wrong_way", "occupied", "target"]), min_size=1, max_size=2)))
 def test_park_bad_arguments_named_or_run(data, broken):
     draw = data.draw
     slot = draw(bad_slot if "slot" in broken else st.integers(1, N_SLOTS).flatmap(
         lambda n: st.sampled_from([n, np.int64(n), np.int32(n)])), "slot")
-    ways = PAPER_LOT.slot(int(slot)).ways_of_parking if _valid_slot(slot) else parking.STYLES
-    if "style" in broken:
-        style = draw(bad_style, "style")
+    ways = PAPER_LOT.slot(int(slot)).ways_of_parking if _valid_slot(slot) else parking.WAYS
+    if "way" in broken:
+        way = draw(bad_way, "way")
     elif "wrong_way" in broken:
-        style = draw(st.sampled_from([w for w in parking.STYLES if w not in ways] or ["x"]), "style")
+        way = draw(st.sampled_from([w for w in parking.WAYS if w not in ways] or ["x"]), "way")
     else:
-        style = draw(st.sampled_from(ways), "style")
+        way = draw(st.sampled_from(ways), "way")
     others = st.integers(1, N_SLOTS).filter(lambda n: not _valid_slot(slot) or n != int(slot))
     occupied = draw(st.lists(others, max_size=4), "occupied")
     if "occupied" in broken:
@@ -1374,9 +1374,9 @@ def test_park_bad_arguments_named_or_run(data, broken):
         kind = PAPER_LOT.slot(int(slot)).kind
         if int(slot) in occ:
             markers.append(f"slot {int(slot)} is occupied")
-        if not (isinstance(style, str) and style in parking.STYLES):
-            markers.append(repr(style))
-        elif style not in PAPER_LOT.slot(int(slot)).ways_of_parking:
+        if not (isinstance(way, str) and way in parking.WAYS):
+            markers.append(repr(way))
+        elif way not in PAPER_LOT.slot(int(slot)).ways_of_parking:
             markers.append(f"slot {int(slot)} is {kind}")
         unknown = [n for n in occ if not 1 <= n <= N_SLOTS]
         if unknown:
@@ -1384,30 +1384,30 @@ def test_park_bad_arguments_named_or_run(data, broken):
     event("error" if markers else "valid: parked")
     if markers:
         with pytest.raises(ValueError) as info:
-            parking.park(PAPER_LOT, slot, style, occupied=occupied)
+            parking.park(PAPER_LOT, slot, way, occupied=occupied)
         msg = str(info.value)
         assert any(m in msg for m in markers), (markers, msg)
         return
-    run = parking.park(PAPER_LOT, slot, style, occupied=occupied)
-    assert run.slot == int(slot) and run.style == style and run.occupied == tuple(occ)
+    run = parking.park(PAPER_LOT, slot, way, occupied=occupied)
+    assert run.slot == int(slot) and run.way == way and run.occupied == tuple(occ)
     assert isinstance(run.success, bool) and (run.success or run.failure)
     event(f"success={run.success}")
 
 
 @fuzz(8)
-@given(free=st.lists(st.integers(-2, N_SLOTS + 3), max_size=4), preference=st.sampled_from(
+@given(free=st.lists(st.integers(-2, N_SLOTS + 3), max_size=4), way=st.sampled_from(
     ["forward", "backward", "sideways", ""]))
-def test_run_scenario_bad_arguments_named_or_run(free, preference):
+def test_run_scenario_bad_arguments_named_or_run(free, way):
     bad = [n for n in free if not 1 <= n <= N_SLOTS]
     if bad:
         with pytest.raises(ValueError, match=rf"slot {bad[0]}\b"):
-            parking.run_scenario(PAPER_LOT, free, preference=preference)
+            parking.run_scenario(PAPER_LOT, free, way=way)
         return
-    if preference not in ("forward", "backward"):
-        with pytest.raises(ValueError, match="preference"):
-            parking.run_scenario(PAPER_LOT, free, preference=preference)
+    if way not in ("forward", "backward"):
+        with pytest.raises(ValueError, match="way"):
+            parking.run_scenario(PAPER_LOT, free, way=way)
         return
-    result = parking.run_scenario(PAPER_LOT, free, preference=preference)
+    result = parking.run_scenario(PAPER_LOT, free, way=way)
     if not free:
         assert result.slot is None and result.run is None
     else:

@@ -13,7 +13,7 @@ import pytest
 
 import parking
 from parking.config import ManoeuvreConfig
-from parking.control import Drive, Turn
+from parking.route import Drive, Turn
 from parking.manoeuvres import plan_manoeuvre
 
 LOT = parking.load_lot("paper")
@@ -63,23 +63,23 @@ def test_table1_has_the_paper_22_pairs():
 
 
 @pytest.mark.parametrize("radius", RADII)
-@pytest.mark.parametrize("number, style", PAIRS)
-def test_manoeuvre_ends_at_the_target_pose(number, style, radius):
+@pytest.mark.parametrize("number, way", PAIRS)
+def test_manoeuvre_ends_at_the_target_pose(number, way, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, style, ManoeuvreConfig(min_turn_radius_m=radius))
-    assert (m.slot, m.style) == (number, style)
+    m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=radius))
+    assert (m.slot, m.way) == (number, way)
     x0, y0, x1, y1 = box(slot.polygon_m)
     centre = ((x0 + x1) / 2, (y0 + y1) / 2)
     assert (m.target.x_m, m.target.y_m) == pytest.approx(centre, abs=1e-12)
-    assert m.target == slot.poses[style]
+    assert m.target == slot.poses[way]
     last = drives(m)[-1].points[-1]
     assert tuple(last) == pytest.approx(centre, abs=1e-12)
 
 
 @pytest.mark.parametrize("radius", RADII)
-@pytest.mark.parametrize("number, style", PAIRS)
-def test_segments_join_up_from_the_entry(number, style, radius):
-    m = plan_manoeuvre(LOT.slot(number), style, ManoeuvreConfig(min_turn_radius_m=radius))
+@pytest.mark.parametrize("number, way", PAIRS)
+def test_segments_join_up_from_the_entry(number, way, radius):
+    m = plan_manoeuvre(LOT.slot(number), way, ManoeuvreConfig(min_turn_radius_m=radius))
     ds = drives(m)
     assert tuple(ds[0].points[0]) == pytest.approx((m.entry.x_m, m.entry.y_m), abs=1e-9)
     for a, b in zip(ds[:-1], ds[1:]):
@@ -95,10 +95,10 @@ def test_segments_join_up_from_the_entry(number, style, radius):
         assert not any(isinstance(s, Turn) for s in m.segments)        # a car does not turn on the spot
 
 
-@pytest.mark.parametrize("number, style", PAIRS)
-def test_car_like_manoeuvres_respect_the_minimum_radius(number, style):
+@pytest.mark.parametrize("number, way", PAIRS)
+def test_car_like_manoeuvres_respect_the_minimum_radius(number, way):
     radius = 0.5
-    m = plan_manoeuvre(LOT.slot(number), style, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(LOT.slot(number), way, ManoeuvreConfig(min_turn_radius_m=radius))
     smallest = math.inf
     for d in drives(m):
         p = d.points
@@ -114,10 +114,10 @@ def test_car_like_manoeuvres_respect_the_minimum_radius(number, style):
 
 
 @pytest.mark.parametrize("radius", RADII)
-@pytest.mark.parametrize("number, style", PAIRS)
-def test_entry_is_in_the_aisle_in_front_of_the_slot(number, style, radius):
+@pytest.mark.parametrize("number, way", PAIRS)
+def test_entry_is_in_the_aisle_in_front_of_the_slot(number, way, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, style, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=radius))
     n = np.array(OUT[slot.opening])
     e = np.array([m.entry.x_m, m.entry.y_m])
     out_of_mouth = float((e - mouth_centre(slot)) @ n)
@@ -138,8 +138,8 @@ def test_entry_is_in_the_aisle_in_front_of_the_slot(number, style, radius):
 @pytest.mark.parametrize("number", [n for n, s in PAIRS if s == "forward"])
 def test_perpendicular_entry_without_radius_is_the_approach(number):
     slot = LOT.slot(number)
-    for style in ("forward", "backward"):
-        m = plan_manoeuvre(slot, style, ManoeuvreConfig(min_turn_radius_m=0.0))
+    for way in ("forward", "backward"):
+        m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=0.0))
         assert m.entry == slot.approach
     # The approach point: on the slot's axis, 0.635 m out from the mouth (the aisle's centre line).
     a = np.array([slot.approach.x_m, slot.approach.y_m])
@@ -148,12 +148,12 @@ def test_perpendicular_entry_without_radius_is_the_approach(number):
 
 
 @pytest.mark.parametrize("radius", RADII)
-@pytest.mark.parametrize("number, style", [p for p in PAIRS if p[1] != "parallel"])
-def test_forward_faces_into_the_slot_backward_faces_out(number, style, radius):
+@pytest.mark.parametrize("number, way", [p for p in PAIRS if p[1] != "parallel"])
+def test_forward_faces_into_the_slot_backward_faces_out(number, way, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, style, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=radius))
     out = np.array(OUT[slot.opening])
-    want = -out if style == "forward" else out
+    want = -out if way == "forward" else out
     assert unit(m.target.heading_rad) == pytest.approx(want, abs=1e-12)
     # The heading the robot drives in with: the last drive's motion times its direction.
     last = drives(m)[-1]
@@ -164,7 +164,7 @@ def test_forward_faces_into_the_slot_backward_faces_out(number, style, radius):
         turn_in, drive_in, square_up = m.segments
         assert isinstance(turn_in, Turn) and isinstance(square_up, Turn)
         assert unit(turn_in.heading_rad) == pytest.approx(want, abs=1e-12)
-        assert drive_in.direction == (1 if style == "forward" else -1)
+        assert drive_in.direction == (1 if way == "forward" else -1)
         assert square_up.heading_rad == pytest.approx(m.target.heading_rad)
 
 
@@ -190,23 +190,23 @@ def test_parallel_reverses_in_and_ends_along_the_kerb(number, radius):
 # --------------------------------------------------------------------------- errors
 
 
-@pytest.mark.parametrize("number, style, words", [
+@pytest.mark.parametrize("number, way, words", [
     (1, "parallel", ["slot 1", "perpendicular", "parallel"]),
     (14, "parallel", ["slot 14", "forward", "backward"]),
     (5, "forward", ["slot 5", "parallel", "forward"]),
     (10, "backward", ["slot 10", "backward"]),
 ])
-def test_style_the_slot_does_not_allow_raises(number, style, words):
+def test_style_the_slot_does_not_allow_raises(number, way, words):
     with pytest.raises(ValueError) as info:
-        plan_manoeuvre(LOT.slot(number), style)
+        plan_manoeuvre(LOT.slot(number), way)
     for w in words:
         assert w in str(info.value)
 
 
-@pytest.mark.parametrize("style", ["sideways", "Forward", ""])
-def test_unknown_style_raises(style):
-    with pytest.raises(ValueError, match=f"unknown way of parking {style!r}") as info:
-        plan_manoeuvre(LOT.slot(1), style)
+@pytest.mark.parametrize("way", ["sideways", "Forward", ""])
+def test_unknown_style_raises(way):
+    with pytest.raises(ValueError, match=f"unknown way of parking {way!r}") as info:
+        plan_manoeuvre(LOT.slot(1), way)
     assert "forward" in str(info.value) and "parallel" in str(info.value)
 
 

@@ -165,7 +165,7 @@ def test_compute_on_a_hand_made_trajectory():
             "segment": np.zeros(len(t), dtype=int)}
     trajectory = pd.DataFrame(rows, columns=list(TRAJECTORY_COLUMNS))
     m = compute(trajectory, Pose(1.03, 0.0, 0.0), pgt_s=0.0125, energy_j=1.5, braking_j=0.25,
-                collisions=2, line_crossings=3)
+                contacts=2, line_crossings=3)
     assert m.td_cm == pytest.approx(100.0, rel=1e-9)
     assert m.td_manhattan_cm == pytest.approx(100.0, rel=1e-9)
     assert m.tt_min == pytest.approx(2.0 / 60, rel=1e-12)
@@ -175,7 +175,7 @@ def test_compute_on_a_hand_made_trajectory():
     n = math.floor(1.0 / PAPER_M_PER_PX)
     assert m.f_d == pytest.approx(n * (n + 1) * PAPER_M_PER_PX / 2, rel=1e-9)
     assert m.f_t == pytest.approx(m.f_d / 0.5, rel=1e-9)
-    assert (m.energy_j, m.braking_j, m.collisions, m.line_crossings) == (1.5, 0.25, 2, 3)
+    assert (m.energy_j, m.braking_j, m.contacts, m.line_crossings) == (1.5, 0.25, 2, 3)
 
 
 def test_trajectory_columns():

@@ -31,8 +31,8 @@ def others(number):
 
 
 @functools.lru_cache(maxsize=None)
-def run(number, style, config=MissionConfig(), seed=0):
-    return park(LOT, number, style, occupied=others(number), seed=seed, config=config)
+def run(number, way, config=MissionConfig(), seed=0):
+    return park(LOT, number, way, occupied=others(number), seed=seed, config=config)
 
 
 def final_pose(r):
@@ -66,13 +66,13 @@ def test_table1_pairs_are_the_paper_rows():
     assert [p for p in PAIRS if p[0] in (5, 6, 7, 8, 9, 10)] == [(n, "parallel") for n in range(5, 11)]
 
 
-@pytest.mark.parametrize("number, style", PAIRS)
-def test_every_table1_pair_parks_from_the_entrance_in_a_full_lot(number, style):
-    r = run(number, style)
+@pytest.mark.parametrize("number, way", PAIRS)
+def test_every_table1_pair_parks_from_the_entrance_in_a_full_lot(number, way):
+    r = run(number, way)
     assert r.success, r.failure
     assert r.failure == ""
-    assert (r.slot, r.style, r.occupied) == (number, style, others(number))
-    assert r.contacts == [] and r.metrics.collisions == 0
+    assert (r.slot, r.way, r.occupied) == (number, way, others(number))
+    assert r.contacts == [] and r.metrics.contacts == 0
     # The run started at the entrance.
     first = r.trajectory.iloc[0]
     assert (first.x_m, first.y_m, first.theta_rad) == pytest.approx(LOT.start_pose.as_tuple(), abs=1e-9)
@@ -81,7 +81,7 @@ def test_every_table1_pair_parks_from_the_entrance_in_a_full_lot(number, style):
     x, y, theta = final_pose(r)
     (x0, y0), (x1, y1) = slot.polygon_m.min(axis=0), slot.polygon_m.max(axis=0)
     assert math.hypot(x - (x0 + x1) / 2, y - (y0 + y1) / 2) <= 0.05
-    target = slot.poses[style]
+    target = slot.poses[way]
     assert angle_error_deg(theta, target.heading_rad) <= 5.0
     assert inside_box(rectangle_corners(x, y, theta), slot.polygon_m)
     assert inside_box(parking.footprint_world((x, y, theta)), slot.polygon_m)
@@ -94,8 +94,8 @@ def test_parking_order_follows_the_slot_numbers_within_each_group():
     # The lot is laid out so that travelled distance grows with the number inside each group.
     td = {(n, s): run(n, s).metrics.td_cm for n, s in PAIRS}
     for group in ((1, 2, 3, 4), (5, 6, 7), (8, 9, 10), (11, 12, 13, 14)):
-        style = "parallel" if group[0] in range(5, 11) else "forward"
-        values = [td[(n, style)] for n in group]
+        way = "parallel" if group[0] in range(5, 11) else "forward"
+        values = [td[(n, way)] for n in group]
         assert values == sorted(values), f"group {group}: {values}"
 
 
@@ -108,21 +108,21 @@ def test_scenarios_choose_the_lowest_free_slot_and_park(free, chosen):
     assert result.free == tuple(sorted(free))
     assert {n for n, taken in result.readings.items() if not taken} == set(free)
     assert result.slot == chosen
-    assert result.style == ("parallel" if 5 <= chosen <= 10 else "forward")
+    assert result.way == ("parallel" if 5 <= chosen <= 10 else "forward")
     assert result.run is not None and result.run.success, result.run.failure
     assert result.run.slot == chosen
     assert set(result.run.occupied) == set(ALL) - set(free)
 
 
 def test_scenario_preference_backward():
-    result = run_scenario(LOT, free=[3, 4], preference="backward")
-    assert (result.slot, result.style) == (3, "backward")
+    result = run_scenario(LOT, free=[3, 4], way="backward")
+    assert (result.slot, result.way) == (3, "backward")
     assert result.run.success
 
 
 def test_full_lot_gives_no_slot_and_no_run():
     result = run_scenario(LOT, free=[])
-    assert result.slot is None and result.style is None and result.run is None
+    assert result.slot is None and result.way is None and result.run is None
     assert result.readings == {n: True for n in ALL}
 
 
@@ -134,7 +134,7 @@ def test_scenario_with_an_unknown_free_slot_raises():
 # --------------------------------------------------------------------------- choose_slot
 
 
-@pytest.mark.parametrize("readings, preference, expected", [
+@pytest.mark.parametrize("readings, way, expected", [
     ({1: True, 2: False, 5: False}, "forward", (2, "forward")),
     ({1: True, 2: False, 5: False}, "backward", (2, "backward")),
     ({**{n: True for n in ALL}, 5: False, 11: False}, "forward", (5, "parallel")),
@@ -142,8 +142,8 @@ def test_scenario_with_an_unknown_free_slot_raises():
     ({n: False for n in ALL}, "forward", (1, "forward")),
     ({12: False, 9: True, 3: False}, "forward", (3, "forward")),        # the order of the dict does not matter
 ])
-def test_choose_slot_by_hand(readings, preference, expected):
-    assert choose_slot(LOT, readings, preference) == expected
+def test_choose_slot_by_hand(readings, way, expected):
+    assert choose_slot(LOT, readings, way) == expected
 
 
 def test_choose_slot_full_and_bad_preference():
@@ -151,8 +151,8 @@ def test_choose_slot_full_and_bad_preference():
         choose_slot(LOT, {n: True for n in ALL})
     with pytest.raises(LotFull):
         choose_slot(LOT, {})
-    with pytest.raises(ValueError, match="preference"):
-        choose_slot(LOT, {1: False}, preference="parallel")
+    with pytest.raises(ValueError, match="way"):
+        choose_slot(LOT, {1: False}, way="parallel")
 
 
 # --------------------------------------------------------------------------- park() errors
@@ -169,12 +169,12 @@ def test_park_in_a_slot_that_does_not_exist_raises(number):
         park(LOT, number, "forward")
 
 
-@pytest.mark.parametrize("number, style, words", [(5, "forward", ["slot 5", "parallel"]),
+@pytest.mark.parametrize("number, way, words", [(5, "forward", ["slot 5", "parallel"]),
                                                   (2, "parallel", ["slot 2", "perpendicular"]),
                                                   (2, "diagonal", ["diagonal"])])
-def test_park_with_a_style_the_slot_does_not_allow_raises(number, style, words):
+def test_park_with_a_style_the_slot_does_not_allow_raises(number, way, words):
     with pytest.raises(ValueError) as info:
-        park(LOT, number, style)
+        park(LOT, number, way)
     assert all(w in str(info.value) for w in words)
 
 
@@ -186,9 +186,9 @@ def test_park_with_unknown_occupied_slots_raises():
 # --------------------------------------------------------------------------- time step
 
 
-@pytest.mark.parametrize("number, style", [(1, "forward"), (8, "parallel"), (14, "backward")])
-def test_halving_the_time_step_changes_nothing_material(number, style):
-    coarse, fine = run(number, style), run(number, style, FINE)
+@pytest.mark.parametrize("number, way", [(1, "forward"), (8, "parallel"), (14, "backward")])
+def test_halving_the_time_step_changes_nothing_material(number, way):
+    coarse, fine = run(number, way), run(number, way, FINE)
     assert coarse.success and fine.success, (coarse.failure, fine.failure)
     assert np.diff(fine.trajectory.t_s.to_numpy()) == pytest.approx(1 / 120)
     (xa, ya, _), (xb, yb, _) = final_pose(coarse), final_pose(fine)
@@ -229,9 +229,9 @@ def test_noise_changes_the_trajectory():
 # --------------------------------------------------------------------------- the trajectory
 
 
-@pytest.mark.parametrize("number, style", [(1, "forward"), (6, "parallel"), (13, "backward")])
-def test_trajectory_columns_time_and_travel_time(number, style):
-    r = run(number, style)
+@pytest.mark.parametrize("number, way", [(1, "forward"), (6, "parallel"), (13, "backward")])
+def test_trajectory_columns_time_and_travel_time(number, way):
+    r = run(number, way)
     tr = r.trajectory
     assert tuple(tr.columns) == TRAJECTORY_COLUMNS
     t = tr.t_s.to_numpy()
@@ -241,7 +241,7 @@ def test_trajectory_columns_time_and_travel_time(number, style):
     assert r.metrics.tt_min == pytest.approx(t[-1] / 60, rel=1e-12)
     # The other columns against our own computations from the same rows.
     xy = tr[["x_m", "y_m"]].to_numpy()
-    target = LOT.slot(number).poses[style]
+    target = LOT.slot(number).poses[way]
     np.testing.assert_allclose(tr.error_to_goal_m, np.hypot(xy[:, 0] - target.x_m, xy[:, 1] - target.y_m), atol=1e-12)
     assert r.metrics.td_cm == pytest.approx(100 * sum(math.dist(a, b) for a, b in zip(xy[:-1], xy[1:])), rel=1e-9)
     segments = tr.segment.to_numpy()

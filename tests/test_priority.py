@@ -39,8 +39,12 @@ def grid_graph(free):
 
 @pytest.fixture(scope="module")
 def cspace(lot):
-    return parking.threshold(parking.render_topview(lot)).inflate(
-        parking.PlannerConfig().inflation_radius_m(parking.Pioneer3DX()))
+    return parking.cspace(lot)
+
+
+def goal(slot):
+    """Where the mission's path to the slot ends: the manoeuvre's entry, for the slot's first way."""
+    return parking.route_goal(slot, slot.ways_of_parking[0])
 
 
 @pytest.fixture(scope="module")
@@ -52,13 +56,13 @@ def distances(lot, cspace):
     dist = dijkstra(graph, indices=start)
     out = {}
     for s in lot.slots:
-        i = index[cspace.cell((s.approach.x_m, s.approach.y_m))]
-        assert i >= 0, f"slot {s.number}'s approach point is inside an inflated obstacle"
+        i = index[cspace.cell(goal(s).as_tuple()[:2])]
+        assert i >= 0, f"slot {s.number}'s route goal is inside an inflated obstacle"
         out[s.number] = dist[i] * cspace.m_per_px
     return out
 
 
-def test_every_approach_point_is_reachable_from_the_entrance(distances):
+def test_every_route_goal_is_reachable_from_the_entrance(distances):
     assert all(np.isfinite(d) for d in distances.values())
 
 
@@ -68,26 +72,27 @@ def test_lower_numbers_are_nearer_the_entrance(distances, group):
     assert all(a < b for a, b in zip(lengths, lengths[1:])), dict(zip(group, lengths))
 
 
-def test_gridmap_plan_in_metres_is_as_short_as_scipys_dijkstra(lot, cspace, distances):
+def test_plan_route_in_metres_is_as_short_as_scipys_dijkstra(lot, cspace, distances):
     start = lot.start_pose.as_tuple()
     for s in lot.slots:
-        wp = cspace.plan(start, s.approach.as_tuple(), smooth=True)
+        wp = parking.plan_route(cspace, start, goal(s).as_tuple())
         assert wp.found
         assert wp.length_m == pytest.approx(distances[s.number], rel=1e-12)
-        assert cspace.plan(start, s.approach.as_tuple(), algorithm="jps").length_m == pytest.approx(wp.length_m)
+        jps = parking.plan_route(cspace, start, goal(s).as_tuple(), parking.PlannerConfig(algorithm="jps"))
+        assert jps.length_m == pytest.approx(wp.length_m)
         half_px = 0.5 * cspace.m_per_px * np.sqrt(2)
         assert np.hypot(*(wp.path_m[0] - start[:2])) <= half_px
-        assert np.hypot(*(wp.path_m[-1] - (s.approach.x_m, s.approach.y_m))) <= half_px
+        assert np.hypot(*(wp.path_m[-1] - goal(s).as_tuple()[:2])) <= half_px
         # the smoothed path keeps its ends and stays off the inflated obstacles
         assert np.array_equal(wp.smoothed_m[[0, -1]], wp.path_m[[0, -1]])
         cells = np.rint(cspace.to_pixel(wp.smoothed_m)).astype(int)
         assert not cspace.occupancy[cells[:, 0], cells[:, 1]].any()
 
 
-def test_gridmap_plan_names_bad_points(cspace):
+def test_plan_route_names_bad_points(cspace):
     with pytest.raises(ValueError, match=r"start \(0, 0\) m lies on an obstacle"):
-        cspace.plan((0.0, 0.0), (0.9, 1.235))
+        parking.plan_route(cspace, (0.0, 0.0), (0.9, 1.235))
     with pytest.raises(ValueError, match="goal: point .* outside the 512 x 512 px view"):
-        cspace.plan((-2.45, 1.235), (9.0, 0.0))
+        parking.plan_route(cspace, (-2.45, 1.235), (9.0, 0.0))
     with pytest.raises(ValueError, match=r"goal must be \(x, y\)"):
-        cspace.plan((-2.45, 1.235), (1.0,))
+        parking.plan_route(cspace, (-2.45, 1.235), (1.0,))

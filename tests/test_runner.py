@@ -13,8 +13,9 @@ import nbformat
 import pandas as pd
 import pytest
 
-from parking import reproduction, runner
-from parking.results import atomic_path, write_csv
+from parking.studies import records
+from parking.workflow import runner
+from parking.workflow.results import atomic_path, write_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -190,4 +191,4 @@ def test_two_runs_give_identical_results_apart_from_wall_clock(tmp_path):
         assert outcome["ok"], outcome["error"]
         tables.append(pd.read_csv(root / "data" / "results" / "table1.csv"))
     assert len(tables[0]) == 3  # slot 1 forward and backward, slot 5 parallel
-    pd.testing.assert_frame_equal(reproduction.strip_wall_clock(tables[0]), reproduction.strip_wall_clock(tables[1]))
+    pd.testing.assert_frame_equal(records.strip_wall_clock(tables[0]), records.strip_wall_clock(tables[1]))

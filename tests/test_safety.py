@@ -44,8 +44,8 @@ def test_a_lying_ray_stops_the_robot_before_contact_and_it_parks_elsewhere(lot, 
     for attempt in result.attempts[:-1]:
         assert attempt.emergency_stop.startswith("sonar: obstacle")
         assert attempt.stopped_in_segment >= 1          # inside the manoeuvre, not on the way there
-    assert sum(a.metrics.collisions for a in result.attempts) == 0
-    assert result.run.metrics.collisions == 0
+    assert sum(a.metrics.contacts for a in result.attempts) == 0
+    assert result.run.metrics.contacts == 0
 
 
 def test_without_the_sonar_the_same_lie_ends_in_a_collision(lot):
@@ -59,7 +59,7 @@ def test_without_the_sonar_the_same_lie_ends_in_a_collision(lot):
 def test_lot_reported_full_after_the_only_free_slot_turns_out_taken(lot):
     result = parking.run_scenario(lot, [], ray_faults={3: False})
     assert result.slot is None and result.found_occupied == [3]
-    assert result.attempts[0].metrics.collisions == 0
+    assert result.attempts[0].metrics.contacts == 0
 
 
 @pytest.mark.parametrize("number, way", [(2, "forward"), (9, "parallel"), (14, "backward")])

@@ -51,9 +51,9 @@ def test_ray_ends_lie_inside_the_slot_and_cross_its_middle(lot):
         assert width - np.linalg.norm(b - a) > lot.line_width_m      # both ends past half a line
 
 
-@pytest.mark.parametrize("number, style", [(2, "forward"), (6, "parallel"), (13, "backward")])
-def test_the_robot_standing_in_a_slot_trips_its_ray(lot, number, style):
-    pose = lot.slot(number).poses[style]
+@pytest.mark.parametrize("number, way", [(2, "forward"), (6, "parallel"), (13, "backward")])
+def test_the_robot_standing_in_a_slot_trips_its_ray(lot, number, way):
+    pose = lot.slot(number).poses[way]
     readings = SlotRays(World(lot, (), start_pose=pose)).read()
     assert {n for n, taken in readings.items() if taken} == {number}
 

@@ -44,11 +44,11 @@ from pathlib import Path
 
 import yaml
 
-from . import paths
+from .. import paths
 from .results import atomic_path, write_text
 
-RUNS_FILE = paths.ROOT / "experiments" / "runs.yaml"
-EXECUTED = paths.ROOT / "experiments" / "executed"
+RUNS_FILE = paths.RUNS_FILE
+EXECUTED = paths.EXECUTED
 # What a notebook's results depend on besides the notebook and its parameters.
 INPUT_GLOBS = ("parking/**/*.py", "data/scenes/**/*", "data/paper/**/*", "data/benchmarks/**/*")
 
@@ -293,7 +293,7 @@ def summary(outcomes: list[dict]) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m parking.runner", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m parking.workflow.runner", description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", default=str(RUNS_FILE), help="the YAML file listing the runs")
     parser.add_argument("--scheduler", default=os.environ.get("SCHEDULER") or None,
                         help="address of a running Dask scheduler (default: a local cluster of two worker processes)")

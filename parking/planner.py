@@ -1,0 +1,126 @@
+"""The planner's one face: configuration space from a lot, and a route through it (Sections 2-3.1).
+
+Section 3.1 photographs the lot from above and thresholds the image into an
+occupancy grid (1 obstacle, 0 floor); we grow its obstacles by the robot's
+swing radius plus a margin, so that the planner may treat the robot as a
+point (:func:`cspace`). Section 2 searches that grid with A* (or, here also,
+jump point search, which finds the same optimal cost) and smooths the path with
+Eq. 6-7 (:func:`plan_route`). Start and goal are given in metres and mapped to
+cells with the lot camera's Eq. 9; the path comes back in metres by Eq. 8.
+
+Every caller plans through these two functions: the mission, the command line,
+the notebooks and the benchmark, so the queries that are timed are the queries
+the robot makes. The goal of a parking is always the manoeuvre's entry pose
+(:func:`route_goal`): where the planned path ends and the manoeuvre begins.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .astar import Plan, path_length
+from .astar import plan as plan_cells
+from .config import ManoeuvreConfig, MissionConfig, PlannerConfig
+from .gridmap import GridMap
+from .manoeuvres import plan_manoeuvre
+from .scene import Lot, Pose, Slot
+from .smoothing import SmoothResult, smooth_report
+from .topview import render_topview, threshold
+
+
+@dataclass(frozen=True, eq=False)
+class WorldPlan:
+    """A route planned between two points in metres (see :func:`plan_route`).
+
+    ``cells`` is the grid search's :class:`~parking.astar.Plan`; ``path_m`` its
+    cells' centres as (x, y) metres; ``smoothed`` the smoother's report (in
+    cells) and ``smoothed_m`` the smoothed path in metres, when asked for;
+    ``pgt_s`` the wall clock of the search plus the smoothing (the paper's PGT).
+    """
+
+    cells: Plan
+    path_m: np.ndarray
+    length_m: float
+    smoothed: SmoothResult | None = None
+    smoothed_m: np.ndarray | None = None
+    pgt_s: float = 0.0
+
+    @property
+    def found(self) -> bool:
+        return self.cells.found
+
+
+def cspace(lot: Lot, occupied=(), config: MissionConfig = MissionConfig()) -> GridMap:
+    """The configuration space the robot plans in: the lot's top view, thresholded and inflated.
+
+    The image is rendered and thresholded with the lot's own camera
+    (resolution, scale and offset), so every lot, not only the paper's, maps
+    pixels to metres by its own Eq. 8-9.
+    """
+    camera = lot.camera
+    grid = threshold(render_topview(lot, occupied=list(occupied)), m_per_px=camera.m_per_px,
+                     offset_m=camera.offset_m)
+    return grid.inflate(config.planner.inflation_radius_m(config.robot))
+
+
+def _cell(grid: GridMap, name: str, point) -> tuple[int, int]:
+    try:
+        xy = np.asarray(point, dtype=float).ravel()
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be (x, y) or (x, y, heading) in metres; got {point!r}") from None
+    if xy.size not in (2, 3) or not np.all(np.isfinite(xy)):
+        raise ValueError(f"{name} must be (x, y) or (x, y, heading) in metres; got {point!r}")
+    try:
+        cell = grid.cell(xy[:2])
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
+    if grid.occupancy[cell]:
+        raise ValueError(f"{name} ({xy[0]:g}, {xy[1]:g}) m lies on an obstacle (cell {cell}) of the grid")
+    return cell
+
+
+def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig(), smooth: bool = True) -> WorldPlan:
+    """Search ``grid`` from ``start`` to ``goal`` (metres: (x, y) or poses) and smooth the path.
+
+    ``config`` names the algorithm, heuristic, connectivity and the Eq. 6-7
+    weights. The smoothed path stays collision-free on ``grid``. A start or
+    goal off the view or on an obstacle raises ``ValueError`` naming it; an
+    unreachable goal gives ``found == False``.
+    """
+    if not isinstance(config, PlannerConfig):
+        raise ValueError(f"config must be a PlannerConfig; got {config!r}")
+    start_cell, goal_cell = _cell(grid, "start", start), _cell(grid, "goal", goal)
+    t0 = time.perf_counter()
+    result = plan_cells(grid.occupancy, start_cell, goal_cell, heuristic=config.heuristic,
+                        connectivity=config.connectivity, algorithm=config.algorithm)
+    report = None
+    if smooth and result.found:
+        report = smooth_report(result.path, weight_data=config.weight_data, weight_smooth=config.weight_smooth,
+                               grid=grid.occupancy)
+    pgt_s = time.perf_counter() - t0
+    path_m = grid.to_world(result.path) if result.found else np.zeros((0, 2))
+    length_m = path_length(result.path) * grid.m_per_px if result.found else float("inf")
+    if report is None:
+        return WorldPlan(result, path_m, length_m, pgt_s=pgt_s)
+    return WorldPlan(result, path_m, length_m, report, grid.to_world(report.path), pgt_s)
+
+
+def route_goal(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig()) -> Pose:
+    """Where the planned path to ``slot`` ends when it is parked ``way``: the manoeuvre's entry pose."""
+    return plan_manoeuvre(slot, way, config).entry
+
+
+_WARM = False
+
+
+def warm_kernels() -> None:
+    """Load (or compile) the numba kernels once, so that PGT measures planning, not compilation."""
+    global _WARM
+    if not _WARM:
+        tiny = GridMap(np.zeros((8, 8), dtype=np.uint8))
+        for algorithm in ("astar", "jps"):
+            plan_route(tiny, tiny.to_world((1, 1)), tiny.to_world((6, 5)), PlannerConfig(algorithm=algorithm))
+        _WARM = True
