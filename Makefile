@@ -11,7 +11,7 @@ EXECUTED := experiments/executed
 # Two cores: a multithreaded BLAS only fights the other process for them.
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: reproduce test setup experiments book check-book browser clean distclean
+.PHONY: reproduce test coverage setup experiments book check-book browser clean distclean
 
 reproduce: experiments book
 
@@ -27,6 +27,15 @@ $(STAMP): requirements.txt constraints.txt pyproject.toml
 
 test: $(STAMP)
 	$(PY) -m pytest
+
+# Line coverage of parking/, with the numba kernels run as plain Python so that
+# coverage sees inside them (NUMBA_DISABLE_JIT=1: much slower than `make test`).
+# COVERAGE_ARGS passes pytest options, e.g. COVERAGE_ARGS="-k 'not fuzz'".
+COVERAGE_ARGS ?=
+coverage: $(STAMP)
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q --cov=parking --cov-report=term --cov-report=html:build/coverage \
+	  $(COVERAGE_ARGS)
+	@echo "Coverage report: build/coverage/index.html"
 
 # The runs listed in experiments/runs.yaml go through papermill on Dask: an
 # local cluster the runner starts, or the scheduler at SCHEDULER=tcp://host:8786.
@@ -56,7 +65,7 @@ browser:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null)
 
 clean:
-	rm -rf book/_build book/generated book/notebooks $(EXECUTED) data/results
+	rm -rf book/_build book/generated book/notebooks $(EXECUTED) data/results build .coverage
 
 distclean: clean
 	rm -rf $(VENV)

@@ -29,6 +29,8 @@ dependencies:
       - pytest==9.2.0
       - hypothesis==6.173.2
       - scipy==1.17.1
+      - pytest-cov==7.1.0
+      - coverage==7.18.0
       # benchmark peers
       - pyastar2d==1.1.4
       - scikit-image==0.26.0

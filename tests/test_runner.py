@@ -75,8 +75,12 @@ def test_bad_parameters_are_rejected_before_running(tiny, params, message):
         runner.check_parameters(run)
 
 
-def test_good_parameters_pass(tiny):
-    runner.check_parameters(runner.Run(tiny / "writes.ipynb", "w", {"n": 2, "ratio": 1, "values": [3], "label": "b"}))
+def test_good_parameters_pass_and_override_the_defaults(tiny):
+    given = {"n": 2, "ratio": 1, "values": [3], "label": "b"}
+    effective = runner.check_parameters(runner.Run(tiny / "writes.ipynb", "w", given))
+    assert {k: effective[k] for k in given} == given
+    # Parameters the run does not set keep the notebook's declared defaults.
+    assert runner.check_parameters(runner.Run(tiny / "writes.ipynb", "w", {"n": 5}))["ratio"] == 0.5
 
 
 def test_local_cluster_runs_notebooks_records_failures_and_skips_unchanged(tiny):

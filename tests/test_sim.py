@@ -202,5 +202,10 @@ def test_bad_time_step_raises(lot, dt):
 
 
 def test_largest_allowed_time_step_is_accepted(lot):
-    World(lot, (), sim=SimConfig(dt_s=0.1)).step(0.0, 0.0)
+    world = World(lot, (), sim=SimConfig(dt_s=0.1))
+    before = world.robot.pose
+    world.step(0.0, 0.0)
+    # One step of 0.1 s: the clock advances by it and a robot commanded to stand still stays put.
+    assert world.time_s == pytest.approx(0.1)
+    assert world.robot.pose == pytest.approx(before, abs=1e-9)
 

@@ -124,8 +124,11 @@ def _compatible(value, default) -> bool:
     return isinstance(value, type(default))
 
 
-def check_parameters(run: Run) -> None:
-    """Raise :class:`RunError` naming any parameter the notebook does not declare or whose type differs."""
+def check_parameters(run: Run) -> dict:
+    """The notebook's parameters as the run will set them: its declared defaults, overridden by the run's.
+
+    Raises :class:`RunError` naming any parameter the notebook does not declare or whose type differs.
+    """
     import papermill
 
     declared = papermill.inspect_notebook(str(run.notebook))
@@ -133,7 +136,7 @@ def check_parameters(run: Run) -> None:
         if run.parameters:
             raise RunError(f"{run.name}: {run.notebook.name} has no cell tagged 'parameters' to receive "
                            f"{sorted(run.parameters)}")
-        return
+        return {}
     unknown = sorted(set(run.parameters) - set(declared))
     if unknown:
         raise RunError(f"{run.name}: unknown parameter(s) {unknown} for {run.notebook.name}; "
@@ -146,6 +149,14 @@ def check_parameters(run: Run) -> None:
         if not _compatible(value, default):
             raise RunError(f"{run.name}: parameter {name!r} must be {_type_name(default)} like its default "
                            f"{declared[name]['default']}, got {_type_name(value)} {value!r}")
+    effective = {}
+    for name, spec in declared.items():
+        try:
+            effective[name] = ast.literal_eval(spec["default"])
+        except (ValueError, SyntaxError):
+            effective[name] = spec["default"]  # computed by code: its source text
+    effective.update(run.parameters)
+    return effective
 
 
 def inputs_hash(run: Run, root: Path = paths.ROOT) -> str:
