@@ -7,11 +7,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 PIP_VERSION := 26.3
-EXECUTED := experiments/executed
 # Two cores: a multithreaded BLAS only fights the other process for them.
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: reproduce test coverage setup experiments book check-book browser clean distclean
+.PHONY: reproduce test coverage setup experiments book check-book browser graphviz check-cluster clean distclean
 
 reproduce: experiments book
 
@@ -22,7 +21,7 @@ $(STAMP): requirements.txt constraints.txt pyproject.toml
 	test -x $(PY) || $(PYTHON_BOOTSTRAP) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check pip==$(PIP_VERSION)
 	$(PY) -m pip install --quiet -r requirements.txt -c constraints.txt
-	$(PY) -m pip install --quiet --no-deps -e .
+	PYTHONWARNINGS=ignore $(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
 test: $(STAMP)
@@ -37,19 +36,33 @@ coverage: $(STAMP)
 	  $(COVERAGE_ARGS)
 	@echo "Coverage report: build/coverage/index.html"
 
-# The runs listed in experiments/runs.yaml go through papermill on Dask: an
-# local cluster the runner starts, or the scheduler at SCHEDULER=tcp://host:8786.
-# Runs whose inputs have not changed are skipped (FORCE=1 reruns them); a
-# failed run stops nothing else, and the job ends with a summary and status 1.
-SCHEDULER ?=
+# The pipeline is workflow/Snakefile: one Snakemake job per run of
+# experiments/runs.yaml (papermill executes the notebook), JOBS at a time. A job
+# runs again only when its inputs (notebook, the package modules it imports,
+# the data and lot files it reads), its parameters or the pins have changed;
+# FORCE=1 reruns every job (--forceall). A failed job stops nothing else and
+# leaves no result behind; the run ends with a summary and status 1. Ctrl-C
+# stops the jobs and removes what they had written; the next run redoes them.
+#   ONLY="05_table1 08_sweeps_ways"   run only these (then `make book` is not up to date)
+#   EXECUTOR=slurm                    submit the jobs to a cluster (see the README)
+#   SCHEDULER=tcp://host:8786         a Dask scheduler for the robustness trials
+#   SNAKEMAKE_ARGS="-n"               anything else for Snakemake, e.g. a dry run
+JOBS ?= 2
 FORCE ?=
-experiments: $(STAMP)
-	$(PY) -m parking.workflow.runner $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(FORCE),--force) \
-	  --timings book/generated/tables/reproduce_runs.csv
+ONLY ?=
+EXECUTOR ?=
+SCHEDULER ?=
+SNAKEMAKE_ARGS ?=
+experiments: $(STAMP) graphviz
+	$(if $(SCHEDULER),PARKING_DASK_SCHEDULER=$(SCHEDULER)) $(PY) -m parking.workflow.pipeline --cores $(JOBS) \
+	  $(if $(FORCE),--forceall) $(if $(EXECUTOR),--executor $(EXECUTOR)) $(SNAKEMAKE_ARGS) \
+	  $(addprefix run_,$(subst -,_,$(subst .,_,$(ONLY))))
 
+# The results of the runs the workflow completed go to data/results,
+# book/generated and book/notebooks (and nothing else stays there), then Sphinx.
 book: $(STAMP)
 	$(PY) tools/prepare_book.py
-	$(VENV)/bin/jupyter-book build book --warningiserror --nitpick --keep-going
+	$(VENV)/bin/jupyter-book build book --warningiserror --nitpick --keep-going --quiet
 	$(PY) tools/check_book.py book/_build/html
 	@echo "The book: book/_build/html/index.html"
 
@@ -64,8 +77,13 @@ browser:
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null)
 
+# Debian's Graphviz, which draws the workflow's DAG for the book.
+graphviz:
+	@command -v dot >/dev/null || \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq graphviz >/dev/null)
+
 clean:
-	rm -rf book/_build book/generated book/notebooks $(EXECUTED) data/results build .coverage
+	rm -rf book/_build book/generated book/notebooks experiments/executed data/results build .snakemake .coverage
 
 distclean: clean
 	rm -rf $(VENV)

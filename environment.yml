@@ -23,6 +23,7 @@ dependencies:
       - dask==2026.11.0
       - distributed==2026.11.0
       - pyyaml==6.0.4
+      - snakemake==9.27.1
       - tqdm==4.70.1
       - selenium==4.50.0
       # tests

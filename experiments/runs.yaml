@@ -1,8 +1,10 @@
-# The runs of `make reproduce`, executed by `python -m parking.runner` through
-# papermill on Dask. Each run is a notebook with parameters that override its
-# tagged `parameters` cell (unknown names and wrong types are rejected before
-# anything runs). Runs go two at a time, in this order, so the two longest
-# start first; an `exclusive: true` run would go alone, after the others.
+# The runs of `make reproduce`: workflow/Snakefile makes each one a Snakemake
+# job, which papermill executes. Each run is a notebook with parameters that
+# override its tagged `parameters` cell (unknown names and wrong types are
+# rejected before anything runs), an optional `name` (one notebook, several
+# runs) and `exclusive: true` for a run that must have the machine to itself
+# (it takes every core). Jobs go two at a time; earlier runs have a higher
+# priority, so the two longest start first.
 runs:
   # The robustness trials (about two minutes on one core) and the benchmarks
   # (trimmed to fit: the full Moving AI sweep is -p run_all_movingai True).

@@ -17,7 +17,8 @@ TABLES = BOOK / "generated" / "tables"
 PAPER_TABLE1 = DATA / "paper" / "table1.csv"
 EXPERIMENTS = ROOT / "experiments"
 RUNS_FILE = EXPERIMENTS / "runs.yaml"
-EXECUTED = EXPERIMENTS / "executed"
+BUILD = ROOT / "build"                 # the workflow's own outputs (build/runs, build/executed, ...)
+EXECUTED = BUILD / "executed"
 MOVINGAI = BENCHMARKS / "movingai"
 
 

@@ -1,11 +1,15 @@
-"""Put what the book needs offline into book/_static before Sphinx runs.
+"""Put what the book needs into book/ before Sphinx runs.
+
+First the workflow's results (parking.workflow.publish): the tables, figures and
+executed notebooks of the runs that workflow/Snakefile last completed go to
+data/results, book/generated and book/notebooks (the book's last part), and
+whatever else is there (a removed run's, a temporary file) is removed.
 
 MathJax comes from the pinned jupyter-server-mathjax wheel (MathJax 2.7), so the
 rendered book typesets its equations without reaching a CDN. It goes to
 book/_extra (copied to the site root by html_extra_path), not book/_static:
-Jupyter Book adds every .js file under _static to every page. It also fails
-early, with a message, when a figure the chapters refer to has not been made,
-and copies the executed notebooks into book/notebooks/, the book's last part.
+Jupyter Book adds every .js file under _static to every page. Last, it fails
+early, with a message, when a figure the chapters refer to has not been made.
 """
 
 import re
@@ -15,8 +19,9 @@ from pathlib import Path
 
 import jupyter_server_mathjax
 
+from parking.workflow import publish
+
 BOOK = Path(__file__).resolve().parent.parent / "book"
-EXECUTED = BOOK.parent / "experiments" / "executed"
 
 
 def copy_mathjax() -> None:
@@ -37,19 +42,15 @@ def check_generated() -> None:
         sys.exit("the book refers to generated files that do not exist (run `make experiments`):\n  " + "\n  ".join(missing))
 
 
-def copy_notebooks() -> None:
-    """The executed notebooks (not the failed ones) become the book's last part, as they ran."""
-    dst = BOOK / "notebooks"
-    shutil.rmtree(dst, ignore_errors=True)
-    dst.mkdir()
-    executed = sorted(p for p in EXECUTED.glob("*.ipynb") if not p.name.endswith(".failed.ipynb"))
-    if not executed:
-        sys.exit(f"no executed notebooks in {EXECUTED} (run `make experiments`)")
-    for nb in executed:
-        shutil.copy2(nb, dst / nb.name)
+def publish_results() -> None:
+    try:
+        counts = publish.publish()
+    except publish.PublishError as exc:
+        sys.exit(f"error: {exc}")
+    print(f"published {counts['files']} files ({counts['copied']} copied, {counts['removed']} removed)")
 
 
 if __name__ == "__main__":
+    publish_results()
     copy_mathjax()
     check_generated()
-    copy_notebooks()

@@ -1,8 +1,8 @@
-"""Run the experiment notebooks through papermill on Dask: the engine of ``make reproduce``.
+"""The runs of ``make reproduce`` and the job that executes one: what Snakemake does not do itself.
 
 ``experiments/runs.yaml`` lists the runs: a notebook, the parameters that
-override its tagged ``parameters`` cell, and whether it must run alone (a
-timing benchmark should not share the two cores with anything else)::
+override its tagged ``parameters`` cell, an optional name (one notebook can run
+several times) and whether it must run alone::
 
     runs:
       - notebook: 05_table1.ipynb
@@ -10,33 +10,38 @@ timing benchmark should not share the two cores with anything else)::
       - notebook: 02_performance.ipynb
         exclusive: true
 
-Before anything runs, every run's parameters are checked against its
-notebook's parameters cell (papermill itself only warns): an unknown name or
-a value of the wrong type stops the whole job with a message naming it.
+``workflow/Snakefile`` turns each run into one Snakemake rule. Snakemake
+decides what is stale, runs jobs two at a time, removes the outputs of a job
+that fails or is interrupted, and goes on with the others. This module gives
+it three things:
 
-Runs then execute as tasks on ``dask.distributed``: a local cluster that the
-runner starts itself by default (two worker processes, nothing to set up), or
-the cluster at ``--scheduler tcp://host:8786``. Shared
-runs go first, as many at a time as the cluster has threads, then the
-exclusive ones, one by one. A failed run stops nothing else: its partly
-executed notebook is kept as ``<name>.failed.ipynb``, and the job ends with a
-summary naming each failure, its parameters and its error, and exit status 1.
-
-An executed notebook is written to a temporary file and moved into place
-when complete, so an interrupted job leaves no half-written notebook. Beside
-it a stamp records a hash of the run's inputs (the notebook, its parameters,
-the package's source and the data it reads); a rerun skips every run whose
-stamp matches, unless ``--force``.
+* :func:`load_runs` and :func:`check_parameters`, called while the Snakefile
+  is read, before anything runs: a malformed runs file, a run name that is not
+  a plain file name, a parameter the notebook does not declare or a value of
+  the wrong type (list and dict elements included) stops the workflow with a
+  message naming it. Papermill itself only warns.
+* :func:`execute`, the job (``python -m parking.workflow.runner``): papermill
+  runs the notebook with ``output_root`` set to the job's own directory, on a
+  kernel reached over IPC sockets (no unencrypted TCP, no warning about it),
+  and prints one line when it starts and one when it ends. A failure prints
+  its parameters, the cell that failed and the error, and leaves the partly
+  executed notebook and the traceback in ``build/logs``; an interrupt ends the
+  job quietly, without a traceback.
+* :func:`summary`, the closing report of a workflow run.
 """
 
 from __future__ import annotations
 
 import argparse
 import ast
-import hashlib
+import contextlib
 import json
 import os
+import re
+import shutil
+import signal
 import sys
+import tempfile
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -45,12 +50,13 @@ from pathlib import Path
 import yaml
 
 from .. import paths
-from .results import atomic_path, write_text
 
 RUNS_FILE = paths.RUNS_FILE
-EXECUTED = paths.EXECUTED
-# What a notebook's results depend on besides the notebook and its parameters.
+# What every result may depend on besides a notebook and its parameters: the key of the robustness study's
+# cached trials (parking.studies.robustness.run_set). The workflow itself reruns a job on its own inputs.
 INPUT_GLOBS = ("parking/**/*.py", "data/scenes/**/*", "data/paper/**/*", "data/benchmarks/**/*")
+# A run's name becomes file names under build/: letters, digits, '_', '-', '.', and no '..'.
+NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
 
 class RunError(ValueError):
@@ -64,12 +70,8 @@ class Run:
     parameters: dict = field(default_factory=dict)
     exclusive: bool = False
 
-    @property
-    def executed(self) -> Path:
-        return EXECUTED / f"{self.name}.ipynb"
 
-
-def load_runs(path=RUNS_FILE, executed_dir: Path | None = None) -> list[Run]:
+def load_runs(path=RUNS_FILE) -> list[Run]:
     """The runs listed in a YAML file, with notebook paths resolved beside it."""
     path = Path(path)
     if not path.is_file():
@@ -95,6 +97,9 @@ def load_runs(path=RUNS_FILE, executed_dir: Path | None = None) -> list[Run]:
         if not notebook.is_file():
             raise RunError(f"{where}: notebook not found: {notebook}")
         name = str(entry.get("name") or notebook.stem)
+        if not NAME.match(name) or ".." in name:
+            raise RunError(f"{where}: the name {name!r} is not a plain file name (letters, digits, '_', '-', "
+                           f"'.', starting with a letter or digit, no '..'): it names files under build/")
         if name in names:
             raise RunError(f"{where}: the name {name!r} is used twice; give one run a 'name'")
         names.add(name)
@@ -108,11 +113,18 @@ def load_runs(path=RUNS_FILE, executed_dir: Path | None = None) -> list[Run]:
     return runs
 
 
+# ---------------------------------------------------------------- parameter types
+
+_SCALARS = {"int": int, "float": float, "str": str, "bool": bool}
+
+
 def _type_name(value) -> str:
     return type(value).__name__
 
 
-def _compatible(value, default) -> bool:
+def _like(value, default) -> bool:
+    """``value`` has the shape of ``default``: the same scalar type (an int does for a float), and for a
+    list or dict, elements each like one of the default's elements (anything, when the default is empty)."""
     if default is None:
         return True
     if isinstance(default, bool) or isinstance(value, bool):
@@ -120,18 +132,66 @@ def _compatible(value, default) -> bool:
     if isinstance(default, float):
         return isinstance(value, (int, float))
     if isinstance(default, (list, tuple)):
-        return isinstance(value, (list, tuple))
+        return isinstance(value, (list, tuple)) and (
+            not default or all(any(_like(v, d) for d in default) for v in value))
+    if isinstance(default, dict):
+        return isinstance(value, dict) and (
+            not default or all(any(_like(k, d) for d in default) and any(_like(v, d) for d in default.values())
+                               for k, v in value.items()))
     return isinstance(value, type(default))
+
+
+def _annotated(value, node) -> bool | None:
+    """``value`` matches the annotation ``node`` (``int``, ``list[int]``, ``dict[str, list[float]]``,
+    ``int | None``, ...); None when the annotation is not one of these."""
+    if isinstance(node, ast.Name):
+        if node.id in _SCALARS:
+            kind = _SCALARS[node.id]
+            return _like(value, kind())
+        if node.id in ("list", "tuple"):
+            return isinstance(value, (list, tuple))
+        if node.id == "dict":
+            return isinstance(value, dict)
+        return None
+    if isinstance(node, ast.Constant) and node.value is None:
+        return value is None
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.BitOr):
+        left, right = _annotated(value, node.left), _annotated(value, node.right)
+        return None if left is None or right is None else left or right
+    if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name):
+        args = node.slice.elts if isinstance(node.slice, ast.Tuple) else [node.slice]
+        if node.value.id in ("list", "tuple") and len(args) == 1 or node.value.id == "tuple":
+            if not isinstance(value, (list, tuple)):
+                return False
+            if node.value.id == "tuple" and len(args) > 1:
+                if len(args) != len(value):
+                    return False
+                checks = [_annotated(v, a) for v, a in zip(value, args)]
+            else:
+                checks = [_annotated(v, args[0]) for v in value]
+            return None if None in checks else all(checks)
+        if node.value.id == "dict" and len(args) == 2:
+            if not isinstance(value, dict):
+                return False
+            checks = [c for k, v in value.items() for c in (_annotated(k, args[0]), _annotated(v, args[1]))]
+            return None if None in checks else all(checks)
+    return None
 
 
 def check_parameters(run: Run) -> dict:
     """The notebook's parameters as the run will set them: its declared defaults, overridden by the run's.
 
-    Raises :class:`RunError` naming any parameter the notebook does not declare or whose type differs.
+    A value must match the parameter's annotation when the parameters cell gives one (``slots: list[int] =
+    []``), or else have the shape of its default: the same type, and for a list or dict, elements of the
+    types of the default's elements. Raises :class:`RunError` naming any parameter the notebook does not
+    declare or whose value does not fit.
     """
     import papermill
 
-    declared = papermill.inspect_notebook(str(run.notebook))
+    try:
+        declared = papermill.inspect_notebook(str(run.notebook))
+    except Exception as exc:  # noqa: BLE001 - an unreadable notebook is the run's problem, named
+        raise RunError(f"{run.name}: cannot read the parameters of {run.notebook}: {exc}") from None
     if not declared:
         if run.parameters:
             raise RunError(f"{run.name}: {run.notebook.name} has no cell tagged 'parameters' to receive "
@@ -142,13 +202,24 @@ def check_parameters(run: Run) -> dict:
         raise RunError(f"{run.name}: unknown parameter(s) {unknown} for {run.notebook.name}; "
                        f"it declares {sorted(declared)}")
     for name, value in run.parameters.items():
+        spec = declared[name]
+        annotation = spec.get("inferred_type_name") or "None"
+        if annotation != "None":
+            try:
+                ok = _annotated(value, ast.parse(annotation, mode="eval").body)
+            except SyntaxError:
+                ok = None
+            if ok is False:
+                raise RunError(f"{run.name}: parameter {name!r} must be {annotation}, got {value!r}")
+            if ok is True:
+                continue
         try:
-            default = ast.literal_eval(declared[name]["default"])
+            default = ast.literal_eval(spec["default"])
         except (ValueError, SyntaxError):
             continue  # a default computed by code: nothing to compare with
-        if not _compatible(value, default):
+        if not _like(value, default):
             raise RunError(f"{run.name}: parameter {name!r} must be {_type_name(default)} like its default "
-                           f"{declared[name]['default']}, got {_type_name(value)} {value!r}")
+                           f"{spec['default']}, got {_type_name(value)} {value!r}")
     effective = {}
     for name, spec in declared.items():
         try:
@@ -159,13 +230,14 @@ def check_parameters(run: Run) -> dict:
     return effective
 
 
-def inputs_hash(run: Run, root: Path = paths.ROOT) -> str:
-    """A hash of everything the run's results depend on."""
+def source_hash(root: Path = paths.ROOT, globs=INPUT_GLOBS) -> str:
+    """A hash of the package's source and the data files (``INPUT_GLOBS``): the key under which the
+    robustness study keeps a set of trials, so that a set never mixes the results of two versions."""
+    import hashlib
+
     h = hashlib.sha256()
-    h.update(run.notebook.read_bytes())
-    h.update(json.dumps(run.parameters, sort_keys=True).encode())
-    files = sorted({p for pattern in INPUT_GLOBS for p in root.glob(pattern) if p.is_file()})
-    for p in files:
+    root = Path(root)
+    for p in sorted({p for pattern in globs for p in root.glob(pattern) if p.is_file()}):
         if "__pycache__" in p.parts:
             continue
         h.update(str(p.relative_to(root)).encode())
@@ -173,180 +245,161 @@ def inputs_hash(run: Run, root: Path = paths.ROOT) -> str:
     return h.hexdigest()
 
 
-def _stamp(run: Run, executed_dir: Path) -> Path:
-    return executed_dir / f"{run.name}.stamp.json"
+# ---------------------------------------------------------------- the job
 
 
-def up_to_date(run: Run, key: str, executed_dir: Path) -> bool:
-    stamp = _stamp(run, executed_dir)
-    if not (stamp.is_file() and (executed_dir / f"{run.name}.ipynb").is_file()):
-        return False
-    try:
-        return json.loads(stamp.read_text(encoding="utf-8")).get("inputs") == key
-    except (OSError, ValueError):
-        return False
+@contextlib.contextmanager
+def _ipc_kernel_manager(stderr_path: Path):
+    """A kernel manager class whose kernels listen on IPC sockets in a private temporary directory and
+    write their own messages (not the notebook's output) to ``stderr_path``."""
+    from jupyter_client.manager import AsyncKernelManager
+    from traitlets import default
+
+    with tempfile.TemporaryDirectory(prefix="parking-kernel-") as sockets, \
+            open(stderr_path, "w", encoding="utf-8") as stderr:
+        class IPCKernelManager(AsyncKernelManager):
+            @default("transport")
+            def _default_transport(self):
+                return "ipc"
+
+            @default("ip")
+            def _default_ip(self):
+                return os.path.join(sockets, "kernel")
+
+            async def _async_pre_start_kernel(self, **kw):
+                kw.setdefault("stderr", stderr)
+                return await super()._async_pre_start_kernel(**kw)
+
+        yield IPCKernelManager
 
 
-def execute(run: Run, key: str, executed_dir: str, kernel: str = "python3") -> dict:
-    """Execute one run (on a Dask worker); never raises: the outcome is in the returned dict."""
+def _first_line(source: str) -> str:
+    lines = [line for line in source.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+    return lines[0].strip() if lines else ""
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def execute(notebook, name: str, parameters: dict, root, executed, log=None, out=sys.stdout) -> int:
+    """Run one notebook with papermill into ``root`` (its ``output_root``); the exit status of the job.
+
+    0: done. 1: the notebook failed; the message names the run, its parameters, the cell and the error,
+    the traceback goes to ``log`` and the partly executed notebook beside it as ``NAME.failed.ipynb``.
+    130: interrupted. On anything but success ``root`` and ``executed`` are removed.
+    """
     import papermill
+    from papermill.exceptions import PapermillExecutionError
 
-    executed_dir = Path(executed_dir)
-    executed_dir.mkdir(parents=True, exist_ok=True)
-    final = executed_dir / f"{run.name}.ipynb"
-    failed = executed_dir / f"{run.name}.failed.ipynb"
+    notebook, root, executed = Path(notebook), Path(root), Path(executed)
+    log = Path(log) if log else executed.with_suffix(".log")
+    failed_copy = log.with_name(f"{name}.failed.ipynb")
+    for stale in (log, failed_copy):
+        stale.unlink(missing_ok=True)
+    log.parent.mkdir(parents=True, exist_ok=True)
+    root.mkdir(parents=True, exist_ok=True)
+    executed.parent.mkdir(parents=True, exist_ok=True)
+    # Two notebooks share two cores: a multithreaded BLAS in each would only fight the other.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    given = dict(parameters)
+    parameters = dict(parameters, output_root=str(root.resolve()))
+    scheduler = os.environ.get("PARKING_DASK_SCHEDULER", "")
+    if scheduler and "scheduler" in papermill.inspect_notebook(str(notebook)):
+        parameters["scheduler"] = scheduler
     t0 = time.perf_counter()
-    outcome = {"name": run.name, "notebook": run.notebook.name, "parameters": run.parameters, "ok": False,
-               "error": "", "seconds": 0.0, "skipped": False}
+    print(f"started  {name} ({notebook.name})", file=out, flush=True)
+    status, message = 1, ""
     try:
-        with atomic_path(final) as tmp:
-            try:
-                papermill.execute_notebook(str(run.notebook), str(tmp), parameters=run.parameters,
-                                           cwd=str(run.notebook.parent), kernel_name=kernel,
-                                           progress_bar=False, log_output=False)
-            except BaseException:
-                if tmp.is_file():
-                    os.replace(tmp, failed)
-                raise
-        failed.unlink(missing_ok=True)
-        outcome["ok"] = True
-        outcome["seconds"] = time.perf_counter() - t0
-        write_text(json.dumps({"inputs": key, "parameters": run.parameters, "seconds": outcome["seconds"]},
-                              sort_keys=True), _stamp(run, executed_dir))
-    except Exception as exc:  # noqa: BLE001 - every failure is reported, none stops the job
-        ename = getattr(exc, "ename", type(exc).__name__)
-        evalue = getattr(exc, "evalue", str(exc))
-        outcome["error"] = f"{ename}: {evalue}".strip()
-        outcome["traceback"] = traceback.format_exc(limit=3)
-    if not outcome["ok"]:
-        outcome["seconds"] = time.perf_counter() - t0
-    return outcome
+        with _ipc_kernel_manager(log.with_name(f"{name}.kernel.log")) as manager:
+            papermill.execute_notebook(str(notebook), str(executed), parameters=parameters,
+                                       cwd=str(notebook.parent), progress_bar=False, log_output=False,
+                                       kernel_manager_class=manager)
+        status = 0
+    except KeyboardInterrupt:
+        status, message = 130, f"interrupted {name}"
+    except PapermillExecutionError as exc:
+        cell = f"cell {exc.cell_index}" + (f" `{_first_line(exc.source)}`" if _first_line(exc.source) else "")
+        message = f"{exc.ename}: {exc.evalue}".strip()
+        message = (f"FAILED   {name} ({notebook.name}) with parameters {json.dumps(given, sort_keys=True)}\n"
+                   f"         in {cell}: {message}")
+        log.write_text("".join(exc.traceback) if isinstance(exc.traceback, list) else str(exc.traceback),
+                       encoding="utf-8")
+    except Exception as exc:  # noqa: BLE001 - a kernel that died, an unreadable notebook: named, not a traceback
+        message = (f"FAILED   {name} ({notebook.name}) with parameters {json.dumps(given, sort_keys=True)}\n"
+                   f"         {type(exc).__name__}: {exc}")
+        log.write_text(traceback.format_exc(), encoding="utf-8")
+    seconds = time.perf_counter() - t0
+    if status == 0:
+        log.write_text(f"finished {name} in {seconds:.1f} s\n", encoding="utf-8")
+        print(f"finished {name} in {seconds:.1f} s", file=out, flush=True)
+        return 0
+    if status == 130:
+        log.write_text(message + "\n", encoding="utf-8")
+    if status == 1 and executed.is_file():
+        shutil.move(executed, failed_copy)
+        message += f"\n         the notebook as it failed: {failed_copy}; the traceback: {log}"
+    executed.unlink(missing_ok=True)
+    shutil.rmtree(root, ignore_errors=True)
+    print(message, file=sys.stderr, flush=True)
+    return status
 
 
-def _client(scheduler: str | None, workers: int):
-    from distributed import Client, LocalCluster
-
-    if scheduler:
-        return Client(scheduler, timeout="20s"), None
-    # Worker processes, not threads: papermill changes the working directory of the process it runs in
-    # for as long as a notebook runs, so two notebooks in one process would trip over each other.
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
-    return Client(cluster), cluster
+# ---------------------------------------------------------------- the closing report
 
 
-def run_all(runs: list[Run], scheduler: str | None = None, workers: int = 2, force: bool = False,
-            executed_dir: Path = EXECUTED, progress: bool = True, log=print) -> list[dict]:
-    """Check, then execute every run that is not up to date; return one outcome dict per run."""
-    from distributed import as_completed
-    from tqdm import tqdm
+def benchmark_seconds(path) -> float:
+    """Wall-clock seconds from a Snakemake benchmark file (NaN if there is none)."""
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+        return float(dict(zip(lines[0].split("\t"), lines[1].split("\t")))["s"])
+    except (OSError, IndexError, KeyError, ValueError):
+        return float("nan")
 
+
+def summary(runs: list[Run], build: Path, since: float) -> str:
+    """One line per run: run now (with its time), up to date, failed or not run; and a count."""
+    lines, counts = [], {"ran": 0, "up to date": 0, "FAILED": 0, "interrupted": 0, "not run": 0}
     for run in runs:
-        check_parameters(run)
-    executed_dir = Path(executed_dir)
-    outcomes, todo = [], []
-    for run in runs:
-        key = inputs_hash(run)
-        if not force and up_to_date(run, key, executed_dir):
-            outcomes.append({"name": run.name, "notebook": run.notebook.name, "parameters": run.parameters,
-                             "ok": True, "error": "", "seconds": 0.0, "skipped": True})
+        executed = build / "executed" / f"{run.name}.ipynb"
+        log = build / "logs" / f"{run.name}.log"
+        bench = build / "benchmarks" / f"{run.name}.tsv"
+        if not executed.is_file() and log.is_file() and log.stat().st_mtime >= since:
+            interrupted = log.read_text(encoding="utf-8", errors="replace").startswith("interrupted")
+            status, seconds = "interrupted" if interrupted else "FAILED", ""
+        elif executed.is_file() and bench.is_file() and bench.stat().st_mtime >= since:
+            status, seconds = "ran", f"{benchmark_seconds(bench):7.1f} s"
+        elif executed.is_file():
+            status, seconds = "up to date", ""
         else:
-            todo.append((run, key))
-    if not todo:
-        return outcomes
-    client, cluster = _client(scheduler, workers)
-    try:
-        bar = tqdm(total=len(todo), desc="notebooks", unit="run", disable=not progress, file=sys.stderr)
-        for batch in ([t for t in todo if not t[0].exclusive], [t for t in todo if t[0].exclusive]):
-            exclusive = bool(batch) and batch[0][0].exclusive
-            pending = list(batch)
-            while pending:
-                now, pending = (pending[:1], pending[1:]) if exclusive else (pending, [])
-                futures = [client.submit(execute, run, key, str(executed_dir), key=f"run-{run.name}-{key[:12]}",
-                                         pure=False) for run, key in now]
-                for future in as_completed(futures):
-                    outcome = future.result()
-                    outcomes.append(outcome)
-                    bar.set_postfix_str(f"{outcome['name']} {'ok' if outcome['ok'] else 'FAILED'}")
-                    bar.update(1)
-        bar.close()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    order = {run.name: i for i, run in enumerate(runs)}
-    return sorted(outcomes, key=lambda o: order[o["name"]])
-
-
-def timings(runs: list[Run], executed_dir: Path = EXECUTED) -> list[dict]:
-    """How long each run's last successful execution took (from its stamp), for the book."""
-    rows = []
-    for run in runs:
-        stamp = _stamp(run, executed_dir)
-        try:
-            seconds = float(json.loads(stamp.read_text(encoding="utf-8")).get("seconds", "nan"))
-        except (OSError, ValueError):
-            seconds = float("nan")
-        rows.append({"run": run.name, "notebook": run.notebook.name, "exclusive": run.exclusive,
-                     "seconds": round(seconds, 1)})
-    return rows
-
-
-def summary(outcomes: list[dict]) -> str:
-    lines = []
-    for o in outcomes:
-        status = "skipped (up to date)" if o["skipped"] else ("ok" if o["ok"] else "FAILED")
-        lines.append(f"  {o['name']:<28} {status:<22} {o['seconds']:7.1f} s")
-    failures = [o for o in outcomes if not o["ok"]]
-    for o in failures:
-        lines.append(f"FAILED {o['name']} ({o['notebook']}) with parameters {json.dumps(o['parameters'])}:\n"
-                     f"    {o['error']}")
+            status, seconds = "not run", ""
+        counts[status] += 1
+        lines.append(f"  {run.name:<28} {status:<11} {seconds}")
+    lines.append(", ".join(f"{n} {k}" for k, n in counts.items() if n) + f" ({len(runs)} runs)")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m parking.workflow.runner", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--runs", default=str(RUNS_FILE), help="the YAML file listing the runs")
-    parser.add_argument("--scheduler", default=os.environ.get("SCHEDULER") or None,
-                        help="address of a running Dask scheduler (default: a local cluster of two worker processes)")
-    parser.add_argument("--workers", type=int, default=2, help="notebooks at a time on the local cluster")
-    parser.add_argument("--only", nargs="*", default=None, help="run only these names")
-    parser.add_argument("--force", action="store_true", help="rerun even when the inputs have not changed")
-    parser.add_argument("--executed-dir", default=str(EXECUTED), help="where executed notebooks go")
-    parser.add_argument("--no-progress", action="store_true")
-    parser.add_argument("--timings", default="", help="write each run's last execution time to this CSV")
+    parser = argparse.ArgumentParser(prog="python -m parking.workflow.runner",
+                                     description="Execute one run of the workflow (a Snakemake job).")
+    parser.add_argument("--notebook", required=True)
+    parser.add_argument("--name", required=True)
+    parser.add_argument("--parameters", default="{}", help="the run's parameters as JSON")
+    parser.add_argument("--root", required=True, help="output_root: where the notebook writes its results")
+    parser.add_argument("--executed", required=True, help="the executed notebook")
+    parser.add_argument("--log", default=None, help="the traceback of a failure goes here")
     args = parser.parse_args(argv)
-    # Two notebooks share two cores: a multithreaded BLAS in each would only fight the other.
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
     try:
-        args.executed_dir = str(Path(args.executed_dir).resolve())
-        if args.timings:
-            args.timings = str(Path(args.timings).resolve())
-        runs = load_runs(args.runs)
-        if args.only is not None:
-            unknown = sorted(set(args.only) - {r.name for r in runs})
-            if unknown:
-                raise RunError(f"--only: no run named {unknown}; the runs are {[r.name for r in runs]}")
-            runs = [r for r in runs if r.name in args.only]
-        t0 = time.perf_counter()
-        outcomes = run_all(runs, args.scheduler, args.workers, args.force, Path(args.executed_dir),
-                           progress=not args.no_progress)
-    except RunError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(summary(outcomes))
-    failed = [o for o in outcomes if not o["ok"]]
-    wall_s = time.perf_counter() - t0
-    print(f"{len(outcomes) - len(failed)} of {len(outcomes)} runs ok in {wall_s:.1f} s"
-          + (f"; {len(failed)} failed" if failed else ""))
-    if args.timings:
-        import pandas as pd
-
-        from .results import write_csv
-
-        table = pd.DataFrame(timings(runs, Path(args.executed_dir)))
-        write_csv(table, args.timings)
-    return 1 if failed else 0
+        parameters = json.loads(args.parameters)
+    except ValueError as exc:
+        parser.error(f"--parameters is not JSON: {exc}")
+    try:
+        return execute(args.notebook, args.name, parameters, args.root, args.executed, args.log)
+    except KeyboardInterrupt:
+        print(f"interrupted {args.name}", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,0 +1,87 @@
+"""``make experiments``: Snakemake on ``workflow/Snakefile``, its log cut down to what a person reads.
+
+    python -m parking.workflow.pipeline [SNAKEMAKE OPTIONS...]
+
+runs ``snakemake -s workflow/Snakefile --keep-going --rerun-incomplete`` with
+the options given (``--cores 2``, ``--forceall``, a target, ``--executor
+slurm``, ...) and passes its output through, less Snakemake's bookkeeping
+(the job table, timestamps, "Select jobs to execute", the rule blocks, the
+shell command of a failed job). What is left: one line when a job starts and
+one when it ends (printed by the job, :mod:`.runner`), Snakemake's progress
+("3 of 14 steps (21%) done"), each failure with its parameters and the cell
+that failed, and the summary of every run. The exit status is Snakemake's.
+
+Ctrl-C reaches Snakemake and its jobs directly (they share the terminal's
+process group); Snakemake then removes the outputs of the jobs it stops, so
+the next run redoes exactly those. This launcher only waits for it to finish.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+
+from .. import paths
+
+SNAKEFILE = paths.ROOT / "workflow" / "Snakefile"
+
+NOISE = [re.compile(p) for p in (
+    r"^Assuming unrestricted shared filesystem usage\.$",
+    r"^Building DAG of jobs\.\.\.$",
+    r"^Using shell: ",
+    r"^Provided (cores|resources|remote nodes): ",
+    r"^Rules claiming more threads will be scaled down\.$",
+    r"^Select jobs to execute\.\.\.$",
+    r"^Execute \d+ jobs\.\.\.$",
+    r"^\[\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4}\]$",
+    r"^Finished jobid: \d+ \(Rule: .*\)$",
+    r"^RuleException:$",
+    r"^CalledProcessError in file ",
+    r"^Command '.*' returned non-zero exit status \d+\.$",
+    r"^Removing output files of failed job ",
+    r"^  File \".*Snakefile\", line \d+, in <module>$",
+    r"^Shutting down, this might take some time\.$",
+)]
+# Blocks that start with such a line and go on with indented lines (or a table) up to a blank line.
+BLOCKS = [re.compile(p) for p in (r"^Job stats:$", r"^(local)?rule \S+:$", r"^Error in rule \S+:$",
+                                  r"^(localcheckpoint|checkpoint) \S+:$")]
+
+
+def quiet(lines):
+    """The lines worth reading, from Snakemake's."""
+    in_block = False
+    for line in lines:
+        text = line.rstrip("\n")
+        if in_block:
+            if text.startswith((" ", "\t", "-", "job ", "total ")) or re.match(r"^\S+\s+\d+$", text):
+                continue
+            in_block = False
+            if not text.strip():
+                continue
+        if any(p.match(text) for p in BLOCKS):
+            in_block = True
+            continue
+        if any(p.match(text) for p in NOISE):
+            continue
+        yield line
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    command = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--keep-going", "--rerun-incomplete",
+               "--quiet", "rules", "host", "--nocolor", *argv]
+    # Ctrl-C goes to the whole process group; Snakemake handles it, this process waits for it. (A handler,
+    # not SIG_IGN, which Snakemake would inherit.)
+    signal.signal(signal.SIGINT, lambda signum, frame: None)
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1,
+                            cwd=paths.ROOT)
+    for line in quiet(proc.stdout):
+        sys.stdout.write(line)
+        sys.stdout.flush()
+    return proc.wait()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,446 @@
+"""The pipeline (workflow/Snakefile on Snakemake): runs and parameters checked, exactly the stale jobs rerun,
+interrupts and failures leave nothing behind, the book holds what the declared runs produced.
+
+The workflow tests run the real Snakefile on stand-ins in a temporary directory: a two-module package
+(``standin.plotting``, ``standin.model``), three small notebooks, lot files, and a runs file.
+"""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import nbformat
+import pandas as pd
+import pytest
+
+from parking import paths
+from parking.studies import records
+from parking.workflow import deps, publish, runner
+from parking.workflow.results import atomic_path, write_csv
+
+ROOT = Path(__file__).resolve().parent.parent
+SNAKEFILE = ROOT / "workflow" / "Snakefile"
+
+
+def _notebook(path: Path, body: str, parameters: str):
+    nb = nbformat.v4.new_notebook()
+    params = nbformat.v4.new_code_cell(parameters)
+    params.metadata["tags"] = ["parameters"]
+    nb.cells = [params, nbformat.v4.new_code_cell(body)]
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nbformat.write(nb, path)
+    return path
+
+
+DRAWS = """from pathlib import Path
+from standin import plotting
+out = Path(output_root)
+(out / "book/generated/figures").mkdir(parents=True, exist_ok=True)
+plotting.draw(out / "book/generated/figures/fig.png")
+(out / "data/results").mkdir(parents=True, exist_ok=True)
+(out / "data/results/draws.csv").write_text(f"n\\n{n}\\n")"""
+
+LOT = """from pathlib import Path
+import time
+from standin import model
+lot = Path(lot_name) if lot_name.endswith(".toml") else Path("scenes") / f"{lot_name}_lot.toml"
+out = Path(output_root)
+(out / "data/results").mkdir(parents=True, exist_ok=True)
+(out / f"data/results/lot_{tag}.csv").write_text(f"v\\n{model.value(lot.read_text())}\\n")
+time.sleep(delay)"""
+
+FAILS = """from pathlib import Path
+out = Path(output_root)
+(out / "data/results").mkdir(parents=True, exist_ok=True)
+(out / "data/results/partial.csv").write_text("half a table")
+x = 41
+raise ValueError(f"the answer is not {x}")"""
+
+RUNS = """runs:
+  - notebook: draws.ipynb
+  - notebook: lot.ipynb
+    name: lot_paper
+  - notebook: lot.ipynb
+    name: lot_mine
+    parameters: {lot_name: elsewhere/my_lot.toml, tag: b}
+"""
+
+
+def _project(d: Path, runs: str = RUNS) -> Path:
+    (d / "standin").mkdir(parents=True)
+    (d / "standin" / "__init__.py").write_text("")
+    (d / "standin" / "plotting.py").write_text("# drawing\ndef draw(path):\n    path.write_text('figure')\n")
+    (d / "standin" / "model.py").write_text("def value(lot_text):\n    return len(lot_text)\n")
+    (d / "scenes").mkdir()
+    (d / "scenes" / "paper_lot.toml").write_text("slots = 14\n")
+    (d / "elsewhere").mkdir()
+    (d / "elsewhere" / "my_lot.toml").write_text("slots = 3\n")
+    (d / "constraints.txt").write_text("standin==1\n")
+    _notebook(d / "draws.ipynb", DRAWS, 'n = 1\noutput_root = ""')
+    _notebook(d / "lot.ipynb", LOT, 'lot_name = "paper"\ntag = "a"\ndelay = 0.0\nslots: list[int] = []\n'
+                                     'output_root = ""')
+    _notebook(d / "fails.ipynb", FAILS, 'output_root = ""')
+    (d / "runs.yaml").write_text(runs)
+    return d
+
+
+def _config(d: Path) -> list[str]:
+    return ["-d", str(d), "--config", f"runs={d / 'runs.yaml'}", f"src={d}", "package=standin", f"data={d}",
+            f"scenes={d / 'scenes'}", f"constraints={d / 'constraints.txt'}"]
+
+
+def _env():
+    return dict(os.environ, PYTHONPATH=str(ROOT))
+
+
+def pipeline(d: Path, *args, check=True) -> subprocess.CompletedProcess:
+    """`make experiments` on the stand-ins: the launcher, its quiet log, its exit status."""
+    proc = subprocess.run([sys.executable, "-m", "parking.workflow.pipeline", "--cores", "2", *args,
+                           *_config(d)], capture_output=True, text=True, env=_env(), timeout=300)
+    if check:
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc
+
+
+def would_run(d: Path, *args) -> dict[str, int]:
+    """The jobs a dry run (`snakemake -n`) lists, by rule: what would rerun now."""
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "-n", "--quiet", "rules",
+                           "host", "--cores", "2", *args, *_config(d)], capture_output=True, text=True,
+                          env=_env(), timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    text = proc.stdout + proc.stderr
+    if "Nothing to be done" in text:
+        return {}
+    table = text.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M)}
+
+
+def published(d: Path) -> dict:
+    return publish.publish(d / publish.MANIFEST, d / "data" / "results", d / "book" / "generated",
+                           d / "book" / "notebooks")
+
+
+def _files(top: Path) -> set[str]:
+    return {str(p.relative_to(top)) for p in top.rglob("*") if p.is_file()}
+
+
+BOOKKEEPING = {"timings": 1, "book_inputs": 1, "all": 1}
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """A stand-in project run once through the pipeline."""
+    d = _project(tmp_path_factory.mktemp("workflow"))
+    proc = pipeline(d)
+    return d, proc.stdout
+
+
+# ---------------------------------------------------------------- runs file and parameters
+
+
+def _runs(tmp_path, text):
+    path = tmp_path / "runs.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    _notebook(tmp_path / "writes.ipynb", "print(n)",
+              'n = 1\nlabel = "a"\nvalues = [1, 2]\nratio = 0.5\npairs = [[1, "forward"]]\n'
+              'table = {"a": [1]}\nslots: list[int] = []\noutput_root = ""')
+    return tmp_path
+
+
+def test_load_runs_errors_name_the_problem(tiny):
+    with pytest.raises(runner.RunError, match="runs file not found"):
+        runner.load_runs(tiny / "nope.yaml")
+    with pytest.raises(runner.RunError, match="malformed YAML"):
+        runner.load_runs(_runs(tiny, "runs: [\n"))
+    with pytest.raises(runner.RunError, match="notebook not found"):
+        runner.load_runs(_runs(tiny, "runs:\n  - notebook: missing.ipynb\n"))
+    with pytest.raises(runner.RunError, match=r"unknown key\(s\) \['colour'\]"):
+        runner.load_runs(_runs(tiny, "runs:\n  - notebook: writes.ipynb\n    colour: red\n"))
+    with pytest.raises(runner.RunError, match="used twice"):
+        runner.load_runs(_runs(tiny, "runs:\n  - notebook: writes.ipynb\n  - notebook: writes.ipynb\n"))
+    with pytest.raises(runner.RunError, match="'exclusive' must be true or false"):
+        runner.load_runs(_runs(tiny, "runs:\n  - notebook: writes.ipynb\n    exclusive: maybe\n"))
+    for evil in ("../../../tmp/evil_run", "a/b", "..", ".hidden", "x..y", "with space"):
+        with pytest.raises(runner.RunError, match="not a plain file name"):
+            runner.load_runs(_runs(tiny, f"runs:\n  - notebook: writes.ipynb\n    name: {json.dumps(evil)}\n"))
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"m": 3}, r"unknown parameter\(s\) \['m'\]"),
+    ({"n": "three"}, r"parameter 'n' must be int like its default 1, got str 'three'"),
+    ({"ratio": "x"}, r"parameter 'ratio' must be float"),
+    ({"values": 3}, r"parameter 'values' must be list"),
+    ({"values": ["a", "b"]}, r"parameter 'values' must be list like its default \[1, 2\], got list \['a', 'b'\]"),
+    ({"values": [1, [2]]}, r"parameter 'values' must be list"),
+    ({"pairs": [[1, 2.5]]}, r"parameter 'pairs' must be list"),
+    ({"table": {"a": ["x"]}}, r"parameter 'table' must be dict"),
+    ({"slots": ["a", "b"]}, r"parameter 'slots' must be list\[int\], got \['a', 'b'\]"),
+    ({"slots": [1, True]}, r"parameter 'slots' must be list\[int\]"),
+    ({"n": True}, r"parameter 'n' must be int"),
+])
+def test_bad_parameters_are_rejected_before_running(tiny, params, message):
+    with pytest.raises(runner.RunError, match=message):
+        runner.check_parameters(runner.Run(tiny / "writes.ipynb", "w", params))
+
+
+def test_good_parameters_pass_and_override_the_defaults(tiny):
+    given = {"n": 2, "ratio": 1, "values": [3], "label": "b", "pairs": [[8, "parallel"], [2, "backward"]],
+             "table": {"b": [], "c": [4, 5]}, "slots": [1, 5]}
+    effective = runner.check_parameters(runner.Run(tiny / "writes.ipynb", "w", given))
+    assert {k: effective[k] for k in given} == given
+    assert runner.check_parameters(runner.Run(tiny / "writes.ipynb", "w", {"n": 5}))["ratio"] == 0.5
+
+
+def test_the_project_runs_file_is_valid():
+    runs = runner.load_runs(runner.RUNS_FILE)
+    assert {r.notebook.name for r in runs} == {p.name for p in (ROOT / "experiments").glob("[0-9]*.ipynb")}
+    for run in runs:
+        assert "output_root" in runner.check_parameters(run)
+
+
+def test_a_bad_runs_file_stops_the_workflow_before_anything_runs(tmp_path):
+    d = _project(tmp_path, "runs:\n  - notebook: lot.ipynb\n    name: ../../../tmp/evil_run\n")
+    proc = pipeline(d, check=False)
+    assert proc.returncode != 0
+    assert "not a plain file name" in proc.stdout and "Traceback" not in proc.stdout
+    (d / "runs.yaml").write_text('runs:\n  - notebook: lot.ipynb\n    parameters: {slots: ["a", "b"]}\n')
+    proc = pipeline(d, check=False)
+    assert proc.returncode != 0 and "parameter 'slots' must be list[int]" in proc.stdout
+    assert not (d / "build" / "runs").exists()
+
+
+# ---------------------------------------------------------------- what a job depends on
+
+
+def test_imports_are_followed_through_the_package(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("from .a import f\n")
+    (pkg / "a.py").write_text("from . import b\n")
+    (pkg / "b.py").write_text("import math\n")
+    (pkg / "c.py").write_text("")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "d.py").write_text("from ..c import x\nfrom .. import paths\n")
+    names = lambda src: [str(p.relative_to(tmp_path)) for p in deps.imported_modules(src, "pkg", tmp_path)]
+    assert names("import numpy") == []
+    assert names("import pkg") == ["pkg/__init__.py", "pkg/a.py", "pkg/b.py"]
+    assert names("from pkg.sub import d") == ["pkg/__init__.py", "pkg/a.py", "pkg/b.py", "pkg/c.py",
+                                              "pkg/sub/__init__.py", "pkg/sub/d.py"]
+
+
+def test_the_project_notebooks_depend_on_plotting_only_when_they_import_it():
+    for nb in sorted((ROOT / "experiments").glob("[0-9]*.ipynb")):
+        source = deps.notebook_source(nb)
+        modules = deps.imported_modules(source)
+        imports_plotting = bool(re.search(r"^\s*(from parking import .*\bplotting\b|import parking\.plotting|"
+                                          r"from parking\.plotting import)", source, re.M))
+        assert (paths.ROOT / "parking" / "plotting.py" in modules) == imports_plotting, nb.name
+        assert paths.ROOT / "parking" / "workflow" / "runner.py" not in modules
+
+
+def test_a_comment_leaves_the_fingerprint_alone(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("def f(x):\n    return x + 1\n")
+    before = deps.code_fingerprint(f)
+    f.write_text("# a comment\ndef f(x):\n\n    return x + 1  # one more\n")
+    assert deps.code_fingerprint(f) == before
+    f.write_text("def f(x):\n    return x + 2\n")
+    assert deps.code_fingerprint(f) != before
+
+
+def test_data_and_lot_files_come_from_the_references_and_the_parameters(tmp_path):
+    refs = deps.path_refs('t = paths.DATA / "paper" / "table1.csv"\nm = paths.BENCHMARKS / "movingai"', [])
+    assert refs == {("DATA", ("paper", "table1.csv")), ("BENCHMARKS", ("movingai",))}
+    files = deps.data_files(refs)
+    assert paths.PAPER_TABLE1 in files and any(p.suffix == ".map" for p in files)
+    assert not any(p.is_relative_to(paths.SCENES) for p in files)
+    d = _project(tmp_path)
+    assert deps.lot_files({"lot_name": "paper"}, d, d / "scenes") == [(d / "scenes" / "paper_lot.toml").resolve()]
+    mine = (d / "elsewhere" / "my_lot.toml").resolve()
+    assert deps.lot_files({"lot_name": "elsewhere/my_lot.toml"}, d, d / "scenes") == [mine]
+    assert set(deps.lot_files({"lots": ["paper", str(mine)]}, d, d / "scenes")) == {
+        mine, (d / "scenes" / "paper_lot.toml").resolve()}
+    with pytest.raises(ValueError, match="no lot named 'nowhere'"):
+        deps.lot_files({"lot_name": "nowhere"}, d, d / "scenes")
+
+
+# ---------------------------------------------------------------- the workflow on stand-ins
+
+
+def test_first_run_runs_everything_and_the_second_nothing(built):
+    d, log = built
+    assert re.search(r"started +draws", log) and re.search(r"finished draws in [\d.]+ s", log)
+    assert "3 ran (3 runs)" in log
+    assert "Kernel is running over TCP" not in log and "Traceback" not in log
+    assert would_run(d) == {}
+    counts = published(d)
+    assert _files(d / "data" / "results") == {"draws.csv", "lot_a.csv", "lot_b.csv"}
+    assert _files(d / "book" / "notebooks") == {"draws.ipynb", "lot_paper.ipynb", "lot_mine.ipynb"}
+    assert {"figures/fig.png", "figures/workflow_dag.svg", "tables/reproduce_runs.csv"} == _files(
+        d / "book" / "generated")
+    assert (d / "data" / "results" / "lot_b.csv").read_text() == "v\n10\n"  # "slots = 3\n", by path
+    assert counts["copied"] == counts["files"]
+    assert published(d)["copied"] == 0  # unchanged files are left alone
+    timings = pd.read_csv(d / "book" / "generated" / "tables" / "reproduce_runs.csv")
+    assert list(timings["run"]) == ["draws", "lot_paper", "lot_mine"] and (timings["seconds"] > 0).all()
+    assert "run_lot_mine" in (d / "build" / "workflow" / "workflow_dag.svg").read_text()
+
+
+def test_a_deleted_output_reruns_only_its_job(built):
+    d, _ = built
+    (d / "build" / "executed" / "lot_mine.ipynb").unlink()
+    assert would_run(d) == {"run_lot_mine": 1, **BOOKKEEPING}
+    pipeline(d)
+    # A published file deleted from the results comes back without any job.
+    published(d)
+    (d / "data" / "results" / "draws.csv").unlink()
+    assert would_run(d) == {}
+    assert published(d)["copied"] == 1 and (d / "data" / "results" / "draws.csv").is_file()
+
+
+def test_editing_a_lot_file_given_by_path_reruns_the_jobs_that_read_it(built):
+    d, _ = built
+    time.sleep(1)
+    (d / "elsewhere" / "my_lot.toml").write_text("slots = 4  # one more\n")
+    assert would_run(d) == {"run_lot_mine": 1, **BOOKKEEPING}
+    (d / "scenes" / "new_lot.toml").write_text("slots = 1\n")  # a new lot no run names: nothing
+    assert would_run(d) == {"run_lot_mine": 1, **BOOKKEEPING}
+    pipeline(d)
+    assert would_run(d) == {}
+
+
+def test_editing_plotting_reruns_only_the_jobs_that_draw(built):
+    d, _ = built
+    plotting = d / "standin" / "plotting.py"
+    time.sleep(1)
+    plotting.write_text("# drawing, now with a longer comment\ndef draw(path):\n\n    path.write_text('figure')\n")
+    assert would_run(d) == {}  # a comment or a blank line changes no result
+    plotting.write_text("def draw(path):\n    path.write_text('a better figure')\n")
+    assert would_run(d) == {"run_draws": 1, **BOOKKEEPING}
+    assert would_run(d, "--forceall") == {"run_draws": 1, "run_lot_paper": 1, "run_lot_mine": 1, "dag": 1,
+                                          **BOOKKEEPING}
+    pipeline(d)
+    assert would_run(d) == {}
+
+
+def test_changed_parameters_rerun_that_run(built):
+    d, _ = built
+    (d / "runs.yaml").write_text(RUNS.replace("tag: b}", "tag: b, delay: 0.01}"))
+    assert would_run(d) == {"run_lot_mine": 1, "dag": 1, **BOOKKEEPING}
+    (d / "runs.yaml").write_text(RUNS)
+    assert would_run(d) == {}  # back as it was: Snakemake compares the runs file's content, not only its date
+
+
+def test_an_interrupt_leaves_nothing_half_done_and_the_rerun_completes(built):
+    d, _ = built
+    (d / "book" / "notebooks").mkdir(parents=True, exist_ok=True)
+    (d / "book" / "notebooks" / ".draws.x.tmp.ipynb").write_text("{}")  # what an old interrupt left
+    (d / "runs.yaml").write_text(RUNS.replace("name: lot_paper", "name: lot_paper\n    parameters: {delay: 60.0}"))
+    # `make reproduce FORCE=1`, and Ctrl-C (SIGINT to the whole process group) while lot_paper runs.
+    proc = subprocess.Popen([sys.executable, "-m", "parking.workflow.pipeline", "--cores", "2", "--forceall",
+                             *_config(d)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=_env(), start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 120
+    while not all(re.search(p, "".join(lines)) for p in ("started +lot_paper", "finished draws", "finished lot_mine")):
+        assert time.monotonic() < deadline and proc.poll() is None, "".join(lines)
+        time.sleep(0.2)
+    time.sleep(2)
+    os.killpg(proc.pid, signal.SIGINT)
+    proc.wait(timeout=120)
+    reader.join(timeout=10)
+    out = "".join(lines)
+    assert proc.returncode != 0
+    assert "Traceback" not in out and "KeyboardInterrupt" not in out, out
+    assert re.search(r"lot_paper +interrupted", out), out
+    assert not (d / "build" / "runs" / "lot_paper").exists()
+    assert not (d / "build" / "executed" / "lot_paper.ipynb").exists()
+    (d / "runs.yaml").write_text(RUNS)  # no more waiting
+    assert would_run(d) == {"run_lot_paper": 1, "dag": 1, **BOOKKEEPING}  # only what the interrupt stopped
+    pipeline(d)
+    assert would_run(d) == {}
+    published(d)
+    book = d / "book"
+    assert not [p for p in book.rglob(".*")], "temporary files in book/"
+    assert _files(book / "notebooks") == {"draws.ipynb", "lot_paper.ipynb", "lot_mine.ipynb"}
+    for name in ("draws", "lot_paper", "lot_mine"):  # the book holds what each run's job wrote last
+        assert (book / "notebooks" / f"{name}.ipynb").read_bytes() == \
+            (d / "build" / "executed" / f"{name}.ipynb").read_bytes()
+
+
+def test_a_failure_leaves_no_result_and_the_others_go_on(tmp_path):
+    d = _project(tmp_path, RUNS + "  - notebook: fails.ipynb\n")
+    proc = pipeline(d, check=False)
+    assert proc.returncode == 1
+    out = proc.stdout
+    assert 'FAILED   fails (fails.ipynb) with parameters {}' in out
+    assert "in cell 2 `from pathlib import Path`: ValueError: the answer is not 41" in out
+    assert re.search(r"fails +FAILED", out) and "3 ran, 1 FAILED (4 runs)" in out
+    assert "Traceback" not in out and "Error in rule" not in out
+    assert not (d / "build" / "runs" / "fails").exists()  # its partial.csv is gone with it
+    assert (d / "build" / "logs" / "fails.failed.ipynb").is_file()
+    assert "the answer is not 41" in (d / "build" / "logs" / "fails.log").read_text()
+    assert (d / "build" / "executed" / "lot_mine.ipynb").is_file()
+
+
+def test_a_removed_run_leaves_the_book(built):
+    d, _ = built
+    published(d)
+    assert "lot_b.csv" in _files(d / "data" / "results")
+    (d / "runs.yaml").write_text(RUNS.split("  - notebook: lot.ipynb\n    name: lot_mine")[0])
+    assert would_run(d) == {"dag": 1, **BOOKKEEPING}
+    pipeline(d)
+    counts = published(d)
+    assert counts["removed"] == 2  # lot_mine's table and notebook
+    assert _files(d / "data" / "results") == {"draws.csv", "lot_a.csv"}
+    assert _files(d / "book" / "notebooks") == {"draws.ipynb", "lot_paper.ipynb"}
+
+
+def test_two_runs_writing_one_file_is_an_error(tmp_path):
+    for name in ("one", "two"):
+        (tmp_path / "build" / "runs" / name / "data" / "results").mkdir(parents=True)
+        (tmp_path / "build" / "runs" / name / "data" / "results" / "same.csv").write_text(name)
+        (tmp_path / "build" / "executed").mkdir(exist_ok=True)
+        (tmp_path / "build" / "executed" / f"{name}.ipynb").write_text("{}")
+    publish.write_manifest(tmp_path / publish.MANIFEST, ["one", "two"])
+    with pytest.raises(publish.PublishError, match="same.csv is written by both one and two"):
+        published(tmp_path)
+
+
+def test_interrupted_write_leaves_nothing_half_written(tmp_path):
+    target = tmp_path / "table.csv"
+    write_csv(pd.DataFrame({"a": [1]}), target)
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_path(target) as tmp:
+            tmp.write_text("a\n2\n3")  # half of a new table
+            raise KeyboardInterrupt
+    assert target.read_text() == "a\n1\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
+
+
+def test_two_executions_give_identical_results_apart_from_wall_clock(tmp_path):
+    """Determinism on a small configuration: Table 1 for two slots, executed twice by the job."""
+    nb = ROOT / "experiments" / "05_table1.ipynb"
+    tables = []
+    for i in (1, 2):
+        root = tmp_path / f"out{i}"
+        status = runner.execute(nb, "table1", {"slots": [1, 5]}, root, tmp_path / f"table1_{i}.ipynb",
+                                tmp_path / f"table1_{i}.log")
+        assert status == 0, (tmp_path / f"table1_{i}.log").read_text()
+        tables.append(pd.read_csv(root / "data" / "results" / "table1.csv"))
+    assert len(tables[0]) == 3  # slot 1 forward and backward, slot 5 parallel
+    pd.testing.assert_frame_equal(records.strip_wall_clock(tables[0]), records.strip_wall_clock(tables[1]))
