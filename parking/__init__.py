@@ -3,7 +3,8 @@
 The public API, re-exported from the modules that define it.
 """
 
-from .astar import Plan, heuristic_admissible, heuristic_distance, heuristic_names, path_length, plan
+from .astar import plan
+from .gridsearch import Plan, heuristic_admissible, heuristic_distance, heuristic_names, path_length
 from .config import (
     ControlConfig, ManoeuvreConfig, MissionConfig, PIDGains, PlannerConfig, Pioneer3DX, RobotDynamics, SimConfig,
 )

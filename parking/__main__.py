@@ -21,8 +21,8 @@ import time
 import numpy as np
 
 from . import __version__
-from .astar import heuristic_names
 from .config import ManoeuvreConfig, MissionConfig, Pioneer3DX, PlannerConfig
+from .gridsearch import heuristic_names
 from .manoeuvres import STYLES
 from .scene import LotError, load_lot
 from .topview import render_topview, threshold, write_image

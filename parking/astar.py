@@ -1,58 +1,30 @@
-"""A* grid path planning (Celebi et al. 2021, Section 2, Eqs. 1-5).
+"""A* grid path planning (Celebi et al. 2021, Section 2, Eqs. 1-5) and :func:`plan`.
 
-The paper plans on an occupancy grid (obstacle = 1, free = 0, Section 3.1) with A*
-and one of three heuristics built from d_x = |node_x - goal_x| (Eq. 1) and
-d_y = |node_y - goal_y| (Eq. 2):
+The paper plans on an occupancy grid (obstacle = 1, free = 0, Section 3.1) with
+A*. This module holds the A* kernel ``_astar`` and the public :func:`plan`, which
+validates and converts the inputs and dispatches to ``_astar`` or to the Jump
+Point Search kernel of :mod:`parking.jps`. What both kernels share lives in
+:mod:`parking.gridsearch`: the :class:`~parking.gridsearch.Plan` record, the
+heuristics of Eqs. 3-5 and the two readings of Eq. 4 (``heuristic_names``),
+their admissibility, the move rule (4- or 8-connected, diagonal steps cost
+sqrt(2) * D and may not cut a blocked corner), the heap keys and tie-breaking,
+the work arrays and the input checks.
 
-* ``"manhattan"``  D * (d_x + d_y)                                  (Eq. 3)
-* ``"diagonal"``   D * (d_x + d_y) + (D2 - 2 D) * min(d_x, d_y),
-                   D2 = sqrt(2) * D: the octile distance. This is our reading of
-                   Eq. 4; the paper prints ``D^2`` where the usual formula [15] has
-                   the diagonal step cost D2.
-* ``"euclidean"``  D * sqrt(d_x^2 + d_y^2)                           (Eq. 5)
-* ``"chebyshev"``  Eq. 4 exactly as printed, D * (d_x + d_y) + (D**2 - 2 D) *
-                   min(d_x, d_y); for D = 1 this is max(d_x, d_y).
-* ``"zero"``       h = 0, i.e. Dijkstra's algorithm.
+A* in this kernel: the open list is the binary min-heap of
+:mod:`parking.gridsearch`, ordered by (f, float32 h, cell), with lazy deletion
+(outdated heap entries are skipped when popped). Neighbours are generated in the
+fixed order N, S, W, E, NW, NE, SW, SE, and a node's parent is replaced only on a
+strictly smaller g. With an admissible heuristic (each admissible one here is
+also consistent) a closed node is never reopened and the returned cost is
+optimal; with an inadmissible one nodes are still expanded at most once, so the
+path is legal but possibly longer than optimal.
 
-Moves: ``connectivity=4`` steps N/S/W/E at cost D each; ``connectivity=8`` adds
-diagonal steps at cost sqrt(2) * D, allowed only when both orthogonally adjacent
-cells are free (no corner cutting, the rule of the Moving AI / GPPC benchmarks).
-
-Admissibility (see :func:`heuristic_admissible`): ``zero``, ``diagonal`` and
-``euclidean`` are admissible and consistent on both connectivities; ``manhattan``
-is exact on an empty 4-connected grid but over-estimates diagonal moves, so on 8
-it is inadmissible and the returned cost may exceed the optimum; ``chebyshev``
-equals D*max + (D**2 - D)*min, which is admissible and consistent on 8 iff
-D <= sqrt(2) and on 4 iff D <= 2. Every admissible pair here is also consistent,
-so a closed node is never reopened and the returned cost is optimal. With an
-inadmissible pair closed nodes are still not reopened (each node is expanded at
-most once), so the path is legal but possibly longer than optimal.
-
-Tie-breaking (deterministic): the open list is a binary min-heap ordered by the key
-(f, h, cell): lowest f = g + h first; among equal f the smaller h (equivalently
-the larger g, i.e. the node closer to the goal) first, which keeps the search from
-fanning out over the many equal-f nodes of open grids; among equal f and h the
-smaller flat cell index, i.e. the smaller (row, col) in lexicographic order. The h
-tie-break compares h rounded to float32 (f is compared exactly); this packs a heap
-entry into 16 bytes, see the kernel notes. (We use the cell index rather than an
-insertion counter as the last key for the same reason; both are deterministic.)
-Neighbours are generated in the fixed order N, S, W, E, NW, NE, SW, SE, and a
-node's parent is replaced only on a strictly smaller g.
-
-Implementation: :func:`plan` validates and converts the inputs, then calls the
-private numba kernel ``_astar`` (compiled once and cached on disk by
-``cache=True``; the first call in a fresh environment compiles for several
-seconds, later processes load the cache). The kernel keeps g (float64), the parent
-flat index (int32) and a per-node state (0 unseen, 1 open, 2 closed, 3 blocked;
-uint8) in flat arrays over the grid padded with a ring of blocked cells. Only the
-state array is written per query (from the grid); g and parent are read only for
-opened nodes. Outdated heap entries are skipped when popped (lazy deletion).
-Why a reused workspace: a fresh 512 x 512 float64 array costs nothing to allocate,
-but every page the search first touches is a page fault, and a diagonal search
-touches a new page per row (about 1.5 ms per 512 x 512 query, more than the search
-itself). So :func:`plan` keeps one set of work arrays per thread and reuses it for
-padded grids of up to ``_WORKSPACE_MAX_CELLS`` cells (about 55 MB); larger grids
-get fresh arrays per call. Grids must satisfy (H + 2) * (W + 2) < 2**31.
+Implementation: the kernel ``_astar`` is a numba function compiled once and
+cached on disk by ``cache=True`` (the first call in a fresh environment compiles
+for several seconds, later processes load the cache). It works on the padded
+grid and the per-thread work arrays described in :mod:`parking.gridsearch`; a
+one-entry "pending" slot in front of the heap saves a push + pop for successors
+that would be popped next anyway, e.g. along corridors.
 
 Jump Point Search: ``plan(..., algorithm="jps")`` runs the kernel of
 :mod:`parking.jps` instead (Harabor & Grastien 2011, in the variant without
@@ -69,133 +41,39 @@ The work arrays, heap layout and tie-breaking keys are shared with A*.
 from __future__ import annotations
 
 import math
-import numbers
-import operator
-import threading
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-__all__ = [
-    "Plan",
-    "plan",
-    "path_length",
-    "heuristic_names",
-    "heuristic_distance",
-    "heuristic_admissible",
-]
+from .gridsearch import (
+    _HEURISTIC_CODE,
+    _SQRT2,
+    Plan,
+    _as_cell,
+    _before,
+    _check_algorithm,
+    _check_connectivity,
+    _check_D,
+    _check_grid,
+    _check_heuristic,
+    _h,
+    _work_arrays,
+)
+from .jps import _jps
 
-#: Heuristic names accepted by :func:`plan`, in kernel-code order.
-heuristic_names = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
-_HEURISTIC_CODE = {name: code for code, name in enumerate(heuristic_names)}
-_CONNECTIVITIES = (4, 8)
-_ALGORITHMS = ("astar", "jps")
-_SQRT2 = math.sqrt(2.0)
-_MAX_CELLS = 2**31 - 1  # padded flat indices must fit int32 parents and 32 key bits
-_WORKSPACE_MAX_CELLS = 2**22  # reuse work arrays up to 4.2 M cells (~55 MB)
-_workspace = threading.local()
-
-
-def _work_arrays(n_cells: int):
-    """(g, parent, state) of length >= n_cells; reused per thread when small."""
-    if n_cells > _WORKSPACE_MAX_CELLS:
-        return (
-            np.empty(n_cells, dtype=np.float64),
-            np.empty(n_cells, dtype=np.int32),
-            np.empty(n_cells, dtype=np.uint8),
-        )
-    arrays = getattr(_workspace, "arrays", None)
-    if arrays is None or arrays[0].size < n_cells:
-        arrays = (
-            np.empty(n_cells, dtype=np.float64),
-            np.empty(n_cells, dtype=np.int32),
-            np.empty(n_cells, dtype=np.uint8),
-        )
-        _workspace.arrays = arrays
-    return arrays
-
-
-@dataclass(frozen=True, eq=False)
-class Plan:
-    """Result of one A* query.
-
-    path: (N, 2) int64 array of (row, col) cells from start to goal inclusive
-        (read-only; shape (0, 2) when no path exists).
-    cost: sum of step costs, D per straight and sqrt(2) * D per diagonal step
-        (0 when start == goal, inf when not found).
-    expanded: number of nodes popped from the open list and closed.
-    found: whether the goal was reached.
-    heuristic, connectivity, D: the query's settings, kept for records.
-    closed: with ``plan(..., keep_closed=True)``, the (H, W) bool mask of the
-        expanded cells (for heat maps of the search); otherwise None.
-    algorithm: ``"astar"`` or ``"jps"``; with ``"jps"``, ``expanded`` and
-        ``closed`` count and mark jump points only (see the module docstring).
-    """
-
-    path: np.ndarray
-    cost: float
-    expanded: int
-    found: bool
-    heuristic: str
-    connectivity: int
-    D: float
-    closed: np.ndarray | None = None
-    algorithm: str = "astar"
-
-    def __repr__(self) -> str:  # arrays make the default repr unwieldy
-        return (
-            f"Plan(found={self.found}, cost={self.cost!r}, n_cells={len(self.path)}, "
-            f"expanded={self.expanded}, heuristic={self.heuristic!r}, "
-            f"connectivity={self.connectivity}, D={self.D!r}, algorithm={self.algorithm!r})"
-        )
+__all__ = ["plan"]
 
 
 # --------------------------------------------------------------------------- kernel
 #
-# Layout: the kernel works on a copy of the grid padded with a ring of blocked
-# cells, so neighbours never need bounds checks. Cell (r, c) has the flat index
-# (r + 1) * (W + 2) + (c + 1); this index is row-major, so comparing indices
-# compares (row, col) lexicographically.
+# Padded layout, heap entries and keys: see the notes in parking.gridsearch.
 #
-# Heap entries are two int64 words, compared lexicographically:
-#   key0 = bit pattern of f (float64; for f >= 0 the bits order like the values),
-#   key1 = (bit pattern of float32(h)) << 32 | flat index.
-# Sixteen bytes per entry with integer compares made the heap about 30% faster
-# than a four-field float entry. The h tie-break is therefore at float32 precision
-# (f itself is exact float64; the tie-break order does not affect optimality).
-# Heap indices are uint64 because numba skips negative-index wraparound checks
-# for unsigned indices (about 10% faster). A one-entry "pending" slot in front of
-# the heap (see _astar) saves a push + pop for successors that would be popped
-# next anyway, e.g. along corridors.
-
-
-@njit(cache=True)
-def _h(code, r, c, goal_r, goal_c, D, D2):
-    """Heuristic value of cell (r, c); code indexes ``heuristic_names``."""
-    dy = float(abs(r - goal_r))
-    dx = float(abs(c - goal_c))
-    if code == 0:
-        return 0.0
-    if code == 1:
-        h = D * (dx + dy)
-    elif code == 2:
-        h = D * (dx + dy) + (D2 - 2.0 * D) * min(dx, dy)
-    elif code == 3:
-        h = D * math.sqrt(dx * dx + dy * dy)
-    else:
-        h = D * (dx + dy) + (D * D - 2.0 * D) * min(dx, dy)
-    # Keep h >= 0 against rounding (chebyshev with tiny D), so the key bits order.
-    return max(h, 0.0)
-
-
-@njit(cache=True)
-def _before(heap, i, key0, key1):
-    """Whether heap entry i precedes the key (key0, key1)."""
-    a = heap[i, 0]
-    if a != key0:
-        return a < key0
-    return heap[i, 1] < key1
+# The heap push and pop are written out inline here, the same code as
+# gridsearch._heap_push/_heap_pop (which the JPS kernel calls): measured with
+# numba 0.68.1 on the lot's 14 queries and 15 queries each of three Moving AI
+# maps (same results), calling those helpers made the A* kernel 19-37% slower,
+# and with njit(inline="always") copies of them still 2-7% slower. Re-measure
+# before sharing them.
 
 
 @njit(cache=True)
@@ -386,84 +264,6 @@ def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, p
 # --------------------------------------------------------------------------- public
 
 
-def _as_cell(value, name: str, shape: tuple[int, int]) -> tuple[int, int]:
-    """Convert a (row, col) pair of integers, rejecting floats and bools."""
-    try:
-        items = tuple(value)
-    except TypeError:
-        raise ValueError(f"{name} must be a (row, col) pair of integers, got {value!r}") from None
-    if len(items) != 2:
-        raise ValueError(f"{name} must be a (row, col) pair of integers, got {value!r}")
-    cell = []
-    for v in items:
-        if isinstance(v, (bool, np.bool_)):
-            raise ValueError(f"{name} must be a (row, col) pair of integers, got {value!r}")
-        try:
-            cell.append(operator.index(v))
-        except TypeError:
-            raise ValueError(
-                f"{name} must be a (row, col) pair of integers, got {value!r}"
-            ) from None
-    r, c = cell
-    H, W = shape
-    if not (0 <= r < H and 0 <= c < W):
-        raise ValueError(f"{name} ({r}, {c}) is outside the {H} x {W} grid")
-    return r, c
-
-
-def _check_grid(grid) -> np.ndarray:
-    """Validated uint8 C-contiguous occupancy array (1 = blocked)."""
-    arr = np.asarray(grid)
-    if arr.ndim != 2:
-        raise ValueError(f"grid must be a 2-D array, got {arr.ndim}-D with shape {arr.shape}")
-    if arr.size == 0:
-        raise ValueError(f"grid must not be empty, got shape {arr.shape}")
-    if arr.dtype.kind not in "biuf":
-        raise ValueError(f"grid must have a bool, integer or float dtype, got {arr.dtype}")
-    if (arr.shape[0] + 2) * (arr.shape[1] + 2) > _MAX_CELLS:
-        raise ValueError(
-            f"grid is too large: (H + 2) * (W + 2) must not exceed {_MAX_CELLS}, "
-            f"got shape {arr.shape}"
-        )
-    # NaN != 0 is True, so a NaN cell counts as an obstacle.
-    return np.ascontiguousarray(arr != 0).view(np.uint8)
-
-
-def _check_D(D) -> float:
-    if isinstance(D, (bool, np.bool_)) or not isinstance(D, numbers.Real):
-        raise ValueError(f"D must be a finite number > 0, got {D!r}")
-    try:
-        D_value = float(D)
-    except OverflowError:
-        raise ValueError(f"D must be a finite number > 0, got an integer of {len(str(D))} digits") from None
-    if not math.isfinite(D_value) or D_value <= 0.0:
-        raise ValueError(f"D must be a finite number > 0, got {D!r}")
-    return D_value
-
-
-def _check_heuristic(heuristic) -> str:
-    if not isinstance(heuristic, str) or heuristic not in _HEURISTIC_CODE:
-        raise ValueError(f"heuristic must be one of {heuristic_names}, got {heuristic!r}")
-    return heuristic
-
-
-def _check_connectivity(connectivity) -> int:
-    if (isinstance(connectivity, (bool, np.bool_)) or not isinstance(connectivity, numbers.Real)
-            or connectivity not in _CONNECTIVITIES):
-        raise ValueError(f"connectivity must be one of {_CONNECTIVITIES}, got {connectivity!r}")
-    return int(connectivity)
-
-
-def _check_algorithm(algorithm, connectivity: int) -> str:
-    if not isinstance(algorithm, str) or algorithm not in _ALGORITHMS:
-        raise ValueError(f"algorithm must be one of {_ALGORITHMS}, got {algorithm!r}")
-    if algorithm == "jps" and connectivity != 8:
-        raise ValueError(
-            f"algorithm 'jps' needs connectivity=8, got connectivity={connectivity!r}"
-        )
-    return algorithm
-
-
 def plan(
     grid, start, goal, heuristic: str = "diagonal", connectivity: int = 8, D: float = 1.0,
     keep_closed: bool = False, algorithm: str = "astar",
@@ -472,7 +272,8 @@ def plan(
 
     grid: 2-D array, nonzero = obstacle (bool, integer or float; NaN = obstacle).
     start, goal: (row, col) integer cells; must be inside the grid and free.
-    heuristic: one of :data:`heuristic_names` (see the module docstring).
+    heuristic: one of :data:`parking.gridsearch.heuristic_names` (see that
+        module's docstring for the formulas and their admissibility).
     connectivity: 4 or 8 (8 forbids corner cutting).
     D: cost of a straight step (> 0); a diagonal step costs sqrt(2) * D.
     keep_closed: also return the mask of expanded cells as ``Plan.closed``
@@ -503,8 +304,6 @@ def plan(
     query = (np.int64(start_rc[0]), np.int64(start_rc[1]), np.int64(goal_rc[0]),
              np.int64(goal_rc[1]), np.int64(_HEURISTIC_CODE[heuristic]))
     if algorithm == "jps":
-        from .jps import _jps  # deferred: parking.jps imports this module
-
         path, cost, expanded, found = _jps(occ, *query, np.float64(D_value), g, parent, state)
     else:
         path, cost, expanded, found = _astar(
@@ -528,57 +327,3 @@ def plan(
         closed=closed,
         algorithm=algorithm,
     )
-
-
-def path_length(path) -> float:
-    """Length of a cell path in cells: 1 per straight step, sqrt(2) per diagonal.
-
-    Works for any (N, 2) sequence of points (Euclidean length of the polyline),
-    so it also measures smoothed, non-integer paths. Empty or single-point paths
-    have length 0.
-    """
-    pts = np.asarray(path, dtype=np.float64)
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"path must have shape (N, 2), got {pts.shape}")
-    if len(pts) < 2:
-        return 0.0
-    return float(np.hypot(*np.diff(pts, axis=0).T).sum())
-
-
-def heuristic_distance(heuristic: str, d_row, d_col, D: float = 1.0):
-    """Heuristic value for offsets (d_row, d_col) to the goal (numpy, vectorised).
-
-    Same formulas as the kernel (Eqs. 3-5 and the two readings of Eq. 4); handy
-    for plots and tables.
-    """
-    heuristic = _check_heuristic(heuristic)
-    D_value = _check_D(D)
-    dy = np.abs(np.asarray(d_row, dtype=np.float64))
-    dx = np.abs(np.asarray(d_col, dtype=np.float64))
-    if heuristic == "zero":
-        return np.zeros(np.broadcast(dx, dy).shape)
-    if heuristic == "manhattan":
-        return D_value * (dx + dy)
-    if heuristic == "diagonal":
-        return D_value * (dx + dy) + (_SQRT2 * D_value - 2.0 * D_value) * np.minimum(dx, dy)
-    if heuristic == "euclidean":
-        return D_value * np.sqrt(dx * dx + dy * dy)
-    return D_value * (dx + dy) + (D_value**2 - 2.0 * D_value) * np.minimum(dx, dy)
-
-
-def heuristic_admissible(heuristic: str, connectivity: int, D: float = 1.0) -> bool:
-    """Whether ``heuristic`` never over-estimates the cost on ``connectivity`` moves.
-
-    For every pair this returns True the heuristic is also consistent, so
-    :func:`plan` returns an optimal cost. Chebyshev (Eq. 4 as printed) is
-    D*max + (D**2 - D)*min: admissible on 8 iff D <= sqrt(2), on 4 iff D <= 2.
-    """
-    heuristic = _check_heuristic(heuristic)
-    connectivity = _check_connectivity(connectivity)
-    D_value = _check_D(D)
-    if heuristic in ("zero", "diagonal", "euclidean"):
-        return True
-    if heuristic == "manhattan":
-        return connectivity == 4
-    limit = _SQRT2 if connectivity == 8 else 2.0
-    return D_value <= limit * (1.0 + 1e-12)

@@ -32,8 +32,8 @@ from types import MappingProxyType
 import cv2
 import numpy as np
 
-from .astar import Plan, path_length
 from .astar import plan as plan_cells
+from .gridsearch import Plan, path_length
 from .smoothing import SmoothResult, smooth_report
 
 PAPER_M_PER_PX = 0.01075269  # Eq. 8 scaling factor
@@ -47,7 +47,7 @@ PAPER_RESOLUTION_PX = 512
 class WorldPlan:
     """A plan between two points in metres (see :meth:`GridMap.plan`).
 
-    ``cells`` is the grid search's :class:`~parking.astar.Plan`; ``path_m`` its
+    ``cells`` is the grid search's :class:`~parking.gridsearch.Plan`; ``path_m`` its
     cells' centres as (x, y) metres; ``smoothed`` the smoother's report (in
     cells) and ``smoothed_m`` the smoothed path in metres, when asked for.
     """

@@ -6,12 +6,14 @@ whose successor generation skips the many symmetric (equal-cost, differently
 ordered) paths of open areas: from a node it scans straight or diagonal lines
 and puts only "jump points" on the open list. The returned cost is the same
 optimal cost A* finds (for an admissible heuristic), usually after far fewer
-heap operations. This module implements the variant for the move rule of
-:mod:`parking.astar` and the Moving AI / GPPC benchmarks: straight steps cost D,
-diagonal steps sqrt(2) * D, and a diagonal step needs both orthogonally adjacent
-cells free (no corner cutting; the rule of Harabor and Grastien, "Improving Jump
-Point Search", ICAPS 2014). The code is ours; the rules below are derived for
-this move set. It is reached through ``parking.plan(..., algorithm="jps")``.
+heap operations. It is not in the paper: it is a faster kernel for the A*
+planning of Celebi et al. 2021 (Section 2, Eqs. 1-5), reached through
+``parking.plan(..., algorithm="jps")``. This module implements the variant for
+the move rule of :mod:`parking.gridsearch` and the Moving AI / GPPC benchmarks:
+straight steps cost D, diagonal steps sqrt(2) * D, and a diagonal step needs
+both orthogonally adjacent cells free (no corner cutting; the rule of Harabor
+and Grastien, "Improving Jump Point Search", ICAPS 2014). The code is ours; the
+rules below are derived for this move set.
 
 Notation: x is the node being expanded, p its parent (the previous jump point),
 d = (dr, dc) the unit direction of travel from p to x (each component -1, 0, 1).
@@ -55,18 +57,20 @@ its parent is therefore a straight or a diagonal segment of k steps, cost k D or
 k sqrt(2) D; the returned path expands each segment into its cells.
 
 Search. The open list, keys and tie-breaking are those of the A* kernel in
-:mod:`parking.astar` (16-byte entries ordered by f, then float32 h, then flat
-cell index; one node state per cell, no reopening of closed nodes; a parent is
-replaced only on a strictly smaller g), and the work arrays come from the same
-per-thread workspace. There is no "pending" slot in front of the heap as in the
-A* kernel: JPS pushes few entries, so it would save little. The direction of
+:mod:`parking.astar`, both defined in :mod:`parking.gridsearch` (16-byte entries
+ordered by f, then float32 h, then flat cell index, pushed and popped by its
+``_heap_push`` and ``_heap_pop``; one node state per cell, no reopening of
+closed nodes; a parent is replaced only on a strictly smaller g), and the work
+arrays come from the same per-thread workspace. There is no "pending" slot in
+front of the heap as in the A* kernel: JPS pushes few entries, so it would save
+little. The direction of
 travel into a node is not stored: it is the sign of the offset from its parent
 (start: no parent, all moves). As in the original JPS, a cell has one search
 state whichever direction it is reached from (the pruning at its expansion uses
 the direction from its parent at that time); tests/test_jps.py checks the
 resulting costs against a plain Dijkstra on random grids and against the Moving
 AI optima. A heuristic consistent on unit steps is consistent on segments
-(triangle inequality), so every admissible heuristic of :mod:`parking.astar`
+(triangle inequality), so every admissible heuristic of :mod:`parking.gridsearch`
 gives the optimal cost; the inadmissible ones (manhattan on 8, chebyshev with
 D > sqrt(2)) give legal but possibly longer paths, as with A*.
 
@@ -84,7 +88,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .astar import _before, _h
+from .gridsearch import _h, _heap_pop, _heap_push
 
 __all__: list[str] = []  # private kernel; the public entry point is parking.plan
 
@@ -139,71 +143,6 @@ def _scan_diagonal(state, y, off_r, off_c, goal):
             return y
         if _scan_straight(state, y, off_c, off_r, goal) >= 0:
             return y
-
-
-@njit(cache=True)
-def _heap_push(heap, size, k0, k1):
-    """Push (k0, k1) onto the binary heap of ``size`` entries.
-
-    Returns the heap: the same array, or a copy of twice the capacity when it
-    was full. The caller increments ``size``.
-    """
-    if size == np.uint64(heap.shape[0]):
-        grown = np.empty((heap.shape[0] * 2, 2), dtype=np.int64)
-        grown[:size] = heap[:size]
-        heap = grown
-    zero = np.uint64(0)
-    one = np.uint64(1)
-    i = size
-    while i > zero:
-        up = (i - one) >> one
-        if _before(heap, up, k0, k1):
-            break
-        heap[i, 0] = heap[up, 0]
-        heap[i, 1] = heap[up, 1]
-        i = up
-    heap[i, 0] = k0
-    heap[i, 1] = k1
-    return heap
-
-
-@njit(cache=True)
-def _heap_pop(heap, size):
-    """Remove and return the top (k0, k1) of a heap of ``size`` >= 1 entries.
-
-    Floyd's variant, as in ``parking.astar._astar``. The caller decrements
-    ``size``. (The A* kernel keeps its push and pop inline: calling these two
-    helpers from it measured about 40% slower on the lot and the maze.)
-    """
-    zero = np.uint64(0)
-    one = np.uint64(1)
-    t0 = heap[0, 0]
-    t1 = heap[0, 1]
-    size -= one
-    if size > zero:
-        l0 = heap[size, 0]
-        l1 = heap[size, 1]
-        i = zero
-        while True:
-            child = i + i + one
-            if child >= size:
-                break
-            right = child + one
-            if right < size and _before(heap, right, heap[child, 0], heap[child, 1]):
-                child = right
-            heap[i, 0] = heap[child, 0]
-            heap[i, 1] = heap[child, 1]
-            i = child
-        while i > zero:
-            up = (i - one) >> one
-            if _before(heap, up, l0, l1):
-                break
-            heap[i, 0] = heap[up, 0]
-            heap[i, 1] = heap[up, 1]
-            i = up
-        heap[i, 0] = l0
-        heap[i, 1] = l1
-    return t0, t1
 
 
 @njit(cache=True)

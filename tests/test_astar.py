@@ -1,4 +1,4 @@
-"""Tests for parking.astar (paper Section 2, Eqs. 1-5)."""
+"""Tests for parking.astar and parking.gridsearch (paper Section 2, Eqs. 1-5)."""
 
 import math
 
@@ -9,13 +9,13 @@ from hypothesis import strategies as st
 
 from strategies import draw_endpoints
 
-from parking.astar import (
+from parking.astar import plan
+from parking.gridsearch import (
     Plan,
     heuristic_admissible,
     heuristic_distance,
     heuristic_names,
     path_length,
-    plan,
 )
 
 try:

@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from strategies import draw_endpoints
 
-from parking.astar import Plan, heuristic_admissible, heuristic_names, path_length, plan
+from parking.astar import plan
+from parking.gridsearch import Plan, heuristic_admissible, heuristic_names, path_length
 from parking.movingai import read_map, read_scenarios
 
 try:
@@ -165,7 +166,7 @@ def test_larger_grids_match_astar():
 
 
 def test_heap_helpers_sort_and_grow():
-    from parking.jps import _heap_pop, _heap_push
+    from parking.gridsearch import _heap_pop, _heap_push
 
     rng = np.random.default_rng(0)
     keys = rng.integers(0, 50, size=(5000, 2))  # many equal first words
