@@ -15,7 +15,7 @@ from .robot import Robot, footprint_world
 from .sensors import PoseSensor, SlotRays
 from .sim import World
 from .gridmap import GridMap, WorldPlan
-from .movingai import Scenario, read_map, read_scenarios
+from .movingai import BenchmarkQuery, read_map, read_scenarios
 from .scene import Lot, LotError, Pose, Slot, load_lot
 from .smoothing import (
     PAPER_WEIGHT_DATA, PAPER_WEIGHT_SMOOTH, SmoothResult, is_collision_free, path_collisions, smooth,
@@ -27,8 +27,8 @@ __all__ = [
     "ControlConfig", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics", "MissionConfig", "PIDGains",
     "ParkingRun", "PoseSensor", "Robot", "RobotDynamics", "STYLES", "ScenarioResult", "SimConfig", "SlotRays",
     "World", "choose_slot", "footprint_world", "park", "plan_manoeuvre", "run_scenario", "table1_pairs",
-    "GridMap", "Lot", "LotError", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "Pioneer3DX", "Plan",
-    "PlannerConfig", "Pose", "Scenario", "Slot", "SmoothResult", "WorldPlan",
+    "BenchmarkQuery", "GridMap", "Lot", "LotError", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "Pioneer3DX",
+    "Plan", "PlannerConfig", "Pose", "Slot", "SmoothResult", "WorldPlan",
     "heuristic_admissible", "heuristic_distance", "heuristic_names", "is_collision_free", "load_lot",
     "path_collisions", "path_length", "plan", "read_image", "read_map", "read_scenarios", "render_topview",
     "smooth", "smooth_report", "smoothing_converges", "smoothing_orders", "smoothing_spectral_radius",

@@ -14,7 +14,12 @@ Formats:
 * ``.scen``: first line ``version 1`` (fields separated by tabs) or ``version 1.0``
   (separated by spaces), then rows of 9 fields: bucket, map path, map width, map
   height, start x, start y, goal x, goal y, optimal length. **x is the column and y
-  the row**; :attr:`Scenario.start` and :attr:`Scenario.goal` give (row, col).
+  the row**; :attr:`BenchmarkQuery.start` and :attr:`BenchmarkQuery.goal` give
+  (row, col).
+
+The benchmark calls a row of a ``.scen`` file a scenario; here it is a
+:class:`BenchmarkQuery`, so as not to be confused with the paper's scenarios 1-3
+(:func:`parking.run_scenario`).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Scenario", "read_map", "read_scenarios", "PASSABLE", "BLOCKED"]
+__all__ = ["BenchmarkQuery", "read_map", "read_scenarios", "PASSABLE", "BLOCKED"]
 
 #: Map characters for passable and blocked cells.
 PASSABLE = frozenset(".GS")
@@ -38,7 +43,7 @@ _CELL_CODE[[ord(ch) for ch in BLOCKED]] = 1
 
 
 @dataclass(frozen=True)
-class Scenario:
+class BenchmarkQuery:
     """One row of a .scen file. Coordinates are cells; length is in cells."""
 
     bucket: int
@@ -132,8 +137,9 @@ def read_map(path) -> np.ndarray:
 _INT_FIELDS = ("bucket", "width", "height", "start_x", "start_y", "goal_x", "goal_y")
 
 
-def read_scenarios(path) -> list[Scenario]:
-    """Read a Moving AI ``.scen`` file (``version 1`` or ``version 1.0``)."""
+def read_scenarios(path) -> list[BenchmarkQuery]:
+    """Read a Moving AI ``.scen`` file (``version 1`` or ``version 1.0``), one
+    :class:`BenchmarkQuery` per row."""
     path = os.fspath(path)
     lines = _read_lines(path)
     header = lines[0].strip() if lines else ""
@@ -173,5 +179,5 @@ def read_scenarios(path) -> list[Scenario]:
                     raise ValueError(
                         f"{path}:{line_no}: {end}_{axis}={v} is outside the {w} x {h} map"
                     )
-        scenarios.append(Scenario(map=fields[1], optimal_length=length, **values))
+        scenarios.append(BenchmarkQuery(map=fields[1], optimal_length=length, **values))
     return scenarios

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from parking.astar import plan
-from parking.movingai import Scenario, read_map, read_scenarios
+from parking.movingai import BenchmarkQuery, read_map, read_scenarios
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "movingai"
 MAPS = sorted(p.name for p in DATA.glob("*.map"))
@@ -77,13 +77,13 @@ def test_euclidean_and_dijkstra_agree_on_a_few(benchmark):
 
 def test_scenario_fields_version_1():
     s = read_scenarios(DATA / "8room_000.map.scen")[1]
-    assert s == Scenario(1, "maps/rooms/8room_000.map", 512, 512, 500, 366, 497, 371, 6.24264)
+    assert s == BenchmarkQuery(1, "maps/rooms/8room_000.map", 512, 512, 500, 366, 497, 371, 6.24264)
     assert s.start == (366, 500) and s.goal == (371, 497)
 
 
 def test_scenario_fields_version_1_0():
     s = read_scenarios(DATA / "AR0011SR.map.scen")[0]
-    assert s == Scenario(61, "maps/bgmaps/AR0011SR.map", 512, 512, 210, 395, 87, 201, 244.95)
+    assert s == BenchmarkQuery(61, "maps/bgmaps/AR0011SR.map", 512, 512, 210, 395, 87, 201, 244.95)
 
 
 def write(tmp_path, name, text):
