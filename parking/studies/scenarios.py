@@ -5,6 +5,10 @@
 * Scenario 3 (:func:`scenario3`): fourteen parkings from the entrance, each
   in the lowest free slot, the lot filling up behind the robot, then a
   fifteenth attempt that finds the lot full.
+* :func:`scenarios_records` runs all three, scenario 3 once for each way of
+  parking a perpendicular slot; :func:`choices` sets the slots chosen in
+  scenarios 1 and 2 beside the paper's, and :func:`scenario3_summary`
+  summarises each run of scenario 3.
 """
 
 from __future__ import annotations
@@ -15,6 +19,9 @@ from ..config import MissionConfig
 from ..mission import run_scenario
 from ..scene import Lot
 from .records import RunRecord, to_frame
+
+#: The slot the paper's robot chooses in scenarios 1 (slots 1, 5, 10 free) and 2 (11, 12, 13 free), Section 4.
+PAPER_CHOICE = {"1": 1, "2": 11}
 
 
 def scenario_record(lot: Lot, free, way: str = "forward", config: MissionConfig = MissionConfig(), seed: int = 0,
@@ -56,3 +63,45 @@ def scenario3_records(lot: Lot, way: str = "forward", config: MissionConfig = Mi
 def scenario3(lot: Lot, way: str = "forward", config: MissionConfig = MissionConfig(), seed: int = 0) -> pd.DataFrame:
     """Scenario 3 as a table (see :func:`scenario3_records`)."""
     return to_frame(scenario3_records(lot, way, config, seed))
+
+
+def scenarios_records(lot: Lot, scenario1_free, scenario2_free, ways=("forward", "backward"),
+                      config: MissionConfig = MissionConfig(), seed: int = 0) -> list[RunRecord]:
+    """Scenarios 1 and 2 (parked forward), then scenario 3 once for each way in ``ways``; one record per attempt.
+
+    Each record ends with its ``iteration`` (1 in scenarios 1 and 2) and its
+    ``perpendicular_way``, how the run parks a perpendicular slot.
+    """
+    ways = list(ways)
+    bad = [w for w in ways if w not in ("forward", "backward")]
+    if bad or not ways:
+        raise ValueError(f"ways: scenario 3 parks perpendicular slots forward or backward; got {ways!r}")
+    records = [scenario_record(lot, scenario1_free, "forward", config, seed, name="1"),
+               scenario_record(lot, scenario2_free, "forward", config, seed, name="2")]
+    for record in records:
+        record.extra.update(iteration=1, perpendicular_way="forward")
+    for way in ways:
+        for record in scenario3_records(lot, way, config, seed):
+            record.extra["perpendicular_way"] = way
+            records.append(record)
+    return records
+
+
+def choices(table: pd.DataFrame) -> pd.DataFrame:
+    """Scenarios 1 and 2 of ``table`` (:func:`scenarios_records` as a frame), with the paper's choice beside ours."""
+    chosen = table[table.scenario.isin(list(PAPER_CHOICE))].copy()
+    chosen["paper_slot"] = chosen.scenario.map(PAPER_CHOICE)
+    chosen["same_choice"] = chosen.slot == chosen.paper_slot
+    return chosen
+
+
+def scenario3_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Each run of scenario 3: attempts, parkings, contacts, the full lot reported, total TT, the slots in order."""
+    s3 = table[table.scenario == "3"]
+    summary = (s3.groupby("perpendicular_way")
+               .agg(attempts=("iteration", "size"), parked=("success", "sum"), contacts=("contacts", "sum"),
+                    full_lot_reported=("lot_full", "sum"), total_tt_min=("tt_min", "sum"))
+               .reset_index())
+    summary["slots_in_order"] = [",".join(str(int(n)) for n in s3[s3.perpendicular_way == w].slot.dropna())
+                                 for w in summary.perpendicular_way]
+    return summary

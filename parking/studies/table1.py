@@ -2,27 +2,41 @@
 
 * :func:`table1` parks every pair. By default the lot fills up as in the
   paper's scenario 3: when the robot parks in slot k, slots 1 to k-1 hold cars.
-* :func:`claims` checks each claim the paper makes about Table 1 against a
-  table of ours and against the paper's own numbers.
+* :func:`comparison` is the book's table: our columns beside the paper's,
+  with the ratio of the paper's PGT to ours.
+* :func:`claims` checks each claim the paper makes about Table 1 (Section 4),
+  and two statements of Sections 3.3 and 4 on the same pairs, against a table
+  of ours and against the paper's own numbers.
 * :func:`rank_correlations` compares each of our measures with the paper's
-  column by Spearman's rank correlation.
+  column by Spearman's rank correlation; :func:`summary` gives the totals.
+* :func:`turns` and :func:`forward_backward` set the forward and backward
+  parkings of each perpendicular slot side by side, with the turn on the spot
+  that is all that tells them apart here.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pandas as pd
 
 from .. import paths
 from ..config import MissionConfig
+from ..geometry import wrap_angle
 from ..mission import park, table1_pairs
+from ..route import Turn
 from ..scene import Lot
 from .records import RunRecord, to_frame
 
 OCCUPANCIES = ("filling", "others", "empty")
 #: The paper's order of rows: backward, forward, parallel.
 WAY_ORDER = {"backward": 0, "forward": 1, "parallel": 2}
+#: The columns of the book's table, ours beside the paper's (``pgt_ratio`` goes after ``pgt_ms``).
+COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "f_d", "td_cm", "td_manhattan_cm", "paper_tt_min", "tt_min",
+                      "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
+#: How the claims name each of our readings of TD.
+TD_NAMES = {"f_d": "F_D", "td_cm": "TD", "td_manhattan_cm": "Manhattan TD"}
 
 
 def load_paper_table1(path=paths.PAPER_TABLE1) -> pd.DataFrame:
@@ -100,55 +114,110 @@ def _rising(values) -> bool:
     return all(b > a for a, b in zip(values, values[1:]))
 
 
-def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm") -> pd.DataFrame:
+def comparison(table: pd.DataFrame) -> pd.DataFrame:
+    """The book's Table 1: our measures beside the paper's, and ``pgt_ratio``, the paper's PGT over ours.
+
+    ``table`` is :func:`table1`'s output. Both PGTs are in the same unit for the
+    ratio (the paper's is in minutes, ours in milliseconds).
+    """
+    shown = table[list(COMPARISON_COLUMNS)].copy()
+    shown.insert(shown.columns.get_loc("pgt_ms") + 1, "pgt_ratio", 60_000 * shown.paper_pgt_min / shown.pgt_ms)
+    return shown
+
+
+def _pairs(table: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]:
+    """``column`` of the forward and of the backward parking, indexed by the perpendicular slots that have both."""
+    f = table[table.way == "forward"].set_index("slot")[column]
+    b = table[table.way == "backward"].set_index("slot")[column]
+    common = [n for n in sorted(f.index) if n in b.index]
+    return f.loc[common], b.loc[common]
+
+
+def _where(ok: pd.Series) -> str:
+    bad = [int(n) for n, good in ok.items() if not good]
+    return "every slot" if not bad else "not at slot(s) " + ", ".join(map(str, bad))
+
+
+def _same(a: pd.Series, b: pd.Series, tolerance: float) -> pd.Series:
+    """Whether ``b`` lies within ``tolerance`` (relative to ``a``) of ``a``."""
+    return (b - a).abs() <= tolerance * a.abs()
+
+
+def tie(table: pd.DataFrame, tolerance: float, columns=("f_d", "tt_min")) -> pd.DataFrame:
+    """A copy in which a backward value within ``tolerance`` (relative) of the same slot's forward one equals it.
+
+    So that a difference far below what the table shows (the drive into the
+    slot comes out a hair longer in reverse) does not decide a claim.
+    """
+    if not tolerance >= 0:
+        raise ValueError(f"tie tolerance must be a relative tolerance >= 0; got {tolerance!r}")
+    tied = table.copy()
+    for column in columns:
+        f, b = _pairs(table, column)
+        for n in f.index[_same(f, b, tolerance)]:
+            tied.loc[(tied.slot == n) & (tied.way == "backward"), column] = f[n]
+    return tied
+
+
+def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_tolerance: float = 0.0) -> pd.DataFrame:
     """Each claim the paper makes about Table 1, checked on ours and on the paper's numbers.
 
-    ``table`` is :func:`table1`'s output (our columns and the paper's).
+    ``table`` is :func:`table1`'s output (our columns and the paper's);
+    ``td_column`` is the reading of TD compared with the paper's. Section 4's
+    four claims (forward quicker, backward shorter, TD rising within a group,
+    no collision) compare strictly, after our forward and backward values of a
+    slot closer than ``tie_tolerance`` (relative) are set equal (:func:`tie`).
+    Two more rows check Section 3.3's F_D,forward ≅ F_D,backward ("about":
+    within ``tie_tolerance``) and Section 4's "backward paths take less time to
+    generate"; forward and backward parking of a slot plan the same path here,
+    so for ours that compares the planner's work (nodes expanded), which,
+    unlike the wall clock, does not vary from run to run.
     """
+    for column in (td_column, "tt_min", "paper_td_cm", "paper_tt_min", "paper_pgt_min", "expanded"):
+        if column not in table:
+            raise ValueError(f"claims need column {column!r}, which the table lacks")
+    original, table = table, tie(table, tie_tolerance, (td_column, "tt_min"))
     rows = []
 
-    def add(claim, ours_holds, paper_holds, ours_detail, paper_detail):
-        rows.append(dict(claim=claim, paper=bool(paper_holds), ours=bool(ours_holds), paper_detail=paper_detail,
+    def add(claim, ours_ok, paper_ok, ours_detail, paper_detail):
+        rows.append(dict(claim=claim, paper=bool(paper_ok), ours=bool(ours_ok), paper_detail=paper_detail,
                          ours_detail=ours_detail))
 
-    perpendicular = sorted(table.loc[table.way == "forward", "slot"])
-
-    def pair_rows(column):
-        f = table[table.way == "forward"].set_index("slot")[column]
-        b = table[table.way == "backward"].set_index("slot")[column]
-        common = [n for n in perpendicular if n in b.index]
-        return f.loc[common], b.loc[common]
-
-    def where(mask_series):
-        slots = [int(n) for n, ok in mask_series.items() if not ok]
-        return "every slot" if not slots else "not at slot(s) " + ", ".join(map(str, slots))
-
-    f, b = pair_rows("tt_min")
-    pf, pb = pair_rows("paper_tt_min")
+    f, b = _pairs(table, "tt_min")
+    pf, pb = _pairs(table, "paper_tt_min")
     add("forward parking takes less time than backward at every perpendicular slot",
-        (f < b).all(), (pf < pb).all(), where(f < b), where(pf < pb))
-    f, b = pair_rows(td_column)
-    pf, pb = pair_rows("paper_td_cm")
+        (f < b).all(), (pf < pb).all(), _where(f < b), _where(pf < pb))
+    f, b = _pairs(table, td_column)
+    pf, pb = _pairs(table, "paper_td_cm")
     add("backward parking travels less than forward at every perpendicular slot",
-        (b < f).all(), (pb < pf).all(), where(b < f), where(pb < pf))
-    ours_ok, paper_ok, ours_bad, paper_bad = True, True, [], []
+        (b < f).all(), (pb < pf).all(), _where(b < f), _where(pb < pf))
+    ours_bad, paper_bad = [], []
     for group in groups(lot):
         for way in sorted(set(table.way)):
             sub = table[(table.way == way) & table.slot.isin(group)].sort_values("slot")
             if len(sub) < 2:
                 continue
             if not _rising(sub[td_column]):
-                ours_ok = False
                 ours_bad.append(f"{way} {group[0]}-{group[-1]}")
             if not _rising(sub["paper_td_cm"]):
-                paper_ok = False
                 paper_bad.append(f"{way} {group[0]}-{group[-1]}")
-    add("TD rises with the slot number within each group", ours_ok, paper_ok,
-        "every group" if ours_ok else "not in " + "; ".join(ours_bad),
-        "every group" if paper_ok else "not in " + "; ".join(paper_bad))
+    add("TD rises with the slot number within each group", not ours_bad, not paper_bad,
+        "every group" if not ours_bad else "not in " + "; ".join(ours_bad),
+        "every group" if not paper_bad else "not in " + "; ".join(paper_bad))
     contacts = int(table["contacts"].fillna(0).sum()) if "contacts" in table else -1
     add("no collision in any parking", contacts == 0, True, f"{contacts} contacts in {len(table)} parkings",
         "stated (Abstract, Conclusion)")
+
+    f, b = _pairs(original, td_column)
+    pf, pb = _pairs(original, "paper_td_cm")
+    same, paper_same = _same(f, b, tie_tolerance), _same(pf, pb, tie_tolerance)
+    add(f"forward and backward parking of a slot travel about the same distance (within {tie_tolerance:.0%})",
+        same.all(), paper_same.all(), _where(same) + f" ({TD_NAMES.get(td_column, td_column)})",
+        _where(paper_same) + " (TD)")
+    f, b = _pairs(original, "expanded")
+    pf, pb = _pairs(original, "paper_pgt_min")
+    add("backward paths take less time to generate than forward ones at every perpendicular slot",
+        (b < f).all(), (pb < pf).all(), _where(b < f) + " (nodes expanded)", _where(pb < pf) + " (PGT)")
     return pd.DataFrame(rows)
 
 
@@ -162,3 +231,76 @@ def rank_correlations(table: pd.DataFrame) -> pd.DataFrame:
         rho = sub[ours].rank().corr(sub[theirs].rank()) if len(sub) > 2 else math.nan
         rows.append(dict(ours=ours, paper=theirs, spearman_rho=float(rho), n=len(sub)))
     return pd.DataFrame(rows)
+
+
+def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
+    """Totals over the parkings and the headline correlations (``ranks`` from :func:`rank_correlations`)."""
+    rho = ranks.set_index("ours").spearman_rho
+    return pd.DataFrame([
+        dict(measure="parkings", value=len(table)),
+        dict(measure="succeeded", value=int(table.success.sum())),
+        dict(measure="contacts with walls or cars", value=int(table.contacts.fillna(0).sum())),
+        dict(measure="Spearman rho, F_D (Eq. 10) vs paper TD", value=round(float(rho["f_d"]), 3)),
+        dict(measure="Spearman rho, driven TD vs paper TD", value=round(float(rho["td_cm"]), 3)),
+        dict(measure="median paper TD (cm) / our F_D (m)",
+             value=round(float((table.paper_td_cm / table.f_d).median()), 3)),
+        dict(measure="sum of paper PGT + TT (min)",
+             value=round(float((table.paper_pgt_min + table.paper_tt_min).sum()), 1)),
+        dict(measure="sum of our PGT (s)", value=round(float(table.pgt_ms.sum()) / 1e3, 3)),
+        dict(measure="sum of our TT, simulated (min)", value=round(float(table.tt_min.sum()), 2)),
+    ])
+
+
+def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "f_d") -> float:
+    """The largest rise of ``column`` from one slot to the next within a group, forward or parallel rows."""
+    values = table[table.way != "backward"].set_index("slot")[column]
+    steps = [values.reindex(g).diff().max() for g in groups(lot)]
+    return float(max(s for s in steps if not math.isnan(s)))
+
+
+def turn_on_spot(run) -> tuple[float, float]:
+    """The angle (deg) of the turn on the spot after the path, and the length (m) of the drive into the slot.
+
+    Read off the run's trajectory: the heading the path arrived with against
+    the heading the turn ends at, and the distance driven in segment 2. NaN
+    for a manoeuvre that does not start with a turn on the spot (a car-like
+    robot, a parallel slot).
+    """
+    turn = run.manoeuvre.segments[0]
+    if not isinstance(turn, Turn):
+        return math.nan, math.nan
+    traj = run.trajectory
+    heading = traj[traj.segment == 1].theta_rad.iloc[0]
+    drive = traj[traj.segment == 2][["x_m", "y_m"]].to_numpy()
+    return (abs(math.degrees(wrap_angle(turn.heading_rad - heading))),
+            float(np.hypot(*np.diff(drive, axis=0).T).sum()))
+
+
+def turns(records) -> pd.DataFrame:
+    """:func:`turn_on_spot` of every perpendicular parking among ``records`` (from ``table1(..., records=[])``)."""
+    rows = []
+    for r in records:
+        if r.way in ("forward", "backward"):
+            angle, drive = turn_on_spot(r.run) if r.run is not None else (math.nan, math.nan)
+            rows.append(dict(slot=r.slot, way=r.way, turn_deg=angle, drive_in_m=drive))
+    return pd.DataFrame(rows, columns=["slot", "way", "turn_deg", "drive_in_m"])
+
+
+def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
+    """The perpendicular slots, forward against backward: TT, the turn on the spot, TD and F_D.
+
+    ``table`` is :func:`table1`'s output, ``turned`` :func:`turns`' of its records.
+    """
+    pairs = table[table.way.isin(["forward", "backward"])].pivot(index="slot", columns="way")
+    angle = turned.pivot(index="slot", columns="way").turn_deg.reindex(pairs.index)
+    return pd.DataFrame({
+        "slot": pairs.index,
+        "paper_tt_forward_min": pairs.paper_tt_min.forward.values,
+        "paper_tt_backward_min": pairs.paper_tt_min.backward.values,
+        "tt_forward_min": pairs.tt_min.forward.values, "tt_backward_min": pairs.tt_min.backward.values,
+        "turn_forward_deg": angle.forward.values, "turn_backward_deg": angle.backward.values,
+        "paper_td_forward_cm": pairs.paper_td_cm.forward.values,
+        "paper_td_backward_cm": pairs.paper_td_cm.backward.values,
+        "f_d_forward": pairs.f_d.forward.values, "f_d_backward": pairs.f_d.backward.values,
+        "f_d_difference_pct": (100 * (pairs.f_d.backward / pairs.f_d.forward - 1)).values,
+    })

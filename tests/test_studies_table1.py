@@ -1,0 +1,206 @@
+"""parking.studies.table1 against hand computations, the paper's Table 1 and scipy."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import scipy.stats
+
+from parking.studies import table1
+
+CLAIM_TIME, CLAIM_TD, CLAIM_RISING, CLAIM_CONTACT, CLAIM_SAME, CLAIM_PGT = range(6)
+
+
+def test_occupied_for_by_hand(lot):
+    assert table1.occupied_for(lot, 5, "filling") == [1, 2, 3, 4]
+    assert table1.occupied_for(lot, 1, "filling") == []
+    assert table1.occupied_for(lot, 3, "others") == [1, 2] + list(range(4, 15))
+    assert table1.occupied_for(lot, 14, "empty") == []
+    with pytest.raises(ValueError, match="unknown occupancy 'full'"):
+        table1.occupied_for(lot, 1, "full")
+
+
+def test_paper_table1_is_the_papers():
+    paper = table1.load_paper_table1().set_index(["slot", "way"])
+    assert len(paper) == 22
+    # Three rows of the paper's Table 1, read off the paper.
+    assert tuple(paper.loc[(1, "backward")]) == (254, 1.14, 2.51)
+    assert tuple(paper.loc[(14, "forward")]) == (2321, 1.58, 2.84)
+    assert tuple(paper.loc[(5, "parallel")]) == (528, 1.50, 0.62)
+
+
+def test_paper_table1_missing_column_is_named(tmp_path):
+    bad = tmp_path / "t.csv"
+    bad.write_text("slot,way_of_parking,td_cm,tt_min\n1,forward,1,2\n")
+    with pytest.raises(ValueError, match="pgt_min"):
+        table1.load_paper_table1(bad)
+
+
+def test_groups_of_the_paper_lot(lot):
+    assert table1.groups(lot) == [[1, 2, 3, 4], [5, 6, 7], [8, 9, 10], [11, 12, 13, 14]]
+
+
+def _hand_table():
+    """Slots 1, 2 (perpendicular, both ways) and 5, 6 (parallel), with numbers chosen so each claim's fate is known.
+
+    Ours: forward quicker at slot 1 only; backward F_D within 0.5 % of forward at both slots (a tie at 1 %),
+    forward F_D falls from slot 1 to slot 2; one contact; the same nodes expanded forward and backward.
+    The paper's: every claim of Section 4 holds; backward PGT longer at slot 2; backward TD far shorter.
+    """
+    rows = [
+        # slot, way, f_d, tt_min, contacts, expanded, paper_td_cm, paper_tt_min, paper_pgt_min
+        (1, "backward", 99.6, 0.30, 0, 100, 200, 1.0, 1.0),
+        (2, "backward", 89.7, 0.20, 0, 120, 300, 1.2, 3.0),
+        (1, "forward", 100.0, 0.25, 0, 100, 400, 0.5, 2.0),
+        (2, "forward", 90.0, 0.20, 1, 120, 500, 0.6, 2.5),
+        (5, "parallel", 50.0, 0.40, 0, 80, 100, 1.5, 0.5),
+        (6, "parallel", 60.0, 0.45, 0, 90, 150, 1.6, 0.6),
+    ]
+    return pd.DataFrame(rows, columns=["slot", "way", "f_d", "tt_min", "contacts", "expanded", "paper_td_cm",
+                                       "paper_tt_min", "paper_pgt_min"])
+
+
+def test_claims_on_a_hand_made_table(lot):
+    c = table1.claims(_hand_table(), lot, td_column="f_d", tie_tolerance=0.01)
+    assert len(c) == 6
+    assert (c.paper[CLAIM_TIME], c.ours[CLAIM_TIME]) == (True, False)
+    assert c.ours_detail[CLAIM_TIME] == "not at slot(s) 2"          # 0.20 == 0.20 is not quicker
+    # Backward F_D is the smaller at both slots, but within the 1 % tie: no longer shorter.
+    assert (c.paper[CLAIM_TD], c.ours[CLAIM_TD]) == (True, False)
+    assert c.ours_detail[CLAIM_TD] == "not at slot(s) 1, 2"
+    assert (c.paper[CLAIM_RISING], c.ours[CLAIM_RISING]) == (True, False)
+    assert c.ours_detail[CLAIM_RISING] == "not in backward 1-4; forward 1-4"
+    assert (c.paper[CLAIM_CONTACT], c.ours[CLAIM_CONTACT]) == (True, False)
+    assert c.ours_detail[CLAIM_CONTACT] == "1 contacts in 6 parkings"
+    assert (c.paper[CLAIM_SAME], c.ours[CLAIM_SAME]) == (False, True)
+    assert c.claim[CLAIM_SAME].endswith("(within 1%)")
+    assert c.ours_detail[CLAIM_SAME] == "every slot (F_D)"
+    assert (c.paper[CLAIM_PGT], c.ours[CLAIM_PGT]) == (False, False)
+    assert c.paper_detail[CLAIM_PGT] == "not at slot(s) 2 (PGT)"
+    assert c.ours_detail[CLAIM_PGT] == "not at slot(s) 1, 2 (nodes expanded)"
+
+
+def test_claims_compare_strictly_without_a_tie(lot):
+    c = table1.claims(_hand_table(), lot, td_column="f_d")
+    assert c.ours[CLAIM_TD] and c.ours_detail[CLAIM_TD] == "every slot"   # 99.6 < 100, 89.7 < 90
+    assert not c.ours[CLAIM_SAME]
+
+
+def test_claims_name_a_missing_column(lot):
+    with pytest.raises(ValueError, match="'expanded'"):
+        table1.claims(_hand_table().drop(columns="expanded"), lot, td_column="f_d")
+
+
+def test_tie_sets_only_close_backward_values_equal():
+    t = _hand_table()
+    t.loc[(t.slot == 2) & (t.way == "backward"), "tt_min"] = 0.25     # 25 % from forward's 0.20: no tie
+    tied = table1.tie(t, 0.01).set_index(["slot", "way"])
+    assert tied.loc[(1, "backward"), "f_d"] == 100.0 and tied.loc[(2, "backward"), "f_d"] == 90.0
+    assert tied.loc[(2, "backward"), "tt_min"] == 0.25 and tied.loc[(1, "backward"), "tt_min"] == 0.30
+    assert tied.loc[(1, "forward"), "f_d"] == 100.0                    # forward rows untouched
+    with pytest.raises(ValueError, match="tie tolerance"):
+        table1.tie(t, -0.1)
+
+
+def test_rank_correlations_match_scipy():
+    rng = np.random.default_rng(3)
+    n = 12
+    paper_td = rng.integers(100, 2000, n).astype(float)
+    t = pd.DataFrame(dict(td_cm=paper_td + rng.normal(0, 300, n), td_manhattan_cm=rng.normal(size=n),
+                          f_d=np.round(paper_td / 500), f_t=rng.normal(size=n),      # f_d: ties
+                          tt_min=rng.normal(size=n), pgt_ms=rng.normal(size=n), paper_td_cm=paper_td,
+                          paper_tt_min=rng.normal(size=n), paper_pgt_min=rng.normal(size=n)))
+    t.loc[3, "tt_min"] = math.nan                                                   # dropped, pairwise
+    ranks = table1.rank_correlations(t).set_index("ours")
+    for ours, theirs in ranks.paper.items():
+        sub = t[[ours, theirs]].dropna()
+        expected = scipy.stats.spearmanr(sub[ours], sub[theirs]).statistic
+        assert ranks.loc[ours, "spearman_rho"] == pytest.approx(expected, abs=1e-12)
+        assert ranks.loc[ours, "n"] == len(sub)
+    assert ranks.loc["tt_min", "n"] == n - 1
+
+
+def test_comparison_ratio_by_hand():
+    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d=1, td_cm=1, td_manhattan_cm=1, paper_tt_min=1,
+                           tt_min=1, paper_pgt_min=1.0, pgt_ms=60.0, energy_j=1, contacts=0, extra=5)])
+    shown = table1.comparison(t)
+    assert list(shown.columns) == list(table1.COMPARISON_COLUMNS[:10]) + ["pgt_ratio", "energy_j", "contacts"]
+    assert shown.pgt_ratio[0] == pytest.approx(1000.0)          # one minute over 60 ms
+
+
+def test_summary_by_hand():
+    t = _hand_table().assign(success=[True] * 5 + [False], td_cm=1.0, pgt_ms=[100.0] * 6)
+    ranks = pd.DataFrame(dict(ours=["f_d", "td_cm"], spearman_rho=[0.51234, -0.2]))
+    s = table1.summary(t, ranks).set_index("measure").value
+    assert s["parkings"] == 6 and s["succeeded"] == 5 and s["contacts with walls or cars"] == 1
+    assert s["Spearman rho, F_D (Eq. 10) vs paper TD"] == 0.512
+    assert s["sum of our PGT (s)"] == 0.6
+    assert s["sum of paper PGT + TT (min)"] == pytest.approx(1 + 1 + 1.2 + 3 + 0.5 + 2 + 0.6 + 2.5 + 1.5 + .5 + 1.6 + .6)
+    assert s["sum of our TT, simulated (min)"] == 1.8
+
+
+def test_largest_step_within_groups_by_hand(lot):
+    t = _hand_table()
+    # forward 1 -> 2: 90 - 100 = -10; parallel 5 -> 6: +10; backward rows ignored.
+    assert table1.largest_step_within_groups(t, lot) == 10.0
+
+
+def test_forward_backward_by_hand():
+    t = _hand_table()
+    turned = pd.DataFrame(dict(slot=[1, 1, 2, 2], way=["forward", "backward"] * 2, turn_deg=[90, 91, 40, 140],
+                               drive_in_m=1.0))
+    fb = table1.forward_backward(t, turned).set_index("slot")
+    assert list(fb.index) == [1, 2]
+    assert fb.loc[2, "turn_backward_deg"] == 140 and fb.loc[1, "turn_forward_deg"] == 90
+    assert fb.loc[1, "paper_tt_backward_min"] == 1.0 and fb.loc[2, "tt_forward_min"] == 0.20
+    assert fb.loc[1, "f_d_difference_pct"] == pytest.approx(-0.4)      # 99.6 against 100
+
+
+@pytest.fixture(scope="module")
+def slot1(lot):
+    """Slot 1 parked both ways from the entrance, the lot empty (filling occupancy): two records with runs."""
+    records = []
+    table = table1.table1(lot, slots=[1], records=records)
+    return table, records
+
+
+def test_table1_of_slot_1_beside_the_paper(slot1):
+    table, records = slot1
+    assert list(zip(table.slot, table.way)) == [(1, "backward"), (1, "forward")]   # the paper's order of rows
+    assert list(table.paper_td_cm) == [254, 479] and list(table.paper_tt_min) == [1.14, 0.38]
+    assert table.success.all() and (table.contacts == 0).all() and (table.error == "").all()
+    assert [r.run.slot for r in records] == [1, 1] and {r.way for r in records} == {"forward", "backward"}
+    assert all(o == [] for o in table.occupied)
+
+
+def test_turn_on_spot_at_slot_1_is_a_quarter_turn(slot1):
+    _, records = slot1
+    turned = table1.turns(records).set_index("way")
+    # The path runs straight along the north aisle; the slot opens across it.
+    assert turned.turn_deg.to_numpy() == pytest.approx([90, 90], abs=2)
+    for r in records:
+        entry, target = r.run.manoeuvre.entry, r.run.manoeuvre.target
+        straight = math.hypot(target.x_m - entry.x_m, target.y_m - entry.y_m)
+        assert turned.loc[r.way, "drive_in_m"] == pytest.approx(straight, abs=0.06)
+
+
+def test_a_failing_run_gives_an_error_row_and_the_sweep_carries_on(lot, monkeypatch):
+    real_park = table1.park
+
+    def park(lot_, slot, way, **kwargs):
+        if (slot, way) == (1, "forward"):
+            raise RuntimeError("motor on fire")
+        return real_park(lot_, slot, way, **kwargs)
+
+    monkeypatch.setattr(table1, "park", park)
+    table = table1.table1(lot, slots=[1]).set_index("way")
+    assert table.loc["forward", "error"] == "RuntimeError: motor on fire" and not table.loc["forward", "success"]
+    assert math.isnan(table.loc["forward", "td_cm"])
+    assert table.loc["backward", "error"] == "" and table.loc["backward", "success"]
+    assert table.loc["forward", "paper_td_cm"] == 479                     # still beside the paper's row
+
+
+def test_park_record_of_an_occupied_target_is_an_error(lot):
+    record = table1.park_record(lot, 3, "forward", occupied=[3])
+    assert record.error.startswith("ValueError") and "occupied" in record.error and record.run is None
