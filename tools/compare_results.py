@@ -37,7 +37,7 @@ def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool
         return False, f"columns differ: {sorted(set(a.columns) ^ set(b.columns))} or order"
     if len(a) != len(b):
         return False, f"rows differ: {len(a)} vs {len(b)}"
-    worst = 0.0
+    worst, problems = 0.0, []
     for column in a.columns:
         if _wall_clock(column):
             continue
@@ -46,14 +46,19 @@ def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool
             x, y = x.to_numpy(float), y.to_numpy(float)
             same_nan = np.isnan(x) == np.isnan(y)
             ok = same_nan & (np.isnan(x) | np.isclose(x, y, rtol=rtol, atol=0))
-            if not ok.all():
-                return False, f"column {column!r} differs in {int((~ok).sum())} row(s)"
-            finite = ~np.isnan(x)
+            finite = ~np.isnan(x) & ~np.isnan(y)
+            rel = 0.0
             if finite.any():
                 scale = np.maximum(np.abs(x[finite]), 1e-300)
-                worst = max(worst, float(np.max(np.abs(x[finite] - y[finite]) / scale)))
+                rel = float(np.max(np.abs(x[finite] - y[finite]) / scale))
+            if not ok.all():
+                problems.append(f"{column!r} in {int((~ok).sum())} row(s), largest relative difference {rel:.1e}")
+            else:
+                worst = max(worst, rel)
         elif not x.astype(str).equals(y.astype(str)):
-            return False, f"column {column!r} differs"
+            problems.append(f"{column!r} (text) in {int((x.astype(str) != y.astype(str)).sum())} row(s)")
+    if problems:
+        return False, "differs: " + "; ".join(problems)
     return True, "identical" if worst == 0 else f"equal within rtol (largest relative difference {worst:.1e})"
 
 
