@@ -1,6 +1,6 @@
 """Compare two results directories CSV by CSV: identical apart from wall-clock columns?
 
-    python tools/compare_results.py BEFORE_DIR AFTER_DIR [--rename old=new ...] [--rtol 0]
+    python tools/compare_results.py BEFORE_DIR AFTER_DIR [--rename old=new ...] [--rtol 0] [--atol 0]
 
 Every CSV under BEFORE_DIR (recursively) is read and compared with the file of
 the same relative path under AFTER_DIR: the same columns in the same order
@@ -8,7 +8,7 @@ the same relative path under AFTER_DIR: the same columns in the same order
 in every column except the wall-clock ones (``pgt_ms``, ``real_time_factor``,
 ``wall_time_s``, and any column whose name ends in ``_ms``, ``_us`` or
 ``_s_wall``). Text and integer columns must match exactly; float columns
-within ``--rtol`` (default 0: exactly). It prints one line per file and the
+within ``--rtol`` and ``--atol`` (default 0: exactly). It prints one line per file and the
 largest float difference, and exits 1 if any file differs.
 """
 
@@ -28,7 +28,7 @@ def _wall_clock(column: str) -> bool:
     return column in WALL_CLOCK or column.endswith(("_ms", "_us", "_s_wall"))
 
 
-def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool, str]:
+def compare(before: Path, after: Path, renames: dict, rtol: float, atol: float = 0.0) -> tuple[bool, str]:
     a = pd.read_csv(before).rename(columns=renames)
     if not after.is_file():
         return False, "missing after"
@@ -45,7 +45,7 @@ def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool
         if x.dtype.kind == "f" or y.dtype.kind == "f":
             x, y = x.to_numpy(float), y.to_numpy(float)
             same_nan = np.isnan(x) == np.isnan(y)
-            ok = same_nan & (np.isnan(x) | np.isclose(x, y, rtol=rtol, atol=0))
+            ok = same_nan & (np.isnan(x) | np.isclose(x, y, rtol=rtol, atol=atol))
             finite = ~np.isnan(x) & ~np.isnan(y)
             rel = 0.0
             if finite.any():
@@ -68,12 +68,13 @@ def main(argv=None) -> int:
     parser.add_argument("after", type=Path)
     parser.add_argument("--rename", action="append", default=[], help="old=new column name mapping")
     parser.add_argument("--rtol", type=float, default=0.0)
+    parser.add_argument("--atol", type=float, default=0.0)
     args = parser.parse_args(argv)
     renames = dict(item.split("=", 1) for item in args.rename)
     bad = 0
     for before in sorted(args.before.rglob("*.csv")):
         rel = before.relative_to(args.before)
-        ok, why = compare(before, args.after / rel, renames, args.rtol)
+        ok, why = compare(before, args.after / rel, renames, args.rtol, args.atol)
         bad += not ok
         print(f"{'ok  ' if ok else 'DIFF'} {rel}: {why}")
     return 1 if bad else 0
