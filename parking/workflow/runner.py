@@ -148,17 +148,29 @@ def check_parameters(run: Run) -> None:
                            f"{declared[name]['default']}, got {_type_name(value)} {value!r}")
 
 
-def inputs_hash(run: Run, root: Path = paths.ROOT) -> str:
-    """A hash of everything the run's results depend on."""
-    h = hashlib.sha256()
-    h.update(run.notebook.read_bytes())
-    h.update(json.dumps(run.parameters, sort_keys=True).encode())
-    files = sorted({p for pattern in INPUT_GLOBS for p in root.glob(pattern) if p.is_file()})
+def _hash_inputs(h, root: Path, globs=INPUT_GLOBS) -> None:
+    files = sorted({p for pattern in globs for p in root.glob(pattern) if p.is_file()})
     for p in files:
         if "__pycache__" in p.parts:
             continue
         h.update(str(p.relative_to(root)).encode())
         h.update(p.read_bytes())
+
+
+def source_hash(root: Path = paths.ROOT, globs=INPUT_GLOBS) -> str:
+    """A hash of what every result depends on besides a notebook and its parameters: the package's source and
+    the data files it reads (``INPUT_GLOBS``). Also the key of the robustness study's cached trials."""
+    h = hashlib.sha256()
+    _hash_inputs(h, Path(root), globs)
+    return h.hexdigest()
+
+
+def inputs_hash(run: Run, root: Path = paths.ROOT) -> str:
+    """A hash of everything the run's results depend on."""
+    h = hashlib.sha256()
+    h.update(run.notebook.read_bytes())
+    h.update(json.dumps(run.parameters, sort_keys=True).encode())
+    _hash_inputs(h, root)
     return h.hexdigest()
 
 
