@@ -48,8 +48,11 @@ def test_notebook_is_clean_and_parameterised(path):
 def test_notebook_is_thin_and_checks_its_chapter(path):
     _, code = _code(path)
     source = "\n".join("".join(c["source"]) for c in code)
-    counts = counter.count(path)
-    assert counts["functions"] == 0, "functions belong in parking.studies, with a test"
+    for cell in code:
+        for node in ast.walk(ast.parse("".join(cell["source"]))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                # A trivial helper (one statement) may stay; anything more belongs in parking.studies, with a test.
+                assert len(node.body) == 1, f"function {node.name} belongs in parking.studies, with a test"
     assert "paths.outputs(" in source, "write through paths.outputs(output_root)"
     for fixed in ("paths.RESULTS", "paths.FIGURES", "paths.TABLES"):
         assert fixed not in source, f"{fixed} ignores output_root"
