@@ -250,3 +250,122 @@ def draw_position_error(run, title: str | None = None):
         axes[0].set_title(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+# ---------------------------------------------------------------- the chapter "Robot and control"
+
+def draw_rays(world, ax=None, title: str | None = None):
+    """The lot of a :class:`~parking.sim.World` with each slot's IR ray: red where it hits a car, green where free."""
+    from .sensors import SlotRays
+
+    rays = SlotRays(world)
+    readings = rays.read()
+    ax = draw_lot(world.lot, world.occupied, ax=ax, title=title)
+    for number, (a, b) in rays.rays.items():
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="red" if readings[number] else "limegreen", lw=2.2, zorder=1.5)
+    return ax
+
+
+def _zoom(ax, a, b, least_m: float, pad_m: float) -> None:
+    """Show a square round points ``a`` and ``b``: half-width at least ``least_m``, ``pad_m`` beyond them."""
+    corners = np.array([a, b], dtype=float)
+    centre, half = corners.mean(axis=0), max(least_m, 0.5 * np.ptp(corners, axis=0).max() + pad_m)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+
+
+def draw_run_closeup(run, lot: Lot, every_s: float = 2.0, title: str | None = None):
+    """A run over the whole lot (left) and close to the slot (right); returns the figure."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.6))
+    draw_run(run, lot, ax=axes[0], every_s=every_s, title=title)
+    draw_run(run, lot, ax=axes[1], every_s=every_s / 2, legend=False, title="close to the slot")
+    m = run.manoeuvre
+    _zoom(axes[1], (m.entry.x_m, m.entry.y_m), (m.target.x_m, m.target.y_m), 0.75, 0.45)
+    return fig
+
+
+def draw_tuning(runs, parkings, kp_values, kd_values, default_kp: float,
+                measures=("max cross-track on the path (cm)", "RMS cross-track on the path (cm)",
+                          "max cross-track in the manoeuvre (cm)")):
+    """Each tracking measure of a gain sweep (rows) against kp for each kd, one column per parking.
+
+    ``runs``: one row per run with columns kp, kd, parking ("slot way"), success and the ``measures``;
+    failed runs get a red cross. Returns the figure.
+    """
+    fig, axes = plt.subplots(len(measures), len(parkings), figsize=(4 * len(parkings), 2.6 * len(measures)),
+                             sharex=True, sharey="row", squeeze=False)
+    for col, (slot, way) in enumerate(parkings):
+        for row, measure in enumerate(measures):
+            ax = axes[row, col]
+            for kd, marker in zip(kd_values, "osd^v*"):
+                part = runs[(runs.parking == f"{slot} {way}") & (runs.kd == kd)]
+                ax.plot(part.kp, part[measure], marker=marker, ms=4, label=f"kd = {kd:g}")
+                failed = part[~part.success]
+                ax.plot(failed.kp, failed[measure], "x", color="red", ms=9, mew=2)
+            ax.axvline(default_kp, color="grey", ls=":", lw=1)
+            ax.set_xscale("log", base=2)
+            ax.set_xticks(kp_values, [f"{k:g}" for k in kp_values])
+            if col == 0:
+                ax.set_ylabel(measure.replace(" (cm)", "\n(cm)"), fontsize=8)
+        axes[0, col].set_title(f"slot {slot}, {way}", fontsize=10)
+        axes[-1, col].set_xlabel("heading kp (1/s)")
+    axes[0, 0].legend(fontsize=7)
+    return fig
+
+
+def draw_turn_responses(response, kp_values, kd_values, default, max_turn_rate_rad_s: float,
+                        title: str | None = None):
+    """Heading error (top) and turn rate (bottom) of a turn on the spot, kp varied at the default kd (left)
+    and kd varied at the default kp (right). ``response(kp, kd)`` gives an object with ``t_s``,
+    ``error_deg``, ``omega_rad_s`` and ``name``; ``default`` is (kp, kd). Returns the figure."""
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    for col, (vary, fixed) in enumerate((("kp", default[1]), ("kd", default[0]))):
+        values = kp_values if vary == "kp" else kd_values
+        colours = plt.cm.viridis(np.linspace(0, 0.9, len(values)))
+        for value, colour in zip(values, colours):
+            kp, kd = (value, fixed) if vary == "kp" else (fixed, value)
+            turn = response(kp, kd)
+            lw = 2.2 if (kp, kd) == tuple(default) else 1.2
+            axes[0, col].plot(turn.t_s, turn.error_deg, color=colour, lw=lw, label=f"{vary} = {value:g}")
+            axes[1, col].plot(turn.t_s, turn.omega_rad_s, color=colour, lw=lw)
+        axes[0, col].axhline(0, color="grey", lw=0.8)
+        axes[0, col].set_title(f"{vary} varied, {'kd' if vary == 'kp' else 'kp'} = {fixed:g}", fontsize=10)
+        axes[0, col].legend(fontsize=8)
+        axes[1, col].axhline(max_turn_rate_rad_s, color="grey", ls=":", lw=1)
+        axes[1, col].set_xlabel(f"time since the start of '{turn.name}' (s)")
+    axes[0, 0].set_ylabel("heading error (deg)")
+    axes[1, 0].set_ylabel("turn rate (rad/s)")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def draw_car_like(runs, reference, lot: Lot, radius_m: float):
+    """Car-like runs (a list of ParkingRun), each close to its slot, with the ``reference`` run of the same
+    parking ((slot, way) -> ParkingRun, turning on the spot) drawn in green. Returns the figure."""
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.6 * len(runs), 5.0), squeeze=False)
+    for ax, r in zip(axes[0], runs):
+        draw_run(r, lot, ax=ax, every_s=1.0, legend=False,
+                 title=f"R = {radius_m:g} m: slot {r.slot}, {r.way}\n{'parked' if r.success else 'failed'}")
+        ref = reference[r.slot, r.way].trajectory
+        ax.plot(ref.x_m, ref.y_m, color="tab:green", lw=1, zorder=4, label="driven with R = 0")
+        if ax is axes[0, 0]:
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False)
+        m = r.manoeuvre
+        _zoom(ax, (m.target.x_m, m.target.y_m), (m.entry.x_m, m.entry.y_m), 0.9, 0.5)
+    return fig
+
+
+def draw_real_time_factors(factors, target: float):
+    """A bar per run of its real-time factor (``factors``: a Series indexed by (slot, way)), with the
+    target and the median. Returns the figure."""
+    fig, ax = plt.subplots(figsize=(9, 3.2))
+    labels = [f"{s}{w[0]}" for s, w in factors.index]
+    ax.bar(range(len(factors)), factors.to_numpy(), color="tab:blue")
+    ax.axhline(target, color="tab:red", ls="--", lw=1, label=f"target {target:g}x")
+    ax.axhline(factors.median(), color="black", ls=":", lw=1, label="median")
+    ax.set_xticks(range(len(factors)), labels, fontsize=7)
+    ax.set_xlabel("slot and way of parking (f forward, b backward, p parallel)")
+    ax.set_ylabel("simulated time / wall time")
+    ax.legend(fontsize=8)
+    return fig
