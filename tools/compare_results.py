@@ -6,8 +6,9 @@ Every CSV under BEFORE_DIR (recursively) is read and compared with the file of
 the same relative path under AFTER_DIR: the same columns in the same order
 (after the explicit ``--rename`` mappings), the same rows, and the same values
 in every column except the wall-clock ones (``pgt_ms``, ``real_time_factor``,
-``wall_time_s``, and any column whose name ends in ``_ms``, ``_us`` or
-``_s_wall``). Text and integer columns must match exactly; float columns
+``wall_time_s``, any column whose name ends in ``_ms``, ``_us``, ``_s_wall`` or
+``_ratio``, and the book tables' columns that name a clock in words: PGT,
+real-time factor, wall time, (ms), steps per second, CPU, ratio). Text and integer columns must match exactly; float columns
 within ``--rtol`` and ``--atol`` (default 0: exactly). It prints one line per file and the
 largest float difference, and exits 1 if any file differs.
 """
@@ -24,8 +25,14 @@ import pandas as pd
 WALL_CLOCK = {"pgt_ms", "real_time_factor", "wall_time_s"}
 
 
+# The book's tables name the same clocks in words.
+WALL_CLOCK_WORDS = ("pgt", "real-time factor", "wall time", "(ms)", "(µs)", "steps per second", "cpu", "ratio")
+
+
 def _wall_clock(column: str) -> bool:
-    return column in WALL_CLOCK or column.endswith(("_ms", "_us", "_s_wall"))
+    lower = column.lower()
+    return (column in WALL_CLOCK or column.endswith(("_ms", "_us", "_s_wall", "_ratio"))
+            or any(word in lower for word in WALL_CLOCK_WORDS))
 
 
 def compare(before: Path, after: Path, renames: dict, rtol: float, atol: float = 0.0) -> tuple[bool, str]:
