@@ -8,7 +8,7 @@ the same relative path under AFTER_DIR: the same columns in the same order
 in every column except the wall-clock ones (``pgt_ms``, ``real_time_factor``,
 ``wall_time_s``, any column whose name ends in ``_ms``, ``_us``, ``_s_wall`` or
 ``_ratio``, and the book tables' columns that name a clock in words: PGT,
-real-time factor, wall time, (ms), steps per second, CPU, ratio). Text and integer columns must match exactly; float columns
+real-time factor, wall time, (ms), steps per second, CPU). Text and integer columns must match exactly; float columns
 within ``--rtol`` and ``--atol`` (default 0: exactly). It prints one line per file and the
 largest float difference, and exits 1 if any file differs.
 """
@@ -26,7 +26,7 @@ WALL_CLOCK = {"pgt_ms", "real_time_factor", "wall_time_s"}
 
 
 # The book's tables name the same clocks in words.
-WALL_CLOCK_WORDS = ("pgt", "real-time factor", "wall time", "(ms)", "(µs)", "steps per second", "cpu", "ratio")
+WALL_CLOCK_WORDS = ("pgt", "real-time factor", "wall time", "(ms)", "(µs)", "steps per second", "cpu")
 
 
 def _wall_clock(column: str) -> bool:
