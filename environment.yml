@@ -29,6 +29,9 @@ dependencies:
       - pytest==9.2.0
       - hypothesis==6.173.2
       - scipy==1.17.1
+      - ompl==2.0.1
+      - rsplan==1.0.10
+      - shapely==2.2.0
       # benchmark peers
       - pyastar2d==1.1.4
       - scikit-image==0.26.0
