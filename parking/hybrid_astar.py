@@ -1,0 +1,1043 @@
+"""Hybrid A* for a car-like vehicle with a rectangular footprint.
+
+D. Dolgov, S. Thrun, M. Montemerlo and J. Diebel, "Practical search techniques
+in path planning for autonomous driving", STAIR 2008. The search runs over
+continuous poses (x, y, heading) but closes one pose per discrete cell of
+(x, y, heading) space (``xy_cell_m`` by ``xy_cell_m`` by 2 pi / ``heading_bins``),
+so each cell keeps the cheapest pose that reached it first.
+
+* Motion primitives: arcs of length ``step_m`` at ``n_steer`` steering angles
+  spread evenly over [-max, +max] (curvature tan(steer) / wheelbase), driven
+  forwards and backwards. ``step_m`` must exceed the cell diagonal so that a
+  primitive always leaves its cell.
+* Cost: arc length, times ``reverse_factor`` when reversing; plus
+  ``gear_switch_cost_m`` per change of direction, ``steer_change_cost_m`` times
+  |curvature change| * R_min per change of steering, and ``steer_cost_m`` times
+  |curvature| * R_min per primitive (a small preference for straight driving).
+* Heuristic: ``heuristic_weight`` * max(h_2d, h_rs). h_2d is a grid Dijkstra
+  from the goal over the cells the rear-axle point may occupy (obstacles grown by
+  the smallest distance from the rear axle to the footprint's edge,
+  optimistically rounded); h_rs is the obstacle-free Reeds-Shepp length
+  (:mod:`parking.reeds_shepp`). With weight 1 and no penalties h is admissible up
+  to the 8-connected grid's overestimate of Euclidean distance (< 8.3 %).
+* Analytic expansion: a Reeds-Shepp path from the popped pose to the goal is
+  tried at the first expansion, every ``shot_every`` expansions, and at every
+  expansion whose h_rs is below ``shot_near_m``; it is taken as soon as it is
+  collision-free, which is also the only way the search ends at the goal, so
+  the goal is reached exactly.
+
+Collision checking (every primitive and every shot). Poses are checked every
+``check_step_m`` (<= 0.1 m) along the path with the footprint rectangle grown by
+delta = check_step_m / 2 * (1 + rho_max / R_min) + ``margin_m`` on every side,
+rho_max being the distance from the rear axle to the farthest footprint corner.
+Between two checked poses any point of the car moves along an arc at most
+check_step_m * (1 + rho_max / R_min) long, so it stays within delta of where it
+was at one of them: clearing the grown rectangles at the samples clears the
+whole swept area of the true footprint. With the TPCAP car (rho_max 3.88 m,
+R_min 3.0 m) and 0.05 m samples delta is 0.057 m. Each check is:
+
+1. exact map bounds: the grown rectangle's corners inside the map (polygon mode);
+2. a distance field: ``lb`` holds, per cell of a ``grid_m`` grid, a lower bound
+   on the distance from the cell centre to any obstacle point (an exact
+   Euclidean distance transform of a conservative rasterisation, minus half a
+   cell diagonal); if the bound at the rectangle's centre, minus another half
+   diagonal, exceeds the rectangle's circumradius, the pose is free;
+3. otherwise, with polygons: an exact rectangle-polygon intersection test
+   (Liang-Barsky clipping of every polygon edge against the rectangle in the
+   car's frame, plus a point-in-polygon test for a car wholly inside an
+   obstacle), against the polygons whose bounding boxes meet the rectangle's;
+   with an occupancy grid only: the rectangle covered by ``n_discs`` discs
+   along its axis, each checked against ``lb`` (conservative).
+
+A colliding start or goal (true footprint grown by ``margin_m`` only) gives
+``found=False`` with a reason, as does an exhausted search or the expansion
+limit. Everything is deterministic: ties in the open list go to the older node.
+
+Frames: the planner works in a local frame centred on the start's (x, y), so
+the TPCAP cases with coordinates of 5e9 m keep their precision; the poses are
+shifted back at the end (the first and last are the given start and goal).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from dataclasses import dataclass, fields
+
+import cv2
+import numpy as np
+from numba import njit
+
+from .reeds_shepp import _rs_length, _rs_solve
+
+__all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid", "footprint_corners",
+           "min_clearance_m"]
+
+_HALF_DIAG = math.sqrt(2.0) / 2.0
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A car-like vehicle; the reference point is the centre of the rear axle.
+
+    The footprint is the rectangle from -rear_overhang_m to wheelbase_m +
+    front_overhang_m along the heading and +-width_m / 2 across it.
+    """
+
+    wheelbase_m: float = 2.8
+    front_overhang_m: float = 0.96
+    rear_overhang_m: float = 0.929
+    width_m: float = 1.942
+    max_steer_rad: float = 0.75
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if (isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real)
+                    or not math.isfinite(value)):
+                raise ValueError(f"{f.name} must be a finite number; got {value!r}")
+            object.__setattr__(self, f.name, float(value))
+        if self.wheelbase_m <= 0 or self.width_m <= 0:
+            raise ValueError(f"wheelbase_m and width_m must be > 0; got {self.wheelbase_m!r}, {self.width_m!r}")
+        if self.front_overhang_m < 0 or self.rear_overhang_m < 0:
+            raise ValueError("front_overhang_m and rear_overhang_m must be >= 0")
+        if not 0 < self.max_steer_rad < math.pi / 2:
+            raise ValueError(f"max_steer_rad must be in (0, pi/2); got {self.max_steer_rad!r}")
+
+    @property
+    def min_turn_radius_m(self) -> float:
+        return self.wheelbase_m / math.tan(self.max_steer_rad)
+
+    @property
+    def front_m(self) -> float:
+        """Distance from the rear axle to the front bumper."""
+        return self.wheelbase_m + self.front_overhang_m
+
+    @property
+    def length_m(self) -> float:
+        return self.front_m + self.rear_overhang_m
+
+
+@dataclass(frozen=True)
+class HybridConfig:
+    """Search settings of :func:`plan_hybrid` (see the module docstring)."""
+
+    grid_m: float = 0.1
+    xy_cell_m: float = 0.5
+    heading_bins: int = 72
+    n_steer: int = 5
+    step_m: float = 0.8
+    check_step_m: float = 0.05
+    out_step_m: float = 0.05
+    margin_m: float = 0.0
+    reverse_factor: float = 1.5
+    gear_switch_cost_m: float = 3.0
+    steer_change_cost_m: float = 0.3
+    steer_cost_m: float = 0.1
+    heuristic_weight: float = 2.0
+    heuristic_cell_m: float = 0.2
+    shot_every: int = 5
+    shot_near_m: float = 3.0
+    n_discs: int = 8
+    max_expansions: int = 200_000
+
+    _INTS = ("heading_bins", "n_steer", "shot_every", "n_discs", "max_expansions")
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+                raise ValueError(f"{f.name} must be a number; got {value!r}")
+            if f.name in self._INTS:
+                if not math.isfinite(value) or value != int(value):
+                    raise ValueError(f"{f.name} must be an integer; got {value!r}")
+                object.__setattr__(self, f.name, int(value))
+            else:
+                if not math.isfinite(value):
+                    raise ValueError(f"{f.name} must be finite; got {value!r}")
+                object.__setattr__(self, f.name, float(value))
+        positive = ("grid_m", "xy_cell_m", "step_m", "check_step_m", "out_step_m", "heuristic_cell_m",
+                    "reverse_factor", "heuristic_weight")
+        for name in positive:
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be > 0; got {getattr(self, name)!r}")
+        for name in ("margin_m", "gear_switch_cost_m", "steer_change_cost_m", "steer_cost_m", "shot_near_m"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0; got {getattr(self, name)!r}")
+        if self.check_step_m > 0.1:
+            raise ValueError(f"check_step_m must be <= 0.1 m; got {self.check_step_m!r}")
+        if self.out_step_m > 0.1:
+            raise ValueError(f"out_step_m must be <= 0.1 m; got {self.out_step_m!r}")
+        if self.step_m <= math.sqrt(2) * self.xy_cell_m:
+            raise ValueError(f"step_m ({self.step_m}) must exceed the xy cell diagonal ({math.sqrt(2) * self.xy_cell_m:.3f} m)")
+        if not 8 <= self.heading_bins <= 720:
+            raise ValueError(f"heading_bins must be in 8..720; got {self.heading_bins}")
+        if self.n_steer < 1 or self.n_steer % 2 == 0 or self.n_steer > 31:
+            raise ValueError(f"n_steer must be odd, 1..31 (so that straight driving is included); got {self.n_steer}")
+        if self.shot_every < 1 or self.n_discs < 1 or self.max_expansions < 1:
+            raise ValueError("shot_every, n_discs and max_expansions must be >= 1")
+
+    @classmethod
+    def from_options(cls, options=None) -> HybridConfig:
+        """A config from a mapping of option names; an unknown name raises ValueError."""
+        if options is None:
+            return cls()
+        if isinstance(options, cls):
+            return options
+        if not hasattr(options, "items"):
+            raise ValueError(f"config must be a HybridConfig or a mapping of options; got {options!r}")
+        known = {f.name for f in fields(cls)}
+        for name in options:
+            if name not in known:
+                raise ValueError(f"unknown option {name!r}; known options: {', '.join(sorted(known))}")
+        return cls(**options)
+
+
+@dataclass(frozen=True, eq=False)
+class Obstacles:
+    """What the car must avoid: an occupancy grid in metres, optionally with exact polygons.
+
+    occupancy: (H, W) bool/uint8, row i and column j covering
+        x in [x0_m + j grid_m, x0_m + (j + 1) grid_m], y in [y0_m + i grid_m, ...]
+        (rows run with y). Everything outside the grid is an obstacle.
+    polygons: tuple of (K, 2) float arrays of vertices (simple polygons, any
+        orientation, not closed by repetition), in the same frame; when given,
+        the occupancy is their conservative rasterisation and the collision
+        test is exact against them (plus the map bounds).
+    Build with :meth:`from_polygons` or :meth:`from_gridmap`.
+    """
+
+    occupancy: np.ndarray
+    x0_m: float
+    y0_m: float
+    grid_m: float
+    polygons: tuple = ()
+    map_bounds_m: tuple | None = None
+
+    @property
+    def bounds_m(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax): the exact map bounds given with polygons, else the grid's extent."""
+        if self.map_bounds_m is not None:
+            return self.map_bounds_m
+        h, w = self.occupancy.shape
+        return self.x0_m, self.y0_m, self.x0_m + w * self.grid_m, self.y0_m + h * self.grid_m
+
+    @classmethod
+    def from_polygons(cls, polygons, bounds_m, grid_m: float = 0.1) -> Obstacles:
+        """Polygons inside the rectangle bounds_m = (xmin, ymin, xmax, ymax)."""
+        grid_m = _check_number(grid_m, "grid_m", positive=True)
+        try:
+            xmin, ymin, xmax, ymax = (float(v) for v in bounds_m)
+        except (TypeError, ValueError):
+            raise ValueError(f"bounds_m must be (xmin, ymin, xmax, ymax); got {bounds_m!r}") from None
+        if not all(map(math.isfinite, (xmin, ymin, xmax, ymax))) or not (xmax > xmin and ymax > ymin):
+            raise ValueError(f"bounds_m must be finite with xmax > xmin and ymax > ymin; got {bounds_m!r}")
+        w = int(math.ceil((xmax - xmin) / grid_m - 1e-9))
+        h = int(math.ceil((ymax - ymin) / grid_m - 1e-9))
+        if w * h > 50_000_000:
+            raise ValueError(f"the map of {xmax - xmin:g} x {ymax - ymin:g} m is too large for grid_m {grid_m}")
+        polys = []
+        for k, poly in enumerate(polygons):
+            arr = np.asarray(poly, dtype=np.float64)
+            if arr.ndim != 2 or arr.shape[1] != 2 or len(arr) < 3 or not np.all(np.isfinite(arr)):
+                raise ValueError(f"polygon {k} must be a (K >= 3, 2) array of finite vertices; got shape {arr.shape}")
+            arr = np.ascontiguousarray(arr)
+            arr.flags.writeable = False
+            polys.append(arr)
+        occ = np.zeros((h, w), dtype=np.uint8)
+        for arr in polys:
+            _rasterise(occ, arr, xmin, ymin, grid_m)
+        # The grid may reach up to a cell past xmax / ymax; the exact bounds test keeps the car inside.
+        return cls(occupancy=occ.astype(bool), x0_m=xmin, y0_m=ymin, grid_m=grid_m, polygons=tuple(polys),
+                   map_bounds_m=(xmin, ymin, xmax, ymax))
+
+    @classmethod
+    def from_gridmap(cls, gridmap) -> Obstacles:
+        """The occupancy of a :class:`parking.gridmap.GridMap` (north-up image rows) in metres."""
+        occ = np.asarray(gridmap.occupancy) != 0
+        h = occ.shape[0]
+        # Pixel (row, col) is centred on x = m col - offset, y = offset - m row (parking.gridmap);
+        # flipping the rows makes row i cover y from offset - m (h - 1 - i + 1/2) upwards.
+        m = float(gridmap.m_per_px)
+        x0 = -float(gridmap.offset_m) - 0.5 * m
+        y0 = float(gridmap.offset_m) - m * (h - 1) - 0.5 * m
+        return cls(occupancy=occ[::-1].copy(), x0_m=x0, y0_m=y0, grid_m=m)
+
+    def shifted(self, dx: float, dy: float) -> Obstacles:
+        """The same obstacles in a frame whose origin is at (dx, dy) of this one."""
+        polys = tuple(np.ascontiguousarray(p - (dx, dy)) for p in self.polygons)
+        bounds = None
+        if self.map_bounds_m is not None:
+            x0, y0, x1, y1 = self.map_bounds_m
+            bounds = (x0 - dx, y0 - dy, x1 - dx, y1 - dy)
+        return Obstacles(self.occupancy, self.x0_m - dx, self.y0_m - dy, self.grid_m, polys, bounds)
+
+
+def _rasterise(occ, poly, x0, y0, res):
+    """Mark every cell that the closed polygon touches (conservatively) in occ (rows with y).
+
+    fillPoly marks cells whose centre is inside; polylines marks cells along the
+    boundary; the 3 x 3 dilation then adds every cell that the boundary passes
+    through without covering its centre (a drawn line stays within half a cell
+    of the true one).
+    """
+    pts = np.rint(((poly - (x0, y0)) / res - 0.5) * 16).astype(np.int64)  # 4 fractional bits
+    if np.abs(pts).max(initial=0) > 2**28:
+        raise ValueError("a polygon lies far outside the map bounds")
+    pts = pts.astype(np.int32).reshape(-1, 1, 2)
+    mask = np.zeros_like(occ)
+    cv2.fillPoly(mask, [pts], 1, lineType=cv2.LINE_8, shift=4)
+    cv2.polylines(mask, [pts], True, 1, thickness=1, lineType=cv2.LINE_8, shift=4)
+    mask = cv2.dilate(mask, np.ones((3, 3), np.uint8))
+    occ |= mask
+
+
+@dataclass(frozen=True, eq=False)
+class HybridResult:
+    """Result of :func:`plan_hybrid`.
+
+    poses: read-only (N, 4) array (x, y, heading_rad, direction) of the rear-axle
+        point from start to goal, at most ``out_step_m`` apart along the path;
+        headings are continuous; direction is +1 / -1 for the motion leaving the
+        pose. (0, 4) when not found.
+    """
+
+    found: bool
+    reason: str
+    poses: np.ndarray
+    length_m: float
+    gear_switches: int
+    expansions: int
+    planning_ms: float
+
+    def __repr__(self) -> str:
+        return (f"HybridResult(found={self.found}, reason={self.reason!r}, length_m={self.length_m:.4g}, "
+                f"gear_switches={self.gear_switches}, expansions={self.expansions}, "
+                f"planning_ms={self.planning_ms:.1f}, n_poses={len(self.poses)})")
+
+
+# --------------------------------------------------------------------------- geometry kernels
+
+
+@njit(cache=True)
+def _seg_hits_box(u0, v0, u1, v1, umin, umax, vmin, vmax):
+    """Whether segment (u0, v0)-(u1, v1) meets the closed box (Liang-Barsky)."""
+    t0 = 0.0
+    t1 = 1.0
+    du = u1 - u0
+    dv = v1 - v0
+    for k in range(4):
+        if k == 0:
+            p = -du
+            q = u0 - umin
+        elif k == 1:
+            p = du
+            q = umax - u0
+        elif k == 2:
+            p = -dv
+            q = v0 - vmin
+        else:
+            p = dv
+            q = vmax - v0
+        if p == 0.0:
+            if q < 0.0:
+                return False
+        else:
+            r = q / p
+            if p < 0.0:
+                if r > t1:
+                    return False
+                if r > t0:
+                    t0 = r
+            else:
+                if r < t0:
+                    return False
+                if r < t1:
+                    t1 = r
+    return True
+
+
+@njit(cache=True)
+def _point_in_poly(px, py, verts, a, b):
+    """Even-odd rule for vertices verts[a:b]."""
+    inside = False
+    j = b - 1
+    for i in range(a, b):
+        xi = verts[i, 0]
+        yi = verts[i, 1]
+        xj = verts[j, 0]
+        yj = verts[j, 1]
+        if (yi > py) != (yj > py):
+            xc = xi + (py - yi) * (xj - xi) / (yj - yi)
+            if px < xc:
+                inside = not inside
+        j = i
+    return inside
+
+
+@njit(cache=True)
+def _rect_hits_polys(x, y, c, s, umin, umax, vmin, vmax, verts, off, bbox):
+    """Whether the rectangle [umin, umax] x [vmin, vmax] in the frame of pose (x, y, heading with cos c, sin s)
+    meets any polygon."""
+    rxmin = np.inf
+    rxmax = -np.inf
+    rymin = np.inf
+    rymax = -np.inf
+    for k in range(4):
+        u = umin if k < 2 else umax
+        v = vmin if k % 2 == 0 else vmax
+        px = x + u * c - v * s
+        py = y + u * s + v * c
+        rxmin = min(rxmin, px)
+        rxmax = max(rxmax, px)
+        rymin = min(rymin, py)
+        rymax = max(rymax, py)
+    for p in range(off.shape[0] - 1):
+        if bbox[p, 0] > rxmax or bbox[p, 2] < rxmin or bbox[p, 1] > rymax or bbox[p, 3] < rymin:
+            continue
+        a = off[p]
+        b = off[p + 1]
+        ax = verts[b - 1, 0] - x
+        ay = verts[b - 1, 1] - y
+        au = ax * c + ay * s
+        av = -ax * s + ay * c
+        for k in range(a, b):
+            bx = verts[k, 0] - x
+            by = verts[k, 1] - y
+            bu = bx * c + by * s
+            bv = -bx * s + by * c
+            if _seg_hits_box(au, av, bu, bv, umin, umax, vmin, vmax):
+                return True
+            au = bu
+            av = bv
+        # No edge meets the rectangle: it is either wholly inside or wholly outside.
+        if _point_in_poly(x + 0.5 * (umin + umax) * c, y + 0.5 * (umin + umax) * s, verts, a, b):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _lb_at(lb, gx0, gy0, res, px, py):
+    """Lower bound on the distance from (px, py) to any obstacle (-1 off the grid)."""
+    j = int(math.floor((px - gx0) / res))
+    i = int(math.floor((py - gy0) / res))
+    if i < 0 or j < 0 or i >= lb.shape[0] or j >= lb.shape[1]:
+        return -1.0
+    return lb[i, j] - _HALF_DIAG * res
+
+
+@njit(cache=True)
+def _pose_free(x, y, th, lb, gx0, gy0, res, bxmin, bymin, bxmax, bymax,
+               umin, umax, vmin, vmax, verts, off, bbox, n_discs):
+    """Whether the rectangle [umin, umax] x [vmin, vmax] at pose (x, y, th) is clear."""
+    c = math.cos(th)
+    s = math.sin(th)
+    uc = 0.5 * (umin + umax)
+    vc = 0.5 * (vmin + vmax)
+    hu = 0.5 * (umax - umin)
+    hv = 0.5 * (vmax - vmin)
+    cx = x + uc * c - vc * s
+    cy = y + uc * s + vc * c
+    d = _lb_at(lb, gx0, gy0, res, cx, cy)
+    if d < 0.0:
+        return False
+    if bxmax > bxmin:
+        # Exact bounds: a convex rectangle lies inside the map iff its corners do.
+        for k in range(4):
+            u = umin if k < 2 else umax
+            v = vmin if k % 2 == 0 else vmax
+            px = x + u * c - v * s
+            py = y + u * s + v * c
+            if px < bxmin or px > bxmax or py < bymin or py > bymax:
+                return False
+    if d > math.sqrt(hu * hu + hv * hv):
+        return True  # the circumscribed disc is clear
+    if off.shape[0] > 1:
+        return not _rect_hits_polys(x, y, c, s, umin, umax, vmin, vmax, verts, off, bbox)
+    # Occupancy only: discs along the axis cover the rectangle, each checked against lb.
+    piece = (umax - umin) / n_discs
+    r = math.sqrt(0.25 * piece * piece + hv * hv)
+    for k in range(n_discs):
+        u = umin + (k + 0.5) * piece
+        if _lb_at(lb, gx0, gy0, res, x + u * c - vc * s, y + u * s + vc * c) <= r:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _seg_seg_dist(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distance between segments ab and cd (0 if they cross)."""
+    # Crossing test.
+    d1 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d2 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    d3 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d4 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and d1 != 0 and d2 != 0 and d3 != 0 and d4 != 0:
+        return 0.0
+    best = np.inf
+    for k in range(4):
+        if k == 0:
+            px, py, qx, qy, rx, ry = ax, ay, cx, cy, dx, dy
+        elif k == 1:
+            px, py, qx, qy, rx, ry = bx, by, cx, cy, dx, dy
+        elif k == 2:
+            px, py, qx, qy, rx, ry = cx, cy, ax, ay, bx, by
+        else:
+            px, py, qx, qy, rx, ry = dx, dy, ax, ay, bx, by
+        ex = rx - qx
+        ey = ry - qy
+        ee = ex * ex + ey * ey
+        t = 0.0 if ee == 0.0 else ((px - qx) * ex + (py - qy) * ey) / ee
+        t = min(1.0, max(0.0, t))
+        best = min(best, math.hypot(px - qx - t * ex, py - qy - t * ey))
+    return best
+
+
+@njit(cache=True)
+def _min_clearance(poses, umin, umax, vmin, vmax, verts, off, bbox, bxmin, bymin, bxmax, bymax):
+    """Smallest distance from the footprint at any pose to any polygon or the map edge (0 if touching)."""
+    best = np.inf
+    cu = np.empty(4)
+    cv = np.empty(4)
+    cu[0] = umin
+    cv[0] = vmin
+    cu[1] = umax
+    cv[1] = vmin
+    cu[2] = umax
+    cv[2] = vmax
+    cu[3] = umin
+    cv[3] = vmax
+    wx = np.empty(4)
+    wy = np.empty(4)
+    for n in range(poses.shape[0]):
+        x = poses[n, 0]
+        y = poses[n, 1]
+        c = math.cos(poses[n, 2])
+        s = math.sin(poses[n, 2])
+        for k in range(4):
+            wx[k] = x + cu[k] * c - cv[k] * s
+            wy[k] = y + cu[k] * s + cv[k] * c
+            best = min(best, wx[k] - bxmin, bxmax - wx[k], wy[k] - bymin, bymax - wy[k])
+        if _rect_hits_polys(x, y, c, s, umin, umax, vmin, vmax, verts, off, bbox):
+            return 0.0
+        for p in range(off.shape[0] - 1):
+            a = off[p]
+            b = off[p + 1]
+            for i in range(a, b):
+                j = i + 1 if i + 1 < b else a
+                for k in range(4):
+                    k2 = (k + 1) % 4
+                    best = min(best, _seg_seg_dist(verts[i, 0], verts[i, 1], verts[j, 0], verts[j, 1],
+                                                   wx[k], wy[k], wx[k2], wy[k2]))
+    return max(best, 0.0)
+
+
+# --------------------------------------------------------------------------- search kernels
+
+
+@njit(cache=True)
+def _heap_push(keys, vals, size, key, val):
+    if size == keys.shape[0]:
+        k2 = np.empty(2 * size, dtype=np.float64)
+        v2 = np.empty(2 * size, dtype=np.int64)
+        k2[:size] = keys[:size]
+        v2[:size] = vals[:size]
+        keys = k2
+        vals = v2
+    i = size
+    while i > 0:
+        up = (i - 1) >> 1
+        if keys[up] < key or (keys[up] == key and vals[up] < val):
+            break
+        keys[i] = keys[up]
+        vals[i] = vals[up]
+        i = up
+    keys[i] = key
+    vals[i] = val
+    return keys, vals, size + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys, vals, size):
+    """Remove the top entry (the caller reads keys[0], vals[0] first); returns the new size."""
+    size -= 1
+    if size == 0:
+        return 0
+    key = keys[size]
+    val = vals[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        right = child + 1
+        if right < size and (keys[right] < keys[child] or (keys[right] == keys[child] and vals[right] < vals[child])):
+            child = right
+        if key < keys[child] or (key == keys[child] and val < vals[child]):
+            break
+        keys[i] = keys[child]
+        vals[i] = vals[child]
+        i = child
+    keys[i] = key
+    vals[i] = val
+    return size
+
+
+@njit(cache=True)
+def _dijkstra(free, gi, gj, cell_m):
+    """Distances (m) from cell (gi, gj) over free cells, 8-connected (inf where unreachable)."""
+    h, w = free.shape
+    dist = np.full((h, w), np.inf)
+    done = np.zeros((h, w), dtype=np.uint8)
+    keys = np.empty(1024, dtype=np.float64)
+    vals = np.empty(1024, dtype=np.int64)
+    size = 0
+    dist[gi, gj] = 0.0
+    keys, vals, size = _heap_push(keys, vals, size, 0.0, gi * w + gj)
+    diag = math.sqrt(2.0) * cell_m
+    while size > 0:
+        d = keys[0]
+        node = vals[0]
+        size = _heap_pop(keys, vals, size)
+        i = node // w
+        j = node - i * w
+        if done[i, j]:
+            continue
+        done[i, j] = 1
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                if di == 0 and dj == 0:
+                    continue
+                ni = i + di
+                nj = j + dj
+                if ni < 0 or nj < 0 or ni >= h or nj >= w or not free[ni, nj] or done[ni, nj]:
+                    continue
+                nd = d + (diag if di != 0 and dj != 0 else cell_m)
+                if nd < dist[ni, nj]:
+                    dist[ni, nj] = nd
+                    keys, vals, size = _heap_push(keys, vals, size, nd, ni * w + nj)
+    return dist
+
+
+@njit(cache=True)
+def _arc(x, y, th, kappa, s):
+    """Pose after arc length s (signed) at curvature kappa."""
+    if abs(kappa) < 1e-12:
+        return x + s * math.cos(th), y + s * math.sin(th), th
+    th2 = th + kappa * s
+    return (x + (math.sin(th2) - math.sin(th)) / kappa, y + (math.cos(th) - math.cos(th2)) / kappa, th2)
+
+
+@njit(cache=True)
+def _rs_free(x, y, th, kinds, lengths, radius, step, lb, gx0, gy0, res, bounds, rect, verts, off, bbox, n_discs):
+    """Whether the poses every ``step`` along a Reeds-Shepp word from (x, y, th) are all free."""
+    for i in range(5):
+        li = lengths[i]
+        if kinds[i] < 0 or abs(li) <= 1e-12:
+            continue
+        kappa = 0.0 if kinds[i] == 1 else (1.0 / radius if kinds[i] == 0 else -1.0 / radius)
+        m = max(1, int(math.ceil(abs(li) / step)))
+        for j in range(1, m + 1):
+            px, py, pth = _arc(x, y, th, kappa, li * (j / m))
+            if not _pose_free(px, py, pth, lb, gx0, gy0, res, bounds[0], bounds[1], bounds[2], bounds[3],
+                              rect[0], rect[1], rect[2], rect[3], verts, off, bbox, n_discs):
+                return False
+        x, y, th = _arc(x, y, th, kappa, li)
+    return True
+
+
+@njit(cache=True)
+def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts, off, bbox, n_discs,
+            hdist, hx0, hy0, hres, cx0, cy0, cell, ncx, ncy, nbins, step, check_step,
+            reverse_factor, gear_cost, steer_change_cost, steer_cost, weight, shot_every, shot_near, max_exp):
+    """Hybrid A* from ``start`` to ``goal`` (local-frame poses, arrays of 3).
+
+    Returns (status, expansions, chain of node ids root..last, node poses (n, 3),
+    node kappa (n,), node direction (n,), shot kinds (5,), shot lengths (5,)).
+    status: 1 found, 0 open list exhausted, 2 expansion limit.
+    """
+    n_states = ncx * ncy * nbins
+    best_g = np.full(n_states, np.inf)
+    closed = np.zeros(n_states, dtype=np.uint8)
+    cap = 4096
+    nx = np.empty(cap)
+    ny = np.empty(cap)
+    nth = np.empty(cap)
+    ng = np.empty(cap)
+    npar = np.empty(cap, dtype=np.int64)
+    nkap = np.empty(cap)
+    ndir = np.empty(cap, dtype=np.int64)
+    nkey = np.empty(cap, dtype=np.int64)
+    keys = np.empty(4096, dtype=np.float64)
+    vals = np.empty(4096, dtype=np.int64)
+    size = 0
+    two_pi = 2.0 * math.pi
+    gxl, gyl, gthl = goal[0], goal[1], goal[2]
+    shot_kinds = np.full(5, -1, dtype=np.int64)
+    shot_lengths = np.zeros(5)
+
+    def_key = -1
+    # Root.
+    ix = int(math.floor((start[0] - cx0) / cell))
+    iy = int(math.floor((start[1] - cy0) / cell))
+    ib = int(math.floor((start[2] % two_pi) / (two_pi / nbins))) % nbins
+    n_nodes = 1
+    nx[0] = start[0]
+    ny[0] = start[1]
+    nth[0] = start[2]
+    ng[0] = 0.0
+    npar[0] = -1
+    nkap[0] = 0.0
+    ndir[0] = 0
+    nkey[0] = (ix * ncy + iy) * nbins + ib if (0 <= ix < ncx and 0 <= iy < ncy) else def_key
+    keys, vals, size = _heap_push(keys, vals, size, 0.0, 0)
+    n_steer = kappas.shape[0]
+    expansions = 0
+    status = 0
+    last = -1
+    while size > 0:
+        node = vals[0]
+        size = _heap_pop(keys, vals, size)
+        k = nkey[node]
+        if k >= 0:
+            if closed[k]:
+                continue
+            closed[k] = 1
+        expansions += 1
+        x = nx[node]
+        y = ny[node]
+        th = nth[node]
+        h_rs = _rs_length(x, y, th, gxl, gyl, gthl, radius)
+        if expansions == 1 or expansions % shot_every == 0 or h_rs <= shot_near:
+            kinds, lengths, total = _rs_solve(x, y, th, gxl, gyl, gthl, radius)
+            if _rs_free(x, y, th, kinds, lengths, radius, check_step, lb, gx0, gy0, res, bounds, rect,
+                        verts, off, bbox, n_discs):
+                shot_kinds[:] = kinds
+                shot_lengths[:] = lengths
+                status = 1
+                last = node
+                break
+        if expansions >= max_exp:
+            status = 2
+            break
+        g = ng[node]
+        m = max(1, int(math.ceil(step / check_step)))
+        for di in range(2):
+            d = 1 if di == 0 else -1
+            for si in range(n_steer):
+                kap = kappas[si]
+                ok = True
+                for j in range(1, m + 1):
+                    px, py, pth = _arc(x, y, th, kap, d * step * (j / m))
+                    if not _pose_free(px, py, pth, lb, gx0, gy0, res, bounds[0], bounds[1], bounds[2], bounds[3],
+                                      rect[0], rect[1], rect[2], rect[3], verts, off, bbox, n_discs):
+                        ok = False
+                        break
+                if not ok:
+                    continue
+                ex, ey, eth = _arc(x, y, th, kap, d * step)
+                ix = int(math.floor((ex - cx0) / cell))
+                iy = int(math.floor((ey - cy0) / cell))
+                if ix < 0 or iy < 0 or ix >= ncx or iy >= ncy:
+                    continue
+                ib = int(math.floor((eth % two_pi) / (two_pi / nbins))) % nbins
+                key = (ix * ncy + iy) * nbins + ib
+                if closed[key]:
+                    continue
+                cost = step * (1.0 if d > 0 else reverse_factor)
+                if ndir[node] != 0 and ndir[node] != d:
+                    cost += gear_cost
+                cost += steer_change_cost * abs(kap - nkap[node]) * radius
+                cost += steer_cost * abs(kap) * radius
+                g2 = g + cost
+                if g2 >= best_g[key]:
+                    continue
+                # Heuristic: 2-D distance over the free cells, and the Reeds-Shepp length.
+                hj = int(math.floor((ex - hx0) / hres))
+                hi = int(math.floor((ey - hy0) / hres))
+                if hi < 0 or hj < 0 or hi >= hdist.shape[0] or hj >= hdist.shape[1]:
+                    continue
+                h2 = hdist[hi, hj]
+                if not math.isfinite(h2):
+                    continue
+                h = max(h2, _rs_length(ex, ey, eth, gxl, gyl, gthl, radius))
+                best_g[key] = g2
+                if n_nodes == cap:
+                    cap *= 2
+                    nx = _grow(nx, cap)
+                    ny = _grow(ny, cap)
+                    nth = _grow(nth, cap)
+                    ng = _grow(ng, cap)
+                    nkap = _grow(nkap, cap)
+                    npar = _grow_i(npar, cap)
+                    ndir = _grow_i(ndir, cap)
+                    nkey = _grow_i(nkey, cap)
+                nx[n_nodes] = ex
+                ny[n_nodes] = ey
+                nth[n_nodes] = eth
+                ng[n_nodes] = g2
+                npar[n_nodes] = node
+                nkap[n_nodes] = kap
+                ndir[n_nodes] = d
+                nkey[n_nodes] = key
+                keys, vals, size = _heap_push(keys, vals, size, g2 + weight * h, n_nodes)
+                n_nodes += 1
+    # The chain of nodes from the root to the last one.
+    n_chain = 0
+    node = last
+    while node >= 0:
+        n_chain += 1
+        node = npar[node]
+    chain = np.empty(n_chain, dtype=np.int64)
+    node = last
+    for q in range(n_chain - 1, -1, -1):
+        chain[q] = node
+        node = npar[node]
+    poses = np.empty((n_chain, 3))
+    kap_out = np.empty(n_chain)
+    dir_out = np.empty(n_chain, dtype=np.int64)
+    for q in range(n_chain):
+        poses[q, 0] = nx[chain[q]]
+        poses[q, 1] = ny[chain[q]]
+        poses[q, 2] = nth[chain[q]]
+        kap_out[q] = nkap[chain[q]]
+        dir_out[q] = ndir[chain[q]]
+    return status, expansions, poses, kap_out, dir_out, shot_kinds, shot_lengths
+
+
+@njit(cache=True)
+def _grow(a, cap):
+    out = np.empty(cap, dtype=a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def _grow_i(a, cap):
+    out = np.empty(cap, dtype=np.int64)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def _trace(poses, kap, dirs, step, shot_kinds, shot_lengths, radius, out_step):
+    """Output poses (N, 4) along the node chain's primitives and then the shot."""
+    n_prim = poses.shape[0] - 1
+    m = max(1, int(math.ceil(step / out_step)))
+    n_shot = 0
+    for i in range(5):
+        if shot_kinds[i] >= 0 and abs(shot_lengths[i]) > 1e-12:
+            n_shot += max(1, int(math.ceil(abs(shot_lengths[i]) / out_step)))
+    out = np.empty((n_prim * m + n_shot + 1, 4))
+    k = 0
+    for q in range(n_prim):
+        d = float(dirs[q + 1])
+        for j in range(m):
+            px, py, pth = _arc(poses[q, 0], poses[q, 1], poses[q, 2], kap[q + 1], d * step * (j / m))
+            out[k, 0] = px
+            out[k, 1] = py
+            out[k, 2] = pth
+            out[k, 3] = d
+            k += 1
+    x = poses[n_prim, 0]
+    y = poses[n_prim, 1]
+    th = poses[n_prim, 2]
+    last_d = float(dirs[n_prim]) if n_prim > 0 else 1.0
+    for i in range(5):
+        li = shot_lengths[i]
+        if shot_kinds[i] < 0 or abs(li) <= 1e-12:
+            continue
+        kappa = 0.0 if shot_kinds[i] == 1 else (1.0 / radius if shot_kinds[i] == 0 else -1.0 / radius)
+        mm = max(1, int(math.ceil(abs(li) / out_step)))
+        d = 1.0 if li > 0 else -1.0
+        last_d = d
+        for j in range(mm):
+            px, py, pth = _arc(x, y, th, kappa, li * (j / mm))
+            out[k, 0] = px
+            out[k, 1] = py
+            out[k, 2] = pth
+            out[k, 3] = d
+            k += 1
+        x, y, th = _arc(x, y, th, kappa, li)
+    out[k, 0] = x
+    out[k, 1] = y
+    out[k, 2] = th
+    out[k, 3] = last_d
+    return out
+
+
+# --------------------------------------------------------------------------- public
+
+
+def _check_number(value, name, positive=False):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a finite number; got {value!r}")
+    out = float(value)
+    if not math.isfinite(out) or (positive and out <= 0):
+        raise ValueError(f"{name} must be a finite number{' > 0' if positive else ''}; got {value!r}")
+    return out
+
+
+def _check_pose(value, name):
+    try:
+        arr = np.asarray(value, dtype=np.float64).ravel()
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be a pose (x_m, y_m, heading_rad); got {value!r}") from None
+    if arr.size != 3 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a pose of three finite numbers (x_m, y_m, heading_rad); got {value!r}")
+    return arr
+
+
+def footprint_corners(pose, vehicle: Vehicle) -> np.ndarray:
+    """(4, 2) corners of the footprint at pose (x, y, heading), counter-clockwise."""
+    x, y, th = (float(v) for v in pose[:3])
+    c, s = math.cos(th), math.sin(th)
+    half = vehicle.width_m / 2
+    local = [(-vehicle.rear_overhang_m, -half), (vehicle.front_m, -half), (vehicle.front_m, half),
+             (-vehicle.rear_overhang_m, half)]
+    return np.array([(x + u * c - v * s, y + u * s + v * c) for u, v in local])
+
+
+def _polygon_arrays(polygons):
+    if not polygons:
+        return np.zeros((0, 2)), np.zeros(1, dtype=np.int64), np.zeros((0, 4))
+    verts = np.ascontiguousarray(np.concatenate(polygons), dtype=np.float64)
+    off = np.zeros(len(polygons) + 1, dtype=np.int64)
+    off[1:] = np.cumsum([len(p) for p in polygons])
+    bbox = np.array([[p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max()] for p in polygons])
+    return verts, off, bbox
+
+
+def min_clearance_m(obstacles: Obstacles, poses, vehicle: Vehicle) -> float:
+    """Smallest distance between the footprint at any pose and the obstacle polygons or map edge.
+
+    Needs polygon obstacles (exact); 0 when the footprint touches or overlaps one.
+    """
+    if not obstacles.polygons:
+        raise ValueError("min_clearance_m needs obstacles given as polygons")
+    verts, off, bbox = _polygon_arrays(obstacles.polygons)
+    p = np.ascontiguousarray(np.asarray(poses, dtype=np.float64)[:, :3])
+    b = obstacles.bounds_m
+    half = vehicle.width_m / 2
+    return float(_min_clearance(p, -vehicle.rear_overhang_m, vehicle.front_m, -half, half, verts, off, bbox,
+                                b[0], b[1], b[2], b[3]))
+
+
+def _lower_bound_field(occ: np.ndarray, res: float) -> np.ndarray:
+    """Per cell, a lower bound (m) on the distance from its centre to any obstacle point.
+
+    The grid is padded with a ring of obstacle cells (outside the map). The exact
+    Euclidean distance transform gives the distance to the nearest obstacle cell's
+    centre; every obstacle point lies within half a cell diagonal of such a centre.
+    """
+    padded = np.pad(occ.astype(bool), 1, constant_values=True)
+    free = (~padded).astype(np.uint8)
+    dist_px = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(np.float64)
+    lb = (dist_px[1:-1, 1:-1] - 1e-3) * res - _HALF_DIAG * res  # 1e-3 px for float32 rounding
+    return np.ascontiguousarray(lb)
+
+
+def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = None, config=None) -> HybridResult:
+    """Plan a collision-free, curvature-bounded path for ``vehicle`` from ``start`` to ``goal``.
+
+    obstacles: :class:`Obstacles` (polygons with bounds, or an occupancy grid in metres).
+    start, goal: rear-axle poses (x_m, y_m, heading_rad).
+    vehicle: :class:`Vehicle` (default: the TPCAP car). config: :class:`HybridConfig` or a
+    mapping of its option names. Bad input raises ValueError naming it; a colliding
+    start/goal or a failed search gives ``found=False`` with a reason.
+    """
+    t0 = time.perf_counter()
+    if not isinstance(obstacles, Obstacles):
+        raise ValueError(f"obstacles must be an Obstacles (see Obstacles.from_polygons / from_gridmap); got {type(obstacles).__name__}")
+    vehicle = Vehicle() if vehicle is None else vehicle
+    if not isinstance(vehicle, Vehicle):
+        raise ValueError(f"vehicle must be a Vehicle; got {type(vehicle).__name__}")
+    cfg = HybridConfig.from_options(config)
+    start_a = _check_pose(start, "start")
+    goal_a = _check_pose(goal, "goal")
+
+    # Local frame centred on the start (keeps precision for far-off coordinates).
+    ox, oy = float(start_a[0]), float(start_a[1])
+    obs = obstacles.shifted(ox, oy)
+    s_loc = np.array([0.0, 0.0, start_a[2]])
+    g_loc = np.array([goal_a[0] - ox, goal_a[1] - oy, goal_a[2]])
+
+    radius = vehicle.min_turn_radius_m
+    res = obs.grid_m
+    lb = _lower_bound_field(np.asarray(obs.occupancy), res)
+    verts, off, bbox = _polygon_arrays(obs.polygons)
+    if obs.polygons:
+        bounds = np.array(obs.bounds_m, dtype=np.float64)
+    else:
+        bounds = np.array([0.0, 0.0, -1.0, -1.0])  # no exact bounds: the padded grid decides
+    half = vehicle.width_m / 2
+    rho_max = math.hypot(max(vehicle.front_m, vehicle.rear_overhang_m), half)
+    delta = 0.5 * cfg.check_step_m * (1.0 + rho_max / radius) + cfg.margin_m
+    grown = np.array([-vehicle.rear_overhang_m - delta, vehicle.front_m + delta, -half - delta, half + delta])
+    exact = np.array([-vehicle.rear_overhang_m - cfg.margin_m, vehicle.front_m + cfg.margin_m,
+                      -half - cfg.margin_m, half + cfg.margin_m])
+
+    def free(pose, rect):
+        return _pose_free(pose[0], pose[1], pose[2], lb, obs.x0_m, obs.y0_m, res, *bounds, *rect,
+                          verts, off, bbox, cfg.n_discs)
+
+    def fail(reason, expansions=0):
+        return HybridResult(False, reason, np.zeros((0, 4)), math.inf, 0, expansions,
+                            (time.perf_counter() - t0) * 1e3)
+
+    if not free(s_loc, exact):
+        return fail("start pose collides with an obstacle or leaves the map")
+    if not free(g_loc, exact):
+        return fail("goal pose collides with an obstacle or leaves the map")
+
+    # 2-D heuristic: Dijkstra from the goal over cells the rear axle may occupy (optimistic).
+    factor = max(1, int(round(cfg.heuristic_cell_m / res)))
+    hres = factor * res
+    r_axle = min(vehicle.rear_overhang_m, half, vehicle.front_m)
+    h, w = lb.shape
+    hh, hw = -(-h // factor), -(-w // factor)
+    padded = np.full((hh * factor, hw * factor), -np.inf)
+    padded[:h, :w] = lb
+    ub_block = padded.reshape(hh, factor, hw, factor).max(axis=(1, 3)) + 2 * _HALF_DIAG * res
+    hfree = ub_block + _HALF_DIAG * hres >= r_axle
+    gi = int(math.floor((g_loc[1] - obs.y0_m) / hres))
+    gj = int(math.floor((g_loc[0] - obs.x0_m) / hres))
+    if not (0 <= gi < hh and 0 <= gj < hw):
+        return fail("goal lies outside the map")
+    hfree[gi, gj] = True
+    hdist = _dijkstra(hfree, gi, gj, hres)
+    si = int(math.floor((s_loc[1] - obs.y0_m) / hres))
+    sj = int(math.floor((s_loc[0] - obs.x0_m) / hres))
+    if not (0 <= si < hh and 0 <= sj < hw):
+        return fail("start lies outside the map")
+
+    steer = np.linspace(-vehicle.max_steer_rad, vehicle.max_steer_rad, cfg.n_steer)
+    kappas = np.tan(steer) / vehicle.wheelbase_m
+    h_, w_ = obs.occupancy.shape
+    bx0, by0, bx1, by1 = obs.x0_m, obs.y0_m, obs.x0_m + w_ * res, obs.y0_m + h_ * res
+    ncx = int(math.ceil((bx1 - bx0) / cfg.xy_cell_m)) + 1
+    ncy = int(math.ceil((by1 - by0) / cfg.xy_cell_m)) + 1
+    if ncx * ncy * cfg.heading_bins > 200_000_000:
+        raise ValueError("the map is too large for xy_cell_m and heading_bins (over 2e8 search cells)")
+    status, expansions, node_poses, kap, dirs, shot_kinds, shot_lengths = _search(
+        s_loc, g_loc, radius, kappas, lb, obs.x0_m, obs.y0_m, res, bounds, grown, verts, off, bbox, cfg.n_discs,
+        hdist, obs.x0_m, obs.y0_m, hres, bx0, by0, cfg.xy_cell_m, ncx, ncy, cfg.heading_bins, cfg.step_m,
+        cfg.check_step_m, cfg.reverse_factor, cfg.gear_switch_cost_m, cfg.steer_change_cost_m, cfg.steer_cost_m,
+        cfg.heuristic_weight, cfg.shot_every, cfg.shot_near_m, cfg.max_expansions)
+    if status != 1:
+        reason = ("no collision-free path: the search space is exhausted" if status == 0
+                  else f"expansion limit ({cfg.max_expansions}) reached")
+        return fail(reason, int(expansions))
+    poses = _trace(node_poses, kap, dirs, cfg.step_m, shot_kinds, shot_lengths, radius, cfg.out_step_m)
+    poses[:, 0] += ox
+    poses[:, 1] += oy
+    poses[0, :3] = start_a
+    end_err = math.hypot(poses[-1, 0] - goal_a[0], poses[-1, 1] - goal_a[1])
+    if end_err < 1e-6:
+        poses[-1, 0:2] = goal_a[:2]
+    length = cfg.step_m * (len(node_poses) - 1) + float(np.abs(shot_lengths[shot_kinds >= 0]).sum())
+    d = poses[:-1, 3]
+    switches = int(np.count_nonzero(d[1:] != d[:-1]))
+    poses.flags.writeable = False
+    return HybridResult(True, "", poses, length, switches, int(expansions), (time.perf_counter() - t0) * 1e3)

@@ -1,0 +1,183 @@
+"""TPCAP parking cases: reader, the cases' vehicle, and a Hybrid A* solver.
+
+The Trajectory Planning Competition for Automated Parking (TPCAP, IEEE ITSC
+2022) publishes its cases as one line of comma-separated numbers (see
+``data/benchmarks/tpcap/README.md``): the start pose (x0, y0, theta0) and goal
+pose (xf, yf, thetaf) of the rear-axle centre, the number n of obstacles, n
+vertex counts, then every obstacle's vertices as x, y pairs. The map is the
+rectangle 8 m beyond the start and goal on every side (the cases' own plotting
+script). The car: wheelbase 2.8 m, overhangs 0.96 m (front) and 0.929 m (rear),
+width 1.942 m, steering limit 0.75 rad, so R_min = 2.8 / tan(0.75) = 3.006 m.
+
+:func:`solve_case` plans with :func:`parking.hybrid_astar.plan_hybrid` against
+the exact polygons and reports the exact minimum clearance of the footprint
+along the returned poses. Command line::
+
+    python -m parking.tpcap CASE.csv [--json]
+
+prints the result (one JSON object with ``--json``); bad input prints one line
+``error: ...`` on stderr and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
+from .paths import BENCHMARKS
+
+__all__ = ["TpcapCase", "read_case", "solve_case", "TPCAP_VEHICLE", "TPCAP_CONFIG", "CASES_DIR", "main"]
+
+CASES_DIR = BENCHMARKS / "tpcap"
+MAP_MARGIN_M = 8.0
+#: The cases' car (README of the cases).
+TPCAP_VEHICLE = Vehicle(wheelbase_m=2.8, front_overhang_m=0.96, rear_overhang_m=0.929, width_m=1.942,
+                        max_steer_rad=0.75)
+#: Search settings used for the benchmark (measured in tests/test_tpcap.py).
+TPCAP_CONFIG = HybridConfig()
+_MAX_FILE_BYTES = 10_000_000
+
+
+@dataclass(frozen=True, eq=False)
+class TpcapCase:
+    """One case: poses (x_m, y_m, heading_rad) of the rear axle, polygons, map bounds."""
+
+    name: str
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    obstacles: tuple  # of (K, 2) float arrays
+    bounds_m: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
+
+
+def read_case(path) -> TpcapCase:
+    """Read a TPCAP case file; ValueError with the file name and the problem when malformed."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if size > _MAX_FILE_BYTES:
+        raise ValueError(f"{path}: {size} bytes, larger than a case can be ({_MAX_FILE_BYTES})")
+    try:
+        text = path.read_text(encoding="ascii")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read as ASCII text ({exc})") from None
+    fields_ = [t.strip() for t in text.replace("\n", ",").split(",")]
+    fields_ = [t for t in fields_ if t]
+    values = []
+    for k, tok in enumerate(fields_):
+        try:
+            v = float(tok)
+        except ValueError:
+            raise ValueError(f"{path}: field {k + 1} ({tok[:20]!r}) is not a number") from None
+        if not math.isfinite(v):
+            raise ValueError(f"{path}: field {k + 1} ({tok[:20]!r}) is not finite")
+        values.append(v)
+    if len(values) < 7:
+        raise ValueError(f"{path}: need start (3), goal (3) and the obstacle count; got {len(values)} numbers")
+    count = values[6]
+    if count != int(count) or count < 0:
+        raise ValueError(f"{path}: the obstacle count (field 7) must be a whole number >= 0; got {count!r}")
+    n = int(count)
+    if len(values) < 7 + n:
+        raise ValueError(f"{path}: {n} obstacles announced but only {len(values) - 7} numbers follow")
+    counts = values[7:7 + n]
+    for k, c in enumerate(counts):
+        if c != int(c) or c < 3:
+            raise ValueError(f"{path}: obstacle {k + 1} has vertex count {c!r}; a polygon needs a whole number >= 3")
+    need = 7 + n + 2 * int(sum(counts))
+    if len(values) != need:
+        raise ValueError(f"{path}: the vertex counts call for {need} numbers in all; the file has {len(values)}")
+    polys = []
+    at = 7 + n
+    for c in counts:
+        k = int(c)
+        poly = np.array(values[at:at + 2 * k], dtype=np.float64).reshape(k, 2)
+        poly.flags.writeable = False
+        polys.append(poly)
+        at += 2 * k
+    start = tuple(values[0:3])
+    goal = tuple(values[3:6])
+    xmin = min(start[0], goal[0]) - MAP_MARGIN_M
+    xmax = max(start[0], goal[0]) + MAP_MARGIN_M
+    ymin = min(start[1], goal[1]) - MAP_MARGIN_M
+    ymax = max(start[1], goal[1]) + MAP_MARGIN_M
+    return TpcapCase(path.stem, start, goal, tuple(polys), (xmin, ymin, xmax, ymax))
+
+
+def obstacles_of(case: TpcapCase, grid_m: float = TPCAP_CONFIG.grid_m, origin=None) -> Obstacles:
+    """The case's polygons and bounds as :class:`Obstacles`, in a frame with its origin at ``origin``
+    (default: the start's x, y; the far-off cases 13 and 14 lose no precision this way)."""
+    ox, oy = (case.start[0], case.start[1]) if origin is None else origin
+    polys = [p - (ox, oy) for p in case.obstacles]
+    xmin, ymin, xmax, ymax = case.bounds_m
+    return Obstacles.from_polygons(polys, (xmin - ox, ymin - oy, xmax - ox, ymax - oy), grid_m=grid_m)
+
+
+def solve_case(case: TpcapCase, config=None) -> dict:
+    """Plan one case; a dict with found, planning_ms, length_m, gear_switches, min_clearance_m, poses.
+
+    poses: list of [x, y, heading_rad, direction] of the rear axle, <= 0.1 m apart,
+    from the start to the goal (in the case's own frame). planning_ms counts the
+    whole planning call (grids, heuristic, search) after numba's compilation.
+    """
+    cfg = HybridConfig.from_options(config) if config is not None else TPCAP_CONFIG
+    ox, oy = case.start[0], case.start[1]
+    obs = obstacles_of(case, cfg.grid_m)
+    start = (0.0, 0.0, case.start[2])
+    goal = (case.goal[0] - ox, case.goal[1] - oy, case.goal[2])
+    result = plan_hybrid(obs, start, goal, TPCAP_VEHICLE, cfg)
+    out = {"case": case.name, "found": bool(result.found), "reason": result.reason,
+           "planning_ms": round(result.planning_ms, 3), "expansions": result.expansions}
+    if not result.found:
+        out.update(length_m=None, gear_switches=None, min_clearance_m=None, poses=[])
+        return out
+    local = np.array(result.poses)
+    clearance = min_clearance_m(obs, local, TPCAP_VEHICLE)
+    poses = local.copy()
+    poses[:, 0] += ox
+    poses[:, 1] += oy
+    poses[0, :3] = case.start
+    poses[-1, :2] = case.goal[:2]
+    out.update(length_m=result.length_m, gear_switches=result.gear_switches, min_clearance_m=clearance,
+               poses=poses.tolist())
+    return out
+
+
+def main(argv=None) -> int:
+    """``python -m parking.tpcap CASE.csv [--json]``; returns the exit status."""
+    parser = argparse.ArgumentParser(prog="python -m parking tpcap", description="Solve a TPCAP parking case "
+                                     "with Hybrid A*.")
+    parser.add_argument("case", help="a TPCAP case file (CaseN.csv)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object (with the poses)")
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed its message
+        return int(exc.code or 0) and 2
+    try:
+        case = read_case(args.case)
+        result = solve_case(case)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+    else:
+        if result["found"]:
+            print(f"{case.name}: found, {result['length_m']:.2f} m, {result['gear_switches']} gear switches, "
+                  f"min clearance {result['min_clearance_m']:.3f} m, {result['planning_ms']:.1f} ms, "
+                  f"{len(result['poses'])} poses")
+        else:
+            print(f"{case.name}: not found ({result['reason']}), {result['planning_ms']:.1f} ms")
+    return 0 if result["found"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
