@@ -20,6 +20,12 @@ so each cell keeps the cheapest pose that reached it first.
   optimistically rounded); h_rs is the obstacle-free Reeds-Shepp length
   (:mod:`parking.reeds_shepp`). With weight 1 and no penalties h is admissible up
   to the 8-connected grid's overestimate of Euclidean distance (< 8.3 %).
+* Partial steps (``min_partial_step_m`` > 0): a primitive blocked part-way still
+  yields a node at its last free sample when that is at least this long, so the
+  car can shuffle forwards and backwards in a tight slot.
+* ``from_goal=True`` searches from the goal to the start and turns the path
+  round (poses reversed, each direction flipped): leaving a parking slot is the
+  easy direction of the search, the open road the easy end for the shot.
 * Analytic expansion: a Reeds-Shepp path from the popped pose to the goal is
   tried at the first expansion, every ``shot_every`` expansions, and at every
   expansion whose h_rs is below ``shot_near_m``; it is taken as soon as it is
@@ -141,12 +147,20 @@ class HybridConfig:
     shot_near_m: float = 3.0
     n_discs: int = 8
     max_expansions: int = 200_000
+    min_partial_step_m: float = 0.0
+    from_goal: bool = False
 
     _INTS = ("heading_bins", "n_steer", "shot_every", "n_discs", "max_expansions")
+    _BOOLS = ("from_goal",)
 
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name in self._BOOLS:
+                if not isinstance(value, (bool, np.bool_)):
+                    raise ValueError(f"{f.name} must be True or False; got {value!r}")
+                object.__setattr__(self, f.name, bool(value))
+                continue
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
                 raise ValueError(f"{f.name} must be a number; got {value!r}")
             if f.name in self._INTS:
@@ -162,7 +176,8 @@ class HybridConfig:
         for name in positive:
             if getattr(self, name) <= 0:
                 raise ValueError(f"{name} must be > 0; got {getattr(self, name)!r}")
-        for name in ("margin_m", "gear_switch_cost_m", "steer_change_cost_m", "steer_cost_m", "shot_near_m"):
+        for name in ("margin_m", "gear_switch_cost_m", "steer_change_cost_m", "steer_cost_m", "shot_near_m",
+                     "min_partial_step_m"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must be >= 0; got {getattr(self, name)!r}")
         if self.check_step_m > 0.1:
@@ -650,7 +665,8 @@ def _rs_free(x, y, th, kinds, lengths, radius, step, lb, gx0, gy0, res, bounds, 
 @njit(cache=True)
 def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts, off, bbox, n_discs,
             hdist, hx0, hy0, hres, cx0, cy0, cell, ncx, ncy, nbins, step, check_step,
-            reverse_factor, gear_cost, steer_change_cost, steer_cost, weight, shot_every, shot_near, max_exp):
+            reverse_factor, gear_cost, steer_change_cost, steer_cost, weight, shot_every, shot_near, max_exp,
+            min_partial):
     """Hybrid A* from ``start`` to ``goal`` (local-frame poses, arrays of 3).
 
     Returns (status, expansions, chain of node ids root..last, node poses (n, 3),
@@ -667,6 +683,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
     ng = np.empty(cap)
     npar = np.empty(cap, dtype=np.int64)
     nkap = np.empty(cap)
+    nlen = np.empty(cap)
     ndir = np.empty(cap, dtype=np.int64)
     nkey = np.empty(cap, dtype=np.int64)
     keys = np.empty(4096, dtype=np.float64)
@@ -689,6 +706,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
     ng[0] = 0.0
     npar[0] = -1
     nkap[0] = 0.0
+    nlen[0] = 0.0
     ndir[0] = 0
     nkey[0] = (ix * ncy + iy) * nbins + ib if (0 <= ix < ncx and 0 <= iy < ncy) else def_key
     keys, vals, size = _heap_push(keys, vals, size, 0.0, 0)
@@ -727,16 +745,21 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
             d = 1 if di == 0 else -1
             for si in range(n_steer):
                 kap = kappas[si]
-                ok = True
+                n_free = m
                 for j in range(1, m + 1):
                     px, py, pth = _arc(x, y, th, kap, d * step * (j / m))
                     if not _pose_free(px, py, pth, lb, gx0, gy0, res, bounds[0], bounds[1], bounds[2], bounds[3],
                                       rect[0], rect[1], rect[2], rect[3], verts, off, bbox, n_discs):
-                        ok = False
+                        n_free = j - 1
                         break
-                if not ok:
-                    continue
-                ex, ey, eth = _arc(x, y, th, kap, d * step)
+                seg = step
+                if n_free < m:
+                    # Blocked: keep the free part when partial steps are on (they let the car
+                    # shuffle forwards and backwards in a tight slot).
+                    seg = step * (n_free / m)
+                    if min_partial <= 0.0 or seg < min_partial:
+                        continue
+                ex, ey, eth = _arc(x, y, th, kap, d * seg)
                 ix = int(math.floor((ex - cx0) / cell))
                 iy = int(math.floor((ey - cy0) / cell))
                 if ix < 0 or iy < 0 or ix >= ncx or iy >= ncy:
@@ -745,7 +768,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
                 key = (ix * ncy + iy) * nbins + ib
                 if closed[key]:
                     continue
-                cost = step * (1.0 if d > 0 else reverse_factor)
+                cost = seg * (1.0 if d > 0 else reverse_factor)
                 if ndir[node] != 0 and ndir[node] != d:
                     cost += gear_cost
                 cost += steer_change_cost * abs(kap - nkap[node]) * radius
@@ -770,6 +793,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
                     nth = _grow(nth, cap)
                     ng = _grow(ng, cap)
                     nkap = _grow(nkap, cap)
+                    nlen = _grow(nlen, cap)
                     npar = _grow_i(npar, cap)
                     ndir = _grow_i(ndir, cap)
                     nkey = _grow_i(nkey, cap)
@@ -779,6 +803,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
                 ng[n_nodes] = g2
                 npar[n_nodes] = node
                 nkap[n_nodes] = kap
+                nlen[n_nodes] = seg
                 ndir[n_nodes] = d
                 nkey[n_nodes] = key
                 keys, vals, size = _heap_push(keys, vals, size, g2 + weight * h, n_nodes)
@@ -796,14 +821,16 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
         node = npar[node]
     poses = np.empty((n_chain, 3))
     kap_out = np.empty(n_chain)
+    len_out = np.empty(n_chain)
     dir_out = np.empty(n_chain, dtype=np.int64)
     for q in range(n_chain):
         poses[q, 0] = nx[chain[q]]
         poses[q, 1] = ny[chain[q]]
         poses[q, 2] = nth[chain[q]]
         kap_out[q] = nkap[chain[q]]
+        len_out[q] = nlen[chain[q]]
         dir_out[q] = ndir[chain[q]]
-    return status, expansions, poses, kap_out, dir_out, shot_kinds, shot_lengths
+    return status, expansions, poses, kap_out, len_out, dir_out, shot_kinds, shot_lengths
 
 
 @njit(cache=True)
@@ -821,20 +848,22 @@ def _grow_i(a, cap):
 
 
 @njit(cache=True)
-def _trace(poses, kap, dirs, step, shot_kinds, shot_lengths, radius, out_step):
+def _trace(poses, kap, lens, dirs, shot_kinds, shot_lengths, radius, out_step):
     """Output poses (N, 4) along the node chain's primitives and then the shot."""
     n_prim = poses.shape[0] - 1
-    m = max(1, int(math.ceil(step / out_step)))
     n_shot = 0
+    for q in range(n_prim):
+        n_shot += max(1, int(math.ceil(lens[q + 1] / out_step)))
     for i in range(5):
         if shot_kinds[i] >= 0 and abs(shot_lengths[i]) > 1e-12:
             n_shot += max(1, int(math.ceil(abs(shot_lengths[i]) / out_step)))
-    out = np.empty((n_prim * m + n_shot + 1, 4))
+    out = np.empty((n_shot + 1, 4))
     k = 0
     for q in range(n_prim):
         d = float(dirs[q + 1])
+        m = max(1, int(math.ceil(lens[q + 1] / out_step)))
         for j in range(m):
-            px, py, pth = _arc(poses[q, 0], poses[q, 1], poses[q, 2], kap[q + 1], d * step * (j / m))
+            px, py, pth = _arc(poses[q, 0], poses[q, 1], poses[q, 2], kap[q + 1], d * lens[q + 1] * (j / m))
             out[k, 0] = px
             out[k, 1] = py
             out[k, 2] = pth
@@ -991,7 +1020,10 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     if not free(g_loc, exact):
         return fail("goal pose collides with an obstacle or leaves the map")
 
-    # 2-D heuristic: Dijkstra from the goal over cells the rear axle may occupy (optimistic).
+    # With from_goal the search runs from the goal to the start and the path is turned round.
+    src, dst = (g_loc, s_loc) if cfg.from_goal else (s_loc, g_loc)
+
+    # 2-D heuristic: Dijkstra from the search's target over cells the rear axle may occupy (optimistic).
     factor = max(1, int(round(cfg.heuristic_cell_m / res)))
     hres = factor * res
     r_axle = min(vehicle.rear_overhang_m, half, vehicle.front_m)
@@ -1001,16 +1033,15 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     padded[:h, :w] = lb
     ub_block = padded.reshape(hh, factor, hw, factor).max(axis=(1, 3)) + 2 * _HALF_DIAG * res
     hfree = ub_block + _HALF_DIAG * hres >= r_axle
-    gi = int(math.floor((g_loc[1] - obs.y0_m) / hres))
-    gj = int(math.floor((g_loc[0] - obs.x0_m) / hres))
-    if not (0 <= gi < hh and 0 <= gj < hw):
-        return fail("goal lies outside the map")
+    for name, pose in (("start", s_loc), ("goal", g_loc)):
+        i = int(math.floor((pose[1] - obs.y0_m) / hres))
+        j = int(math.floor((pose[0] - obs.x0_m) / hres))
+        if not (0 <= i < hh and 0 <= j < hw):
+            return fail(f"{name} lies outside the map")
+    gi = int(math.floor((dst[1] - obs.y0_m) / hres))
+    gj = int(math.floor((dst[0] - obs.x0_m) / hres))
     hfree[gi, gj] = True
     hdist = _dijkstra(hfree, gi, gj, hres)
-    si = int(math.floor((s_loc[1] - obs.y0_m) / hres))
-    sj = int(math.floor((s_loc[0] - obs.x0_m) / hres))
-    if not (0 <= si < hh and 0 <= sj < hw):
-        return fail("start lies outside the map")
 
     steer = np.linspace(-vehicle.max_steer_rad, vehicle.max_steer_rad, cfg.n_steer)
     kappas = np.tan(steer) / vehicle.wheelbase_m
@@ -1020,23 +1051,31 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     ncy = int(math.ceil((by1 - by0) / cfg.xy_cell_m)) + 1
     if ncx * ncy * cfg.heading_bins > 200_000_000:
         raise ValueError("the map is too large for xy_cell_m and heading_bins (over 2e8 search cells)")
-    status, expansions, node_poses, kap, dirs, shot_kinds, shot_lengths = _search(
-        s_loc, g_loc, radius, kappas, lb, obs.x0_m, obs.y0_m, res, bounds, grown, verts, off, bbox, cfg.n_discs,
+    status, expansions, node_poses, kap, lens, dirs, shot_kinds, shot_lengths = _search(
+        src, dst, radius, kappas, lb, obs.x0_m, obs.y0_m, res, bounds, grown, verts, off, bbox, cfg.n_discs,
         hdist, obs.x0_m, obs.y0_m, hres, bx0, by0, cfg.xy_cell_m, ncx, ncy, cfg.heading_bins, cfg.step_m,
         cfg.check_step_m, cfg.reverse_factor, cfg.gear_switch_cost_m, cfg.steer_change_cost_m, cfg.steer_cost_m,
-        cfg.heuristic_weight, cfg.shot_every, cfg.shot_near_m, cfg.max_expansions)
+        cfg.heuristic_weight, cfg.shot_every, cfg.shot_near_m, cfg.max_expansions, cfg.min_partial_step_m)
     if status != 1:
         reason = ("no collision-free path: the search space is exhausted" if status == 0
                   else f"expansion limit ({cfg.max_expansions}) reached")
         return fail(reason, int(expansions))
-    poses = _trace(node_poses, kap, dirs, cfg.step_m, shot_kinds, shot_lengths, radius, cfg.out_step_m)
+    poses = _trace(node_poses, kap, lens, dirs, shot_kinds, shot_lengths, radius, cfg.out_step_m)
+    if cfg.from_goal:
+        # Pose k's direction is that of the motion k -> k+1; turned round, the motion
+        # from the new pose i to i+1 is the old motion n-2-i driven the other way.
+        d = poses[:-1, 3].copy()
+        poses = poses[::-1].copy()
+        poses[:-1, 3] = -d[::-1]
+        poses[-1, 3] = poses[-2, 3] if len(poses) > 1 else 1.0
+    # Headings are continuous; make the first one the start's own (not start + 2 pi k).
+    poses[:, 2] += 2 * math.pi * round((start_a[2] - poses[0, 2]) / (2 * math.pi))
     poses[:, 0] += ox
     poses[:, 1] += oy
     poses[0, :3] = start_a
-    end_err = math.hypot(poses[-1, 0] - goal_a[0], poses[-1, 1] - goal_a[1])
-    if end_err < 1e-6:
+    if math.hypot(poses[-1, 0] - goal_a[0], poses[-1, 1] - goal_a[1]) < 1e-6:
         poses[-1, 0:2] = goal_a[:2]
-    length = cfg.step_m * (len(node_poses) - 1) + float(np.abs(shot_lengths[shot_kinds >= 0]).sum())
+    length = float(lens[1:].sum()) + float(np.abs(shot_lengths[shot_kinds >= 0]).sum())
     d = poses[:-1, 3]
     switches = int(np.count_nonzero(d[1:] != d[:-1]))
     poses.flags.writeable = False

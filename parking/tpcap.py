@@ -15,8 +15,10 @@ along the returned poses. Command line::
 
     python -m parking.tpcap CASE.csv [--json]
 
-prints the result (one JSON object with ``--json``); bad input prints one line
-``error: ...`` on stderr and exits with status 2.
+prints the result (one JSON object with ``--json``; exit status 0 when a path is
+found, 1 when not); bad input prints one line ``error: ...`` on stderr and exits
+with status 2. The command first plans a tiny made-up case (:func:`warm_up`) so
+that the reported planning_ms excludes numba's compilation and cache loading.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import argparse
 import json
 import math
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,15 +36,23 @@ import numpy as np
 from .hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
 from .paths import BENCHMARKS
 
-__all__ = ["TpcapCase", "read_case", "solve_case", "TPCAP_VEHICLE", "TPCAP_CONFIG", "CASES_DIR", "main"]
+__all__ = ["TpcapCase", "read_case", "solve_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
+           "TPCAP_SCHEDULE", "CASES_DIR", "warm_up", "main"]
 
 CASES_DIR = BENCHMARKS / "tpcap"
 MAP_MARGIN_M = 8.0
 #: The cases' car (README of the cases).
 TPCAP_VEHICLE = Vehicle(wheelbase_m=2.8, front_overhang_m=0.96, rear_overhang_m=0.929, width_m=1.942,
                         max_steer_rad=0.75)
-#: Search settings used for the benchmark (measured in tests/test_tpcap.py).
-TPCAP_CONFIG = HybridConfig()
+#: Search settings tried in turn for each case until one finds a path: first from the
+#: goal out of its slot with partial steps (drive until just before contact), which is
+#: how 13 of the 14 cases are solved; then the plain forward search. Each try is capped
+#: so that a case costs about a second at worst on a 2-core machine.
+TPCAP_SCHEDULE = (
+    HybridConfig(from_goal=True, min_partial_step_m=0.1, max_expansions=20_000),
+    HybridConfig(max_expansions=20_000),
+)
+TPCAP_CONFIG = TPCAP_SCHEDULE[0]
 _MAX_FILE_BYTES = 10_000_000
 
 
@@ -125,17 +136,29 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     """Plan one case; a dict with found, planning_ms, length_m, gear_switches, min_clearance_m, poses.
 
     poses: list of [x, y, heading_rad, direction] of the rear axle, <= 0.1 m apart,
-    from the start to the goal (in the case's own frame). planning_ms counts the
-    whole planning call (grids, heuristic, search) after numba's compilation.
+    from the start to the goal (in the case's own frame). planning_ms counts
+    everything from building the obstacle grid to the path, over every try of
+    :data:`TPCAP_SCHEDULE` (or just ``config`` when given), numba's compilation
+    excepted. Also: reason (when not found), expansions, tries.
     """
-    cfg = HybridConfig.from_options(config) if config is not None else TPCAP_CONFIG
+    schedule = TPCAP_SCHEDULE if config is None else (HybridConfig.from_options(config),)
     ox, oy = case.start[0], case.start[1]
-    obs = obstacles_of(case, cfg.grid_m)
     start = (0.0, 0.0, case.start[2])
     goal = (case.goal[0] - ox, case.goal[1] - oy, case.goal[2])
-    result = plan_hybrid(obs, start, goal, TPCAP_VEHICLE, cfg)
+    t0 = time.perf_counter()
+    expansions = 0
+    grids = {}
+    for tries, cfg in enumerate(schedule, 1):
+        if cfg.grid_m not in grids:
+            grids[cfg.grid_m] = obstacles_of(case, cfg.grid_m)
+        obs = grids[cfg.grid_m]
+        result = plan_hybrid(obs, start, goal, TPCAP_VEHICLE, cfg)
+        expansions += result.expansions
+        if result.found:
+            break
+    planning_ms = (time.perf_counter() - t0) * 1e3
     out = {"case": case.name, "found": bool(result.found), "reason": result.reason,
-           "planning_ms": round(result.planning_ms, 3), "expansions": result.expansions}
+           "planning_ms": round(planning_ms, 3), "expansions": expansions, "tries": tries}
     if not result.found:
         out.update(length_m=None, gear_switches=None, min_clearance_m=None, poses=[])
         return out
@@ -151,6 +174,16 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     return out
 
 
+def warm_up() -> None:
+    """Load (or compile) the numba kernels on a tiny made-up case, so that timings exclude it."""
+    walls = [np.array([(4.0, -3.0), (5.0, -3.0), (5.0, 3.0), (4.0, 3.0)])]
+    obs = Obstacles.from_polygons(walls, (-4.0, -8.0, 14.0, 8.0), grid_m=TPCAP_CONFIG.grid_m)
+    for cfg in TPCAP_SCHEDULE:
+        result = plan_hybrid(obs, (0.0, 0.0, 0.0), (9.0, 0.0, 0.0), TPCAP_VEHICLE, cfg)
+        if result.found:
+            min_clearance_m(obs, result.poses, TPCAP_VEHICLE)
+
+
 def main(argv=None) -> int:
     """``python -m parking.tpcap CASE.csv [--json]``; returns the exit status."""
     parser = argparse.ArgumentParser(prog="python -m parking tpcap", description="Solve a TPCAP parking case "
@@ -163,6 +196,7 @@ def main(argv=None) -> int:
         return int(exc.code or 0) and 2
     try:
         case = read_case(args.case)
+        warm_up()  # planning_ms then excludes numba's compilation / cache loading
         result = solve_case(case)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -32,6 +32,12 @@ def check_path(result, start, goal, obstacles=None, step=0.1):
     r = chord[arcs] / (2 * np.sin(turn[arcs] / 2))
     assert np.all(r >= R * (1 - 1e-6))
     assert set(np.unique(p[:, 3])) <= {-1.0, 1.0}
+    # Each pose's direction is that of the motion to the next pose.
+    mean = p[:-1, 2] + np.diff(p[:, 2]) / 2
+    along = np.cos(mean) * np.diff(p[:, 0]) + np.sin(mean) * np.diff(p[:, 1])
+    moved = chord > 1e-9
+    assert np.all(np.sign(along[moved]) == p[:-1, 3][moved])
+    assert result.gear_switches == int(np.count_nonzero(p[1:-1, 3] != p[:-2, 3]))
     if obstacles is not None and obstacles.polygons:
         assert min_clearance_m(obstacles, p, CAR) > 0.0
 
@@ -57,6 +63,18 @@ def test_wall_forces_a_detour():
     ys = res.poses[:, 1]
     assert ys.max() > 6.0 or ys.min() < -6.0
     assert res.expansions > 1
+
+
+def test_search_from_the_goal_with_partial_steps():
+    # A slot between two parked cars, entered by reversing; searched from the goal outwards.
+    cars = [box(0.0, 0.0, 4.8, 2.0), box(11.0, 0.0, 15.8, 2.0), box(-5, -1.0, 20, -0.6)]  # the last: a kerb
+    obs = Obstacles.from_polygons(cars, (-5, -1.0, 20, 12))
+    start, goal = (1.0, 5.0, 0.0), (6.9, 1.0, 0.0)
+    cfg = {"from_goal": True, "min_partial_step_m": 0.1}
+    res = plan_hybrid(obs, start, goal, CAR, cfg)
+    check_path(res, start, goal, obs)
+    forward = plan_hybrid(obs, start, goal, CAR)
+    check_path(forward, start, goal, obs)
 
 
 def test_detour_on_a_gridmap():
@@ -133,6 +151,8 @@ def test_deterministic():
         (dict(config={"check_step_m": 0.5}), "check_step_m"),
         (dict(config={"step_m": 0.5}), "step_m"),
         (dict(config={"reverse_factor": True}), "reverse_factor"),
+        (dict(config={"from_goal": 1}), "from_goal"),
+        (dict(config={"min_partial_step_m": -0.1}), "min_partial_step_m"),
         (dict(config=[1, 2]), "config"),
         (dict(obstacles=np.zeros((5, 5))), "obstacles"),
         (dict(vehicle="car"), "vehicle"),

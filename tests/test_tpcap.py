@@ -105,6 +105,10 @@ def check_solution(name, out):
     arcs = turn > 1e-6
     assert np.all(chord[arcs] >= 2 * R_MIN * np.sin(turn[arcs] / 2) * (1 - 1e-6) - 1e-6)
     assert set(np.unique(poses[:, 3])) <= {-1.0, 1.0}
+    mean = poses[:-1, 2] + np.diff(poses[:, 2]) / 2
+    along = np.cos(mean) * np.diff(local[:, 0]) + np.sin(mean) * np.diff(local[:, 1])
+    moved = chord > 1e-6
+    assert np.all(np.sign(along[moved]) == poses[:-1, 3][moved])  # direction = that of the motion to the next pose
     changes = int(np.count_nonzero(poses[1:-1, 3] != poses[:-2, 3]))
     assert out["gear_switches"] == changes
     # Length: sum of the arc lengths between poses.
