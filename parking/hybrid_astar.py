@@ -73,7 +73,8 @@ from dataclasses import dataclass, fields
 
 import cv2
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.typed import Dict
 
 from .reeds_shepp import _rs_length, _rs_solve
 
@@ -81,6 +82,7 @@ __all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid"
            "min_clearance_m"]
 
 _HALF_DIAG = math.sqrt(2.0) / 2.0
+_DICT_ABOVE_STATES = 4_000_000  # search cells; above this the kernel keeps them in hash maps
 
 
 @dataclass(frozen=True)
@@ -674,8 +676,14 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
     status: 1 found, 0 open list exhausted, 2 expansion limit.
     """
     n_states = ncx * ncy * nbins
-    best_g = np.full(n_states, np.inf)
-    closed = np.zeros(n_states, dtype=np.uint8)
+    # Per search cell: the best g so far and whether it is closed. Flat arrays when the
+    # cell count is modest; hash maps for fine lattices (720 bins at 5 cm would need GBs).
+    use_dict = n_states > _DICT_ABOVE_STATES
+    n_arr = 1 if use_dict else n_states
+    best_g = np.full(n_arr, np.inf)
+    closed = np.zeros(n_arr, dtype=np.uint8)
+    best_d = Dict.empty(key_type=types.int64, value_type=types.float64)
+    closed_d = Dict.empty(key_type=types.int64, value_type=types.uint8)
     cap = 4096
     nx = np.empty(cap)
     ny = np.empty(cap)
@@ -719,9 +727,9 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
         size = _heap_pop(keys, vals, size)
         k = nkey[node]
         if k >= 0:
-            if closed[k]:
+            if _is_closed(use_dict, closed, closed_d, k):
                 continue
-            closed[k] = 1
+            _close(use_dict, closed, closed_d, k)
         expansions += 1
         x = nx[node]
         y = ny[node]
@@ -766,7 +774,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
                     continue
                 ib = int(math.floor((eth % two_pi) / (two_pi / nbins))) % nbins
                 key = (ix * ncy + iy) * nbins + ib
-                if closed[key]:
+                if _is_closed(use_dict, closed, closed_d, key):
                     continue
                 cost = seg * (1.0 if d > 0 else reverse_factor)
                 if ndir[node] != 0 and ndir[node] != d:
@@ -774,7 +782,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
                 cost += steer_change_cost * abs(kap - nkap[node]) * radius
                 cost += steer_cost * abs(kap) * radius
                 g2 = g + cost
-                if g2 >= best_g[key]:
+                if g2 >= _best(use_dict, best_g, best_d, key):
                     continue
                 # Heuristic: 2-D distance over the free cells, and the Reeds-Shepp length.
                 hj = int(math.floor((ex - hx0) / hres))
@@ -785,7 +793,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
                 if not math.isfinite(h2):
                     continue
                 h = max(h2, _rs_length(ex, ey, eth, gxl, gyl, gthl, radius))
-                best_g[key] = g2
+                _set_best(use_dict, best_g, best_d, key, g2)
                 if n_nodes == cap:
                     cap *= 2
                     nx = _grow(nx, cap)
@@ -831,6 +839,36 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
         len_out[q] = nlen[chain[q]]
         dir_out[q] = ndir[chain[q]]
     return status, expansions, poses, kap_out, len_out, dir_out, shot_kinds, shot_lengths
+
+
+@njit(cache=True)
+def _is_closed(use_dict, arr, d, k):
+    if use_dict:
+        return k in d
+    return arr[k] != 0
+
+
+@njit(cache=True)
+def _close(use_dict, arr, d, k):
+    if use_dict:
+        d[k] = np.uint8(1)
+    else:
+        arr[k] = 1
+
+
+@njit(cache=True)
+def _best(use_dict, arr, d, k):
+    if use_dict:
+        return d.get(k, np.inf)
+    return arr[k]
+
+
+@njit(cache=True)
+def _set_best(use_dict, arr, d, k, g):
+    if use_dict:
+        d[k] = g
+    else:
+        arr[k] = g
 
 
 @njit(cache=True)
@@ -1049,8 +1087,8 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     bx0, by0, bx1, by1 = obs.x0_m, obs.y0_m, obs.x0_m + w_ * res, obs.y0_m + h_ * res
     ncx = int(math.ceil((bx1 - bx0) / cfg.xy_cell_m)) + 1
     ncy = int(math.ceil((by1 - by0) / cfg.xy_cell_m)) + 1
-    if ncx * ncy * cfg.heading_bins > 200_000_000:
-        raise ValueError("the map is too large for xy_cell_m and heading_bins (over 2e8 search cells)")
+    if ncx * ncy * cfg.heading_bins > 2**62:
+        raise ValueError("the map is too large for xy_cell_m and heading_bins")
     status, expansions, node_poses, kap, lens, dirs, shot_kinds, shot_lengths = _search(
         src, dst, radius, kappas, lb, obs.x0_m, obs.y0_m, res, bounds, grown, verts, off, bbox, cfg.n_discs,
         hdist, obs.x0_m, obs.y0_m, hres, bx0, by0, cfg.xy_cell_m, ncx, ncy, cfg.heading_bins, cfg.step_m,

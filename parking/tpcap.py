@@ -44,12 +44,18 @@ MAP_MARGIN_M = 8.0
 #: The cases' car (README of the cases).
 TPCAP_VEHICLE = Vehicle(wheelbase_m=2.8, front_overhang_m=0.96, rear_overhang_m=0.929, width_m=1.942,
                         max_steer_rad=0.75)
-#: Search settings tried in turn for each case until one finds a path: first from the
-#: goal out of its slot with partial steps (drive until just before contact), which is
-#: how 13 of the 14 cases are solved; then the plain forward search. Each try is capped
-#: so that a case costs about a second at worst on a 2-core machine.
+#: Search settings tried in turn for each case until one finds a path. First, from
+#: the goal out of its slot with partial steps (a blocked primitive still counts up to
+#: just before contact): 13 of the 14 cases. Second, for very tight slots (Case7: a
+#: 5.19 m gap for the 4.69 m car, 0.14 m to the kerb), a fine lattice (5 cm, 0.5 deg)
+#: whose 1 m primitives become "drive until contact" moves, checked every 5 mm so the
+#: swept-area margin is only 5.7 mm (an expansion costs ~0.4 ms here, so this try is
+#: capped at 2,000; Case7 needs ~450). Last, the plain forward search. A case that
+#: fails every try costs about 2-3 s on a 2-core machine.
 TPCAP_SCHEDULE = (
     HybridConfig(from_goal=True, min_partial_step_m=0.1, max_expansions=20_000),
+    HybridConfig(from_goal=True, min_partial_step_m=0.01, check_step_m=0.005, xy_cell_m=0.05, step_m=1.0,
+                 heading_bins=720, n_steer=7, gear_switch_cost_m=1.0, shot_every=1, max_expansions=2_000),
     HybridConfig(max_expansions=20_000),
 )
 TPCAP_CONFIG = TPCAP_SCHEDULE[0]
@@ -175,8 +181,12 @@ def solve_case(case: TpcapCase, config=None) -> dict:
 
 
 def warm_up() -> None:
-    """Load (or compile) the numba kernels on a tiny made-up case, so that timings exclude it."""
-    walls = [np.array([(4.0, -3.0), (5.0, -3.0), (5.0, 3.0), (4.0, 3.0)])]
+    """Load (or compile) the numba kernels on a tiny made-up case, so that timings exclude it.
+
+    The goal is one Reeds-Shepp shot away, so each configuration of the schedule
+    costs one expansion (numba compiles a kernel whole, whatever the path taken).
+    """
+    walls = [np.array([(4.0, 3.0), (5.0, 3.0), (5.0, 6.0), (4.0, 6.0)])]
     obs = Obstacles.from_polygons(walls, (-4.0, -8.0, 14.0, 8.0), grid_m=TPCAP_CONFIG.grid_m)
     for cfg in TPCAP_SCHEDULE:
         result = plan_hybrid(obs, (0.0, 0.0, 0.0), (9.0, 0.0, 0.0), TPCAP_VEHICLE, cfg)

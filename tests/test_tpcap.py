@@ -20,8 +20,8 @@ from parking.tpcap import CASES_DIR, TPCAP_VEHICLE, main, read_case
 
 CASES = sorted((p.name for p in CASES_DIR.glob("Case*.csv")), key=lambda n: int(n[4:-4]))
 R_MIN = 2.8 / math.tan(0.75)
-#: Cases the planner does not solve yet (see the report in the commit history).
-KNOWN_UNSOLVED = {"Case7.csv"}
+#: Cases the planner does not solve (none at present).
+KNOWN_UNSOLVED = set()
 
 
 def test_checksums_match():
