@@ -15,7 +15,8 @@ so each cell keeps the cheapest pose that reached it first.
   |curvature change| * R_min per change of steering, and ``steer_cost_m`` times
   |curvature| * R_min per primitive (a small preference for straight driving).
 * Heuristic: ``heuristic_weight`` * max(h_2d, h_rs). h_2d is a grid Dijkstra
-  from the goal over the cells the rear-axle point may occupy (obstacles grown by
+  from the search's target (the goal; the start with ``from_goal``) over the cells
+  the rear-axle point may occupy (obstacles grown by
   the smallest distance from the rear axle to the footprint's edge,
   optimistically rounded); h_rs is the obstacle-free Reeds-Shepp length
   (:mod:`parking.reeds_shepp`). With weight 1 and no penalties h is admissible up
@@ -39,8 +40,12 @@ rho_max being the distance from the rear axle to the farthest footprint corner.
 Between two checked poses any point of the car moves along an arc at most
 check_step_m * (1 + rho_max / R_min) long, so it stays within delta of where it
 was at one of them: clearing the grown rectangles at the samples clears the
-whole swept area of the true footprint. With the TPCAP car (rho_max 3.88 m,
-R_min 3.0 m) and 0.05 m samples delta is 0.057 m. Each check is:
+whole swept area of the true footprint. (The start and goal poses themselves are
+checked with the true footprint, grown by ``margin_m`` only, so that a car parked
+closer than delta to an obstacle is not called colliding; next to them the
+guarantee holds when they are delta clear, as every TPCAP start and goal is.)
+With the TPCAP car (rho_max 3.88 m, R_min 3.0 m) and 0.05 m samples delta is
+0.057 m. Each check is:
 
 1. exact map bounds: the grown rectangle's corners inside the map (polygon mode);
 2. a distance field: ``lb`` holds, per cell of a ``grid_m`` grid, a lower bound
@@ -58,6 +63,8 @@ R_min 3.0 m) and 0.05 m samples delta is 0.057 m. Each check is:
 A colliding start or goal (true footprint grown by ``margin_m`` only) gives
 ``found=False`` with a reason, as does an exhausted search or the expansion
 limit. Everything is deterministic: ties in the open list go to the older node.
+The search keeps the best g and the closed flag of each search cell in flat
+arrays, or in numba hash maps when there are more than 4 M cells (fine lattices).
 
 Frames: the planner works in a local frame centred on the start's (x, y), so
 the TPCAP cases with coordinates of 5e9 m keep their precision; the poses are
@@ -702,8 +709,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
     shot_kinds = np.full(5, -1, dtype=np.int64)
     shot_lengths = np.zeros(5)
 
-    def_key = -1
-    # Root.
+    # Root (a start off the search grid gets no cell and is never closed).
     ix = int(math.floor((start[0] - cx0) / cell))
     iy = int(math.floor((start[1] - cy0) / cell))
     ib = int(math.floor((start[2] % two_pi) / (two_pi / nbins))) % nbins
@@ -716,7 +722,7 @@ def _search(start, goal, radius, kappas, lb, gx0, gy0, res, bounds, rect, verts,
     nkap[0] = 0.0
     nlen[0] = 0.0
     ndir[0] = 0
-    nkey[0] = (ix * ncy + iy) * nbins + ib if (0 <= ix < ncx and 0 <= iy < ncy) else def_key
+    nkey[0] = (ix * ncy + iy) * nbins + ib if (0 <= ix < ncx and 0 <= iy < ncy) else -1
     keys, vals, size = _heap_push(keys, vals, size, 0.0, 0)
     n_steer = kappas.shape[0]
     expansions = 0
