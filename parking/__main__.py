@@ -13,6 +13,9 @@
     python -m parking park --slot 6 --way parallel [--occupied 5,7] [--json]
     python -m parking scenario --free 1,5,10 [--way backward] [--json]
         park once, or let the mission choose the slot, in the physics world.
+
+    python -m parking tpcap data/benchmarks/tpcap/Case1.csv [--json]
+        plan a TPCAP benchmark case with Hybrid A* (car-like, Reeds-Shepp).
 """
 
 from __future__ import annotations
@@ -177,6 +180,12 @@ def _scenario(args) -> int:
     return 0 if result.run.success else 1
 
 
+def _tpcap(args) -> int:
+    from .tpcap import main as tpcap_main
+
+    return tpcap_main(args.rest)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m parking", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=__version__)
@@ -223,6 +232,9 @@ def main(argv=None) -> int:
                    help="minimum turning radius in m (0: the Pioneer turns on the spot)")
     c.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     c.set_defaults(run=_scenario)
+    t = sub.add_parser("tpcap", add_help=False, help="solve a TPCAP parking case with Hybrid A*: tpcap CASE.csv [--json]")
+    t.add_argument("rest", nargs=argparse.REMAINDER)
+    t.set_defaults(run=_tpcap)
     args = parser.parse_args(argv)
     try:
         return args.run(args)
