@@ -19,6 +19,7 @@ EXPERIMENTS = ROOT / "experiments"
 RUNS_FILE = EXPERIMENTS / "runs.yaml"
 EXECUTED = EXPERIMENTS / "executed"
 MOVINGAI = BENCHMARKS / "movingai"
+TPCAP = BENCHMARKS / "tpcap"
 
 
 def outputs(root: str | Path = "") -> tuple[Path, Path, Path]:

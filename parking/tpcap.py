@@ -34,12 +34,12 @@ from pathlib import Path
 import numpy as np
 
 from .hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
-from .paths import BENCHMARKS
+from .paths import TPCAP
 
 __all__ = ["TpcapCase", "read_case", "solve_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
            "TPCAP_SCHEDULE", "CASES_DIR", "warm_up", "main"]
 
-CASES_DIR = BENCHMARKS / "tpcap"
+CASES_DIR = TPCAP
 MAP_MARGIN_M = 8.0
 #: The cases' car (README of the cases).
 TPCAP_VEHICLE = Vehicle(wheelbase_m=2.8, front_overhang_m=0.96, rear_overhang_m=0.929, width_m=1.942,
