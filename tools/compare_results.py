@@ -66,7 +66,7 @@ def compare(before: Path, after: Path, renames: dict, rtol: float, atol: float =
             problems.append(f"{column!r} (text) in {int((x.astype(str) != y.astype(str)).sum())} row(s)")
     if problems:
         return False, "differs: " + "; ".join(problems)
-    return True, "identical" if worst == 0 else f"equal within rtol (largest relative difference {worst:.1e})"
+    return True, "identical" if worst == 0 else f"equal within tolerance (largest relative difference {worst:.1e})"
 
 
 def main(argv=None) -> int:
