@@ -32,6 +32,9 @@ dependencies:
       - scipy==1.17.1
       - pytest-cov==7.1.0
       - coverage==7.18.0
+      - ompl==2.0.1
+      - rsplan==1.0.10
+      - shapely==2.2.0
       # benchmark peers
       - pyastar2d==1.1.4
       - scikit-image==0.26.0

@@ -5,17 +5,18 @@ experiments are in :mod:`parking.studies`; the build that runs them is
 :mod:`parking.workflow`.
 """
 
-from .astar import Plan, heuristic_admissible, heuristic_distance, heuristic_names, path_length, plan
+from .astar import plan
 from .config import (
     ControlConfig, ManoeuvreConfig, MissionConfig, PIDGains, PlannerConfig, Pioneer3DX, RobotDynamics, SafetyConfig,
     SimConfig,
 )
 from .geometry import wrap_angle
 from .gridmap import GridMap
+from .gridsearch import Plan, heuristic_admissible, heuristic_distance, heuristic_names, path_length
 from .manoeuvres import Manoeuvre, plan_manoeuvre
 from .metrics import Metrics
 from .mission import LotFull, ParkingRun, ScenarioResult, choose_slot, judge, park, run_scenario, table1_pairs
-from .movingai import Scenario, read_map, read_scenarios
+from .movingai import BenchmarkQuery, read_map, read_scenarios
 from .planner import WorldPlan, cspace, plan_route, route_goal
 from .robot import Robot, footprint_world
 from .route import Drive, Turn
@@ -29,9 +30,9 @@ from .smoothing import (
 from .topview import read_image, render_topview, threshold, write_image
 
 __all__ = [
-    "ControlConfig", "Drive", "GridMap", "Lot", "LotError", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics",
+    "BenchmarkQuery", "ControlConfig", "Drive", "GridMap", "Lot", "LotError", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics",
     "MissionConfig", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "PIDGains", "ParkingRun", "Pioneer3DX", "Plan",
-    "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "Scenario", "ScenarioResult",
+    "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "ScenarioResult",
     "SimConfig", "Slot", "SlotRays", "SmoothResult", "Turn", "WAYS", "World", "WorldPlan",
     "choose_slot", "cspace", "footprint_world", "heuristic_admissible", "heuristic_distance", "heuristic_names",
     "is_collision_free", "judge", "load_lot", "park", "path_collisions", "path_length", "plan", "plan_manoeuvre",

@@ -20,6 +20,7 @@ RUNS_FILE = EXPERIMENTS / "runs.yaml"
 BUILD = ROOT / "build"                 # the workflow's own outputs (build/runs, build/executed, ...)
 EXECUTED = BUILD / "executed"
 MOVINGAI = BENCHMARKS / "movingai"
+TPCAP = BENCHMARKS / "tpcap"
 
 
 def outputs(root: str | Path = "") -> tuple[Path, Path, Path]:

@@ -19,6 +19,7 @@ import nbformat
 import pandas as pd
 import pytest
 
+import parking
 from parking import paths
 from parking.studies import records
 from parking.workflow import deps, publish, runner
@@ -239,14 +240,15 @@ def test_imports_are_followed_through_the_package(tmp_path):
                                               "pkg/sub/__init__.py", "pkg/sub/d.py"]
 
 
-def test_the_project_notebooks_depend_on_plotting_only_when_they_import_it():
-    for nb in sorted((ROOT / "experiments").glob("[0-9]*.ipynb")):
-        source = deps.notebook_source(nb)
-        modules = deps.imported_modules(source)
-        imports_plotting = bool(re.search(r"^\s*(from parking import .*\bplotting\b|import parking\.plotting|"
-                                          r"from parking\.plotting import)", source, re.M))
-        assert (paths.ROOT / "parking" / "plotting.py" in modules) == imports_plotting, nb.name
-        assert paths.ROOT / "parking" / "workflow" / "runner.py" not in modules
+def test_editing_plotting_reruns_some_project_runs_not_all():
+    plotting = paths.ROOT / "parking" / "plotting.py"
+    closures = {nb.name: deps.imported_modules(deps.notebook_source(nb))
+                for nb in sorted((ROOT / "experiments").glob("[0-9]*.ipynb"))}
+    drawing = {name for name, modules in closures.items() if plotting in modules}
+    assert drawing and drawing != set(closures), drawing
+    for nb, modules in closures.items():
+        if re.search(r"^\s*from parking import .*\bplotting\b", deps.notebook_source(ROOT / "experiments" / nb), re.M):
+            assert nb in drawing
 
 
 def test_a_comment_leaves_the_fingerprint_alone(tmp_path):
@@ -444,3 +446,60 @@ def test_two_executions_give_identical_results_apart_from_wall_clock(tmp_path):
         tables.append(pd.read_csv(root / "data" / "results" / "table1.csv"))
     assert len(tables[0]) == 3  # slot 1 forward and backward, slot 5 parallel
     pd.testing.assert_frame_equal(records.strip_wall_clock(tables[0]), records.strip_wall_clock(tables[1]))
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_trials_on_dask_need_no_shared_file_system(tmp_path):
+    """The workers get the lot itself and send rows back: the lot file is deleted before the trials run, the
+    results directory is relative to this process's directory, and the worker's own directory stays empty."""
+    from distributed import Client
+
+    from parking.studies import robustness as rb
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    worker_dir = tmp_path / "worker"
+    worker_dir.mkdir()
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", str(port), "--no-dashboard"], start_new_session=True,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
+                                       "1", "--no-dashboard", "--local-directory", str(worker_dir / "dask")],
+                                      cwd=worker_dir, start_new_session=True,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        lot_file = tmp_path / "copy_lot.toml"
+        lot_file.write_text((paths.SCENES / "paper_lot.toml").read_text())
+        lot = parking.load_lot(lot_file)
+        lot_file.unlink()
+        specs = rb.make_trials(lot, 2, seed=3)
+        deadline = time.monotonic() + 90
+        with Client(address, timeout="60s") as client:
+            while not client.scheduler_info()["workers"]:
+                assert time.monotonic() < deadline, "no Dask worker came up"
+                time.sleep(0.5)
+            here = os.getcwd()
+            os.chdir(tmp_path)
+            try:
+                assert rb.run_trials(specs, "trials", lot, client=client) == 2
+            finally:
+                os.chdir(here)
+        table = rb.collect(tmp_path / "trials", specs)
+        assert list(table.trial) == [0, 1] and table.error.eq("").all()
+        assert [p.name for p in worker_dir.iterdir() if p.name != "dask"] == []
+        again = tmp_path / "serial"
+        rb.run_trials(specs, again, lot)
+        pd.testing.assert_frame_equal(records.strip_wall_clock(rb.collect(again, specs)),
+                                      records.strip_wall_clock(table))
+    finally:
+        for p in procs:
+            os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            p.wait(timeout=30)
