@@ -82,6 +82,18 @@ graphviz:
 	@command -v dot >/dev/null || \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq graphviz >/dev/null)
 
+# The stand-in pipeline of tests/test_workflow.py with its notebook jobs on SLURM:
+# a one-node cluster on localhost (Debian's slurm-wlm and munge, set up by
+# workflow/slurm_localhost.sh) and Snakemake's SLURM executor plugin. About two
+# minutes; not part of CI.
+check-cluster: $(STAMP)
+	@command -v slurmctld >/dev/null && command -v munged >/dev/null || \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null)
+	bash workflow/slurm_localhost.sh
+	$(PY) -m pip install --quiet --disable-pip-version-check snakemake-executor-plugin-slurm==2.8.0 \
+	  snakemake-executor-plugin-slurm-jobstep==0.6.1 -c constraints.txt
+	PARKING_SLURM=1 $(PY) -m pytest -q tests/test_workflow.py -k slurm
+
 clean:
 	rm -rf book/_build book/generated book/notebooks experiments/executed data/results build .snakemake .coverage
 

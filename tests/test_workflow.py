@@ -503,3 +503,16 @@ def test_trials_on_dask_need_no_shared_file_system(tmp_path):
             os.killpg(p.pid, signal.SIGTERM)
         for p in procs:
             p.wait(timeout=30)
+
+
+@pytest.mark.skipif(not os.environ.get("PARKING_SLURM"), reason="needs SLURM on localhost: `make check-cluster`")
+def test_the_pipeline_on_slurm(tmp_path):
+    """`make check-cluster`: the stand-in pipeline with every notebook job submitted to SLURM."""
+    d = _project(tmp_path)
+    proc = pipeline(d, "--executor", "slurm", "--jobs", "2", "--slurm-status-command", "squeue",
+                    "--slurm-init-seconds-before-status-checks", "5", "--slurm-no-account",
+                    "--default-resources", "runtime=10", "mem_mb=1000")
+    assert "submitted with SLURM jobid" in proc.stdout and "3 ran (3 runs)" in proc.stdout
+    assert would_run(d) == {}
+    published(d)
+    assert _files(d / "data" / "results") == {"draws.csv", "lot_a.csv", "lot_b.csv"}
