@@ -10,6 +10,7 @@ parts:
       - file: figures
       - file: beyond
       - file: robustness
+      - file: carlike
       - file: performance
       - file: notes
   - caption: The executed notebooks
