@@ -29,7 +29,7 @@ runs:
   - notebook: 08_sweeps.ipynb
     name: 08_sweeps_ways
     parameters: {sweep: ways}
-  # Car-like parking: the lot comparison on 8 of Table 1's 22 pairs and every TPCAP case (about 25-40 s;
-  # all 22 pairs, about a minute, with -p full True).
+  # Car-like parking: the lot comparison on 8 of Table 1's 22 pairs and every TPCAP case (15-40 s; all
+  # 22 pairs, 35-60 s, with -p full True). A first run also compiles the Hybrid A* kernels (about 45 s, once).
   - notebook: 11_carlike.ipynb
     parameters: {full: false}
