@@ -55,14 +55,21 @@ def drive_route(world: World, follower: Follower, sensor: PoseSensor, config: Mi
     left = right = 0.0
     stop = ""
     blocked_since = None
+    # Read once per step: the robot's state (which World.step reuses for the wheels) and what only
+    # changes when the follower is asked for a command.
+    robot_state, world_step, command, measure = robot.state, world.step, follower.command, sensor.measure
+    cos, sin, hypot = math.cos, math.sin, math.hypot
+    done = follower.done
+    index = follower.index
+    brake2, margin, cone = 2 * safety.brake_decel_m_s2, safety.margin_m, safety.cone_deg
+    may_turn_on_spot = not config.manoeuvre.min_turn_radius_m > 0
     t_wall = time.perf_counter()
     for step in range(max_steps):
-        x, y, theta = robot.pose
-        vel = robot.body.velocity
-        v = vel.x * math.cos(theta) + vel.y * math.sin(theta)
-        omega = robot.body.angular_velocity
-        append((world.time_s, x, y, theta, v, omega, math.hypot(x - tx, y - ty), follower.index))
-        if follower.done or stop:
+        state = robot_state()
+        x, y, theta, vx, vy, omega = state
+        v = vx * cos(theta) + vy * sin(theta)
+        append((world.time_s, x, y, theta, v, omega, hypot(x - tx, y - ty), index))
+        if done or stop:
             # Let the wheels come to rest before the leg ends.
             if abs(v) < 1e-3 and abs(omega) < 1e-3:
                 settle += 1
@@ -72,16 +79,17 @@ def drive_route(world: World, follower: Follower, sensor: PoseSensor, config: Mi
             if stop:
                 v_cmd = omega_cmd = 0.0
             else:
-                v_cmd, omega_cmd = follower.command(sensor.measure(x, y, theta), control_dt)
+                v_cmd, omega_cmd = command(measure(x, y, theta), control_dt)
+                done, index = follower.done, follower.index
                 if sonar is not None and abs(v_cmd) > 1e-9:
                     speed = max(abs(v), abs(v_cmd))
-                    reach = speed * speed / (2 * safety.brake_decel_m_s2) + safety.margin_m
+                    reach = speed * speed / brake2 + margin
                     direction = 1 if v_cmd > 0 else -1
-                    echo = sonar.nearest_ahead(direction, safety.cone_deg)
-                    if echo < reach:
+                    echo = sonar.echo_within(direction, cone, reach, (x, y, theta))
+                    if echo is not None:
                         # Hold: no travel towards the echo; a robot that may turn on the spot keeps turning.
                         v_cmd = 0.0
-                        if config.manoeuvre.min_turn_radius_m > 0:
+                        if not may_turn_on_spot:
                             omega_cmd = 0.0
                         if blocked_since is None:
                             blocked_since = world.time_s
@@ -96,7 +104,7 @@ def drive_route(world: World, follower: Follower, sensor: PoseSensor, config: Mi
                 noise = rng.standard_normal(2)
                 left *= 1.0 + wheel_sigma * noise[0]
                 right *= 1.0 + wheel_sigma * noise[1]
-        world.step(left, right)
+        world_step(left, right, state)
     return Leg(rows, follower.done, stop, time.perf_counter() - t_wall)
 
 

@@ -20,6 +20,11 @@ robot is accumulated: the mechanical energy the motors delivered.
 
 Commands are clipped to the wheel speed limit and slewed at the acceleration
 limit before they reach the wheels, as the Pioneer's motor controller does.
+
+Speed: the body's state is read and written through Chipmunk's own functions
+(pymunk's cffi ``lib``, pinned with pymunk 7.4.0), the calls pymunk's
+properties make, without the ``Vec2d`` objects and Python wrappers around
+them; the values are the same doubles.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk_cffi import lib as _cp
 
 from .config import Pioneer3DX, RobotDynamics
 from .scene import Pose
@@ -76,7 +82,7 @@ def circle_radius_m(left_rad_s: float, right_rad_s: float, robot: Pioneer3DX = P
     return robot.axle_track_m / 2 * (right_rad_s + left_rad_s) / (right_rad_s - left_rad_s)
 
 
-@dataclass
+@dataclass(slots=True)
 class WheelState:
     """What the drive did in the last step and in total."""
 
@@ -111,29 +117,52 @@ class Robot:
         # Constants read every step, kept as plain floats (pymunk's properties cross into C each time).
         self._mass, self._moment = self.body.mass, self.body.moment
         self._r, self._track = robot.wheel_radius_m, robot.axle_track_m
+        self._cp_body = self.body._body   # the Chipmunk body behind self.body
 
     @property
     def pose(self) -> tuple[float, float, float]:
-        p = self.body.position
-        return p.x, p.y, self.body.angle
+        b = self._cp_body
+        p = _cp.cpBodyGetPosition(b)
+        return p.x, p.y, _cp.cpBodyGetAngle(b)
 
-    def apply_wheels(self, left_cmd_rad_s: float, right_cmd_rad_s: float, dt_s: float) -> None:
-        """Limit the wheel commands, then apply the wheels' ground impulses for one step of ``dt_s``."""
+    def state(self) -> tuple[float, float, float, float, float, float]:
+        """(x, y, heading, vx, vy, omega): the pose and the velocities, as pymunk's properties give them."""
+        b = self._cp_body
+        p, vel = _cp.cpBodyGetPosition(b), _cp.cpBodyGetVelocity(b)
+        return p.x, p.y, _cp.cpBodyGetAngle(b), vel.x, vel.y, _cp.cpBodyGetAngularVelocity(b)
+
+    def apply_wheels(self, left_cmd_rad_s: float, right_cmd_rad_s: float, dt_s: float, state=None) -> None:
+        """Limit the wheel commands, then apply the wheels' ground impulses for one step of ``dt_s``.
+
+        ``state`` is :meth:`state`, when the caller has just read it (it is read here otherwise).
+        """
         w = self.wheels
         step = self._max_dw * dt_s
-        left = min(max(left_cmd_rad_s, -self._max_w), self._max_w)
-        right = min(max(right_cmd_rad_s, -self._max_w), self._max_w)
-        w.left_rad_s = min(max(left, w.left_rad_s - step), w.left_rad_s + step)
-        w.right_rad_s = min(max(right, w.right_rad_s - step), w.right_rad_s + step)
+        max_w = self._max_w
+        # min(max(cmd, -max_w), max_w) and the slew limit, as comparisons (the same values, fewer calls).
+        left = -max_w if -max_w > left_cmd_rad_s else left_cmd_rad_s
+        if max_w < left:
+            left = max_w
+        right = -max_w if -max_w > right_cmd_rad_s else right_cmd_rad_s
+        if max_w < right:
+            right = max_w
+        old, lo = w.left_rad_s, w.left_rad_s - step
+        left = lo if lo > left else left
+        hi = old + step
+        w.left_rad_s = s_left = hi if hi < left else left
+        old, lo = w.right_rad_s, w.right_rad_s - step
+        right = lo if lo > right else right
+        hi = old + step
+        w.right_rad_s = s_right = hi if hi < right else right
 
-        body = self.body
+        b = self._cp_body
+        if state is None:
+            state = self.state()
+        _x, _y, theta, vx, vy, omega = state
         r, track = self._r, self._track
-        s_left, s_right = r * w.left_rad_s, r * w.right_rad_s  # rim speeds
-        theta = body.angle
+        s_left, s_right = r * s_left, r * s_right  # rim speeds
         c, s = math.cos(theta), math.sin(theta)
-        vx, vy = body.velocity
         v_long, v_lat = c * vx + s * vy, -s * vx + c * vy
-        omega = body.angular_velocity
         m, inertia = self._mass, self._moment
         # Impulses that make the body roll exactly as the wheels do.
         j_long = m * ((s_right + s_left) / 2 - v_long)
@@ -161,12 +190,17 @@ class Robot:
         domega = (j_right - j_left) * track / 2 / inertia
         v_left_after = v_left_before + dv_long - domega * track / 2
         v_right_after = v_right_before + dv_long + domega * track / 2
-        for j, before, after in ((j_left, v_left_before, v_left_after), (j_right, v_right_before, v_right_after)):
-            work = j * (before + after) / 2
-            if work >= 0:
-                w.energy_j += work
-            else:
-                w.braking_j -= work
+        work = j_left * (v_left_before + v_left_after) / 2
+        if work >= 0:
+            w.energy_j += work
+        else:
+            w.braking_j -= work
+        work = j_right * (v_right_before + v_right_after) / 2
+        if work >= 0:
+            w.energy_j += work
+        else:
+            w.braking_j -= work
         # Apply the impulses; pymunk then integrates the step and resolves contacts.
-        body.velocity = (vx + (c * (j_left + j_right) - s * j_lat) / m, vy + (s * (j_left + j_right) + c * j_lat) / m)
-        body.angular_velocity = omega + domega
+        _cp.cpBodySetVelocity(b, (vx + (c * (j_left + j_right) - s * j_lat) / m,
+                                  vy + (s * (j_left + j_right) + c * j_lat) / m))
+        _cp.cpBodySetAngularVelocity(b, omega + domega)

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk_cffi import ffi as _ffi, lib as _cp
 
 from .robot import Robot
 from .scene import Slot
@@ -54,6 +55,7 @@ class SlotRays:
 FRONT_SONAR_DEG = (90.0, 50.0, 30.0, 10.0, -10.0, -30.0, -50.0, -90.0)
 REAR_SONAR_DEG = (90.0, 130.0, 150.0, 170.0, -170.0, -150.0, -130.0, -90.0)
 SONAR_BEAM_RADIUS_M = 0.02   # a thin swept circle stands in for the narrow beam
+_CLEARANCE_QUERY_M = 2.0     # how far SonarRing.echo_within looks for the nearest shape
 
 
 class SonarRing:
@@ -79,33 +81,83 @@ class SonarRing:
         group = 1
         robot.shape.filter = pymunk.ShapeFilter(group=group)
         self._filter = pymunk.ShapeFilter(group=group, mask=pymunk.ShapeFilter.ALL_MASKS() ^ LINE_CATEGORY)
+        # What Space.segment_query_first hands Chipmunk: the space, the filter as a struct, a result to fill.
+        self._cp_space = world.space._space
+        self._cp_filter_owner = _ffi.new("cpShapeFilter *", tuple(self._filter))
+        self._cp_filter = self._cp_filter_owner[0]
+        self._info = _ffi.new("cpSegmentQueryInfo *")
+        self._point = _ffi.new("cpPointQueryInfo *")
+        self._mount_radius_m = max(math.hypot(mx, my) for _b, mx, my, _dx, _dy in self.mounts)
+        self._clearance = (0.0, 0.0, -math.inf)   # (x, y, distance to the nearest shape): none measured yet
 
-    def ranges(self, which=None) -> dict[int, float]:
-        """sonar index (into ``mounts``; all, or those in ``which``) -> range in m (max_range_m: no echo)."""
-        x, y, theta = self.world.robot.pose
+    def ranges(self, which=None, pose=None) -> dict[int, float]:
+        """sonar index (into ``mounts``; all, or those in ``which``) -> range in m (max_range_m: no echo).
+
+        ``pose`` is the robot's (x, y, heading), when the caller has just read it.
+        """
+        return dict(self._ranges([(i, m) for i, m in enumerate(self.mounts) if which is None or i in which], pose))
+
+    def _ranges(self, mounts, pose=None):
+        """(index, range) of each of ``mounts``, a list of (index, mount), at ``pose`` (read if None).
+
+        Each is ``Space.segment_query_first`` as Chipmunk's call, into one reused result.
+        """
+        x, y, theta = self.world.robot.pose if pose is None else pose
         c, s = math.cos(theta), math.sin(theta)
-        space, out = self.world.space, {}
-        for i, (bearing, mx, my, dx, dy) in enumerate(self.mounts):
-            if which is not None and i not in which:
-                continue
+        space, rng, info, flt = self._cp_space, self.max_range_m, self._info, self._cp_filter
+        query, null = _cp.cpSpaceSegmentQueryFirst, _ffi.NULL
+        out = []
+        for i, (bearing, mx, my, dx, dy) in mounts:
             ax, ay = x + c * mx - s * my, y + s * mx + c * my
             ux, uy = c * dx - s * dy, s * dx + c * dy
-            b = (ax + ux * self.max_range_m, ay + uy * self.max_range_m)
-            hit = space.segment_query_first((ax, ay), b, SONAR_BEAM_RADIUS_M, self._filter)
-            out[i] = self.max_range_m if hit is None else hit.alpha * self.max_range_m
+            b = (ax + ux * rng, ay + uy * rng)
+            hit = query(space, (ax, ay), b, SONAR_BEAM_RADIUS_M, flt, info)
+            out.append((i, rng if hit == null else info.alpha * rng))
         return out
 
-    def nearest_ahead(self, direction: int, cone_deg: float) -> float:
-        """The shortest range among the sonars within ``cone_deg`` of the direction of travel (+1 forward, -1 back)."""
+    def nearest_ahead(self, direction: int, cone_deg: float, pose=None) -> float:
+        """The shortest range among the sonars within ``cone_deg`` of the direction of travel (+1 forward, -1 back).
+
+        ``pose`` is the robot's (x, y, heading), when the caller has just read it.
+        """
         key = (direction > 0, cone_deg)
         wanted = self._cones.get(key)
         if wanted is None:
             travel = 0.0 if direction > 0 else 180.0
-            wanted = self._cones[key] = frozenset(
-                i for i, (bearing, *_rest) in enumerate(self.mounts)
-                if abs((bearing - travel + 180.0) % 360.0 - 180.0) <= cone_deg + 1e-9)
-        readings = self.ranges(wanted)
-        return min(readings.values()) if readings else self.max_range_m
+            wanted = self._cones[key] = [
+                (i, mount) for i, mount in enumerate(self.mounts)
+                if abs((mount[0] - travel + 180.0) % 360.0 - 180.0) <= cone_deg + 1e-9]
+        if not wanted:
+            return self.max_range_m
+        return min(r for _i, r in self._ranges(wanted, pose))
+
+    def echo_within(self, direction: int, cone_deg: float, reach_m: float, pose) -> float | None:
+        """:meth:`nearest_ahead` if that is closer than ``reach_m``, else None; ``pose`` is the robot's (x, y, heading).
+
+        The same answer as comparing :meth:`nearest_ahead` with ``reach_m``,
+        without the sonar queries when they cannot find anything that close:
+        an echo at range r comes from a shape within r + the beam radius of a
+        sonar, so within r + beam + the mounts' largest distance from the
+        robot's centre. A point query gives the distance from the centre to
+        the nearest solid shape; it stays a lower bound, less the distance the
+        robot has moved since, for as long as nothing in the world moves but
+        the robot (walls and parked cars are static).
+        """
+        x, y = pose[0], pose[1]
+        needed = self._mount_radius_m + SONAR_BEAM_RADIUS_M + reach_m + 1e-6
+        cx, cy, clear = self._clearance
+        if clear - math.hypot(x - cx, y - cy) <= needed:
+            self._clearance = cx, cy, clear = x, y, self._clearance_at(x, y)
+        if clear <= needed:
+            echo = self.nearest_ahead(direction, cone_deg, pose)
+            if echo < reach_m:
+                return echo
+        return None
+
+    def _clearance_at(self, x: float, y: float) -> float:
+        """Distance from (x, y) to the nearest shape a sonar can see (at least 2 m when none is nearer)."""
+        hit = _cp.cpSpacePointQueryNearest(self._cp_space, (x, y), _CLEARANCE_QUERY_M, self._cp_filter, self._point)
+        return _CLEARANCE_QUERY_M if hit == _ffi.NULL else self._point.distance
 
 
 class PoseSensor:

@@ -11,6 +11,10 @@ starts to overlap a slot line.
 The world advances in fixed steps of :attr:`SimConfig.dt_s` (1/60 s by
 default): wheel impulses first (:meth:`parking.robot.Robot.apply_wheels`),
 then ``Space.step``, which integrates the motion and resolves contacts.
+:meth:`World.step` calls Chipmunk's ``cpSpaceStep`` directly, as
+``Space.step`` does, and leaves pymunk's bookkeeping around it (objects added
+or removed from callbacks, post-step callbacks, new bodies to check) to
+``Space.step`` whenever there is any.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import pymunk
+from pymunk._chipmunk_cffi import lib as _cp
 
 from .config import Pioneer3DX, RobotDynamics, SimConfig
 from .robot import ROBOT_COLLISION_TYPE, Robot
@@ -70,6 +75,7 @@ class World:
         # pymunk's default slop (0.1) is meant for pixels; in metres it would let shapes sink 10 cm
         # into each other, more than a wall is thick.
         space.collision_slop = 0.001
+        self._cp_space = space._space      # the Chipmunk space behind self.space
         self._what: dict[pymunk.Shape, tuple[str, int]] = {}
         for i, poly in enumerate(lot.walls):
             self._static(poly, WALL_COLLISION_TYPE, ("wall", i))
@@ -107,8 +113,39 @@ class World:
         self.log.line_crossings += 1
         self.log.lines_crossed.add(self._other(arbiter)[1])
 
-    def step(self, left_rad_s: float, right_rad_s: float) -> None:
-        """Command the wheels (rad/s) and advance the world by one time step."""
-        self.robot.apply_wheels(left_rad_s, right_rad_s, self.sim.dt_s)
-        self.space.step(self.sim.dt_s)
-        self.time_s += self.sim.dt_s
+    def step(self, left_rad_s: float, right_rad_s: float, state=None) -> None:
+        """Command the wheels (rad/s) and advance the world by one time step.
+
+        ``state`` is the robot's :meth:`~parking.robot.Robot.state`, when the caller has just read it.
+        """
+        dt = self.sim.dt_s
+        self.robot.apply_wheels(left_rad_s, right_rad_s, dt, state)
+        space = self.space
+        if space._bodies_to_check or space.threaded:
+            space.step(dt)
+        else:
+            # Space.step without its Python bookkeeping, which has nothing to do here.
+            space._locked = True
+            try:
+                _cp.cpSpaceStep(self._cp_space, dt)
+            finally:
+                space._locked = False
+            if space._add_later or space._remove_later or space._post_step_callbacks or space._removed_shapes:
+                self._finish_step()
+        self.time_s += dt
+
+    def _finish_step(self) -> None:
+        """The end of pymunk's ``Space.step``: what callbacks added, removed or asked for after the step."""
+        space = self.space
+        space._removed_shapes.clear()
+        space.add(*space._add_later)
+        space._add_later.clear()
+        removed = set()
+        while space._remove_later:
+            to_remove, _ = space._remove_later.popitem()
+            if to_remove not in removed:
+                removed.add(to_remove)
+                space._remove(to_remove)
+        for key in space._post_step_callbacks:
+            space._post_step_callbacks[key](space)
+        space._post_step_callbacks.clear()
