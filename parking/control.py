@@ -43,11 +43,24 @@ class PID:
 
     def update(self, error: float, dt_s: float) -> float:
         g = self.gains
-        self.integral = min(max(self.integral + error * dt_s, -g.integral_limit), g.integral_limit)
-        derivative = 0.0 if self._last_error is None else (error - self._last_error) / dt_s
+        # min(max(value, -limit), limit), as comparisons (the same values, fewer calls).
+        limit = g.integral_limit
+        integral = self.integral + error * dt_s
+        if -limit > integral:
+            integral = -limit
+        if limit < integral:
+            integral = limit
+        self.integral = integral
+        last = self._last_error
+        derivative = 0.0 if last is None else (error - last) / dt_s
         self._last_error = error
-        out = g.kp * error + g.ki * self.integral + g.kd * derivative
-        return min(max(out, -self.output_limit), self.output_limit)
+        out = g.kp * error + g.ki * integral + g.kd * derivative
+        limit = self.output_limit
+        if -limit > out:
+            out = -limit
+        if limit < out:
+            out = limit
+        return out
 
 
 class _Track:
@@ -96,12 +109,13 @@ class _Track:
         if s >= self.length_m:
             extra = s - self.length_m
             return self.x[-1] + extra * self.end_dir[0], self.y[-1] + extra * self.end_dir[1]
-        i = self.index
-        while i + 1 < len(self.s) - 1 and self.s[i + 1] < s:
+        ss, xs, ys = self.s, self.x, self.y
+        i, last = self.index, len(ss) - 2
+        while i < last and ss[i + 1] < s:
             i += 1
-        seg = self.s[i + 1] - self.s[i]
-        u = (s - self.s[i]) / seg if seg > 0 else 0.0
-        return self.x[i] + u * (self.x[i + 1] - self.x[i]), self.y[i] + u * (self.y[i + 1] - self.y[i])
+        seg = ss[i + 1] - ss[i]
+        u = (s - ss[i]) / seg if seg > 0 else 0.0
+        return xs[i] + u * (xs[i + 1] - xs[i]), ys[i] + u * (ys[i + 1] - ys[i])
 
 
 class Follower:
@@ -146,9 +160,9 @@ class Follower:
 
     def command(self, pose: tuple[float, float, float], dt_s: float) -> tuple[float, float]:
         """(v m/s, omega rad/s) for the measured pose; (0, 0) once the route is done."""
-        if self.done:
+        if self.index >= len(self.route):
             return 0.0, 0.0
-        seg, cfg = self.segment, self.config
+        seg, cfg = self.route[self.index], self.config
         x, y, theta = pose
         if isinstance(seg, Turn):
             error = wrap_angle(seg.heading_rad - theta)
@@ -184,7 +198,13 @@ class Follower:
             speed *= max(0.0, math.cos(error))
         step = cfg.max_accel_m_s2 * dt_s
         v = sign * speed
-        self._v = v = min(max(v, self._v - step), self._v + step)
+        # min(max(v, last - step), last + step), as comparisons (the same values, fewer calls).
+        lo, hi = self._v - step, self._v + step
+        if lo > v:
+            v = lo
+        if hi < v:
+            v = hi
+        self._v = v
         if self.min_turn_radius_m > 0:
             limit = abs(v) / self.min_turn_radius_m
             omega = min(max(omega, -limit), limit)

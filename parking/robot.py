@@ -40,6 +40,10 @@ from .config import Pioneer3DX, RobotDynamics
 from .scene import Pose
 
 ROBOT_COLLISION_TYPE = 1
+# Chipmunk's accessors, called every step.
+_get_position, _get_angle = _cp.cpBodyGetPosition, _cp.cpBodyGetAngle
+_get_velocity, _get_angular_velocity = _cp.cpBodyGetVelocity, _cp.cpBodyGetAngularVelocity
+_set_velocity, _set_angular_velocity = _cp.cpBodySetVelocity, _cp.cpBodySetAngularVelocity
 
 
 def footprint_m(robot: Pioneer3DX = Pioneer3DX()) -> np.ndarray:
@@ -122,14 +126,14 @@ class Robot:
     @property
     def pose(self) -> tuple[float, float, float]:
         b = self._cp_body
-        p = _cp.cpBodyGetPosition(b)
-        return p.x, p.y, _cp.cpBodyGetAngle(b)
+        p = _get_position(b)
+        return p.x, p.y, _get_angle(b)
 
     def state(self) -> tuple[float, float, float, float, float, float]:
         """(x, y, heading, vx, vy, omega): the pose and the velocities, as pymunk's properties give them."""
         b = self._cp_body
-        p, vel = _cp.cpBodyGetPosition(b), _cp.cpBodyGetVelocity(b)
-        return p.x, p.y, _cp.cpBodyGetAngle(b), vel.x, vel.y, _cp.cpBodyGetAngularVelocity(b)
+        p, vel = _get_position(b), _get_velocity(b)
+        return p.x, p.y, _get_angle(b), vel.x, vel.y, _get_angular_velocity(b)
 
     def apply_wheels(self, left_cmd_rad_s: float, right_cmd_rad_s: float, dt_s: float, state=None) -> None:
         """Limit the wheel commands, then apply the wheels' ground impulses for one step of ``dt_s``.
@@ -201,6 +205,6 @@ class Robot:
         else:
             w.braking_j -= work
         # Apply the impulses; pymunk then integrates the step and resolves contacts.
-        _cp.cpBodySetVelocity(b, (vx + (c * (j_left + j_right) - s * j_lat) / m,
-                                  vy + (s * (j_left + j_right) + c * j_lat) / m))
-        _cp.cpBodySetAngularVelocity(b, omega + domega)
+        _set_velocity(b, (vx + (c * (j_left + j_right) - s * j_lat) / m,
+                           vy + (s * (j_left + j_right) + c * j_lat) / m))
+        _set_angular_velocity(b, omega + domega)
