@@ -29,3 +29,6 @@ runs:
   - notebook: 08_sweeps.ipynb
     name: 08_sweeps_ways
     parameters: {sweep: ways}
+  # The simulation's speed: the loop before and after its speed-up, in turns (about a minute).
+  - notebook: 12_simspeed.ipynb
+    parameters: {before_commit: f5bac73, rounds: 3}
