@@ -123,6 +123,16 @@ class Robot:
         self._r, self._track = robot.wheel_radius_m, robot.axle_track_m
         self._cp_body = self.body._body   # the Chipmunk body behind self.body
 
+    def __getstate__(self) -> dict:
+        # The Chipmunk pointer does not pickle; pymunk's body does, and gives it back.
+        state = self.__dict__.copy()
+        del state["_cp_body"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._cp_body = self.body._body
+
     @property
     def pose(self) -> tuple[float, float, float]:
         b = self._cp_body

@@ -81,14 +81,27 @@ class SonarRing:
         group = 1
         robot.shape.filter = pymunk.ShapeFilter(group=group)
         self._filter = pymunk.ShapeFilter(group=group, mask=pymunk.ShapeFilter.ALL_MASKS() ^ LINE_CATEGORY)
-        # What Space.segment_query_first hands Chipmunk: the space, the filter as a struct, a result to fill.
-        self._cp_space = world.space._space
+        self._mount_radius_m = max(math.hypot(mx, my) for _b, mx, my, _dx, _dy in self.mounts)
+        self._clearance = (0.0, 0.0, -math.inf)   # (x, y, distance to the nearest shape): none measured yet
+        self._chipmunk()
+
+    _CHIPMUNK = ("_cp_space", "_cp_filter_owner", "_cp_filter", "_info", "_point")
+
+    def _chipmunk(self) -> None:
+        """What the queries hand Chipmunk: the space, the filter as a struct, results to fill."""
+        self._cp_space = self.world.space._space
         self._cp_filter_owner = _ffi.new("cpShapeFilter *", tuple(self._filter))
         self._cp_filter = self._cp_filter_owner[0]
         self._info = _ffi.new("cpSegmentQueryInfo *")
         self._point = _ffi.new("cpPointQueryInfo *")
-        self._mount_radius_m = max(math.hypot(mx, my) for _b, mx, my, _dx, _dy in self.mounts)
-        self._clearance = (0.0, 0.0, -math.inf)   # (x, y, distance to the nearest shape): none measured yet
+
+    def __getstate__(self) -> dict:
+        # Chipmunk's pointers and structs do not pickle; they are made again from the world.
+        return {k: v for k, v in self.__dict__.items() if k not in self._CHIPMUNK}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._chipmunk()
 
     def ranges(self, which=None, pose=None) -> dict[int, float]:
         """sonar index (into ``mounts``; all, or those in ``which``) -> range in m (max_range_m: no echo).

@@ -91,6 +91,16 @@ class World:
         space.on_collision(ROBOT_COLLISION_TYPE, CAR_COLLISION_TYPE, begin=self._contact)
         space.on_collision(ROBOT_COLLISION_TYPE, LINE_COLLISION_TYPE, begin=self._line)
 
+    def __getstate__(self) -> dict:
+        # The Chipmunk pointer does not pickle; pymunk's space does, and gives it back.
+        state = self.__dict__.copy()
+        del state["_cp_space"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._cp_space = self.space._space
+
     def _static(self, poly, collision_type: int, what: tuple[str, int]) -> pymunk.Shape:
         shape = pymunk.Poly(self.space.static_body, [tuple(map(float, p)) for p in poly])
         shape.collision_type = collision_type

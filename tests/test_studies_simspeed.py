@@ -98,6 +98,25 @@ def test_robot_state_is_what_pymunks_properties_say(lot):
     assert world.robot.pose == (b.position.x, b.position.y, b.angle)
 
 
+def test_a_world_and_its_sonar_still_pickle_and_step_the_same(lot):
+    import pickle
+
+    world = World(lot, (2,), Pose(float(lot.slot(2).centre_m[0]), 1.2, math.pi / 2))
+    sonar = SonarRing(world, 1.0)
+    for _ in range(20):
+        world.step(5.0, 4.0)
+    copy_world, copy_sonar = pickle.loads(pickle.dumps((world, sonar)))
+    assert copy_sonar.world is copy_world
+    for _ in range(200):
+        world.step(6.0, 6.0)
+        copy_world.step(6.0, 6.0)
+    # pymunk's pickle does not carry Chipmunk's cached contacts, so the copy agrees closely, not bit for bit.
+    assert copy_world.robot.state() == pytest.approx(world.robot.state(), abs=1e-9)
+    assert copy_world.time_s == world.time_s and len(copy_world.log.contacts) == len(world.log.contacts)
+    pose = world.robot.pose
+    assert copy_sonar.nearest_ahead(1, 30.0, pose) == sonar.nearest_ahead(1, 30.0, pose) < 1.0
+
+
 def twin_nearest(sonar: SonarRing, direction: int, cone_deg: float, pose) -> float:
     """The nearest echo in the cone through Space.segment_query_first, from the bearings alone."""
     x, y, theta = pose
