@@ -75,6 +75,12 @@ class _Track:
         norm = math.hypot(dx, dy)
         self.end_dir = (dx / norm, dy / norm)
         self.index = 0  # segment the robot was last projected on
+        # Each segment's direction vector, its squared length and its length, computed once
+        # (elementwise, as project computed them on every call: the same values).
+        d = np.diff(pts, axis=0)
+        seg2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+        self._bx, self._by, self._seg2 = d[:, 0].tolist(), d[:, 1].tolist(), seg2.tolist()
+        self._seg = np.sqrt(seg2).tolist()
 
     def project(self, x: float, y: float, window: int = 6) -> float:
         """Arc length of the point on the polyline nearest (x, y), searching forward from the last one.
@@ -84,14 +90,13 @@ class _Track:
         continues along its final direction, so the value can exceed the
         length (the robot has overshot).
         """
-        xs, ys, ss = self.x, self.y, self.s
+        xs, ys, ss, bxs, bys, seg2s = self.x, self.y, self.s, self._bx, self._by, self._seg2
         last = len(xs) - 1
         best_d2, best_s, best_i = math.inf, 0.0, self.index
         for i in range(self.index, min(self.index + window, last)):
             ax, ay = xs[i], ys[i]
-            bx, by = xs[i + 1] - ax, ys[i + 1] - ay
-            seg2 = bx * bx + by * by
-            u = ((x - ax) * bx + (y - ay) * by) / seg2
+            bx, by = bxs[i], bys[i]
+            u = ((x - ax) * bx + (y - ay) * by) / seg2s[i]
             if u < 0.0:
                 u = 0.0
             elif u > 1.0 and i != last - 1:
@@ -100,7 +105,7 @@ class _Track:
             d2 = px * px + py * py
             if d2 < best_d2:
                 best_d2, best_i = d2, i
-                best_s = ss[i] + u * math.sqrt(seg2)
+                best_s = ss[i] + u * self._seg[i]
         self.index = best_i
         return best_s
 
