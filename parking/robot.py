@@ -160,13 +160,13 @@ class Robot:
         right = -max_w if -max_w > right_cmd_rad_s else right_cmd_rad_s
         if max_w < right:
             right = max_w
-        old, lo = w.left_rad_s, w.left_rad_s - step
+        old = w.left_rad_s
+        lo, hi = old - step, old + step
         left = lo if lo > left else left
-        hi = old + step
         w.left_rad_s = s_left = hi if hi < left else left
-        old, lo = w.right_rad_s, w.right_rad_s - step
+        old = w.right_rad_s
+        lo, hi = old - step, old + step
         right = lo if lo > right else right
-        hi = old + step
         w.right_rad_s = s_right = hi if hi < right else right
 
         b = self._cp_body
