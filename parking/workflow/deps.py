@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -48,6 +49,17 @@ def notebook_source(path) -> str:
         src = "".join(src) if isinstance(src, list) else src
         cells.append("\n".join(line for line in src.splitlines() if not line.lstrip().startswith(("%", "!"))))
     return "\n".join(cells)
+
+
+@functools.lru_cache(maxsize=None)
+def _tree(path: Path, mtime_ns: int) -> ast.AST:
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+def tree(path) -> ast.AST:
+    """A module's syntax tree, parsed once per version of the file (every run's closure shares them)."""
+    path = Path(path)
+    return _tree(path, path.stat().st_mtime_ns)
 
 
 def _module_file(name: str, src_dir: Path) -> Path | None:
@@ -83,6 +95,11 @@ def _imports(tree: ast.AST, module: str, is_package: bool, package: str) -> set[
     return ours
 
 
+@functools.lru_cache(maxsize=None)
+def _module_imports(path: Path, mtime_ns: int, name: str, package: str) -> frozenset:
+    return frozenset(_imports(tree(path), name, path.name == "__init__.py", package))
+
+
 def imported_modules(source: str, package: str = "parking", src_dir: Path = paths.ROOT) -> list[Path]:
     """The files of the package's modules that code ``source`` imports, directly or not, sorted."""
     src_dir = Path(src_dir)
@@ -96,15 +113,19 @@ def imported_modules(source: str, package: str = "parking", src_dir: Path = path
         if path is None:
             continue  # an attribute imported from a module, not a module
         seen[name] = path
-        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        todo |= _imports(tree, name, path.name == "__init__.py", package) - set(seen)
+        todo |= _module_imports(path, path.stat().st_mtime_ns, name, package) - set(seen)
     return sorted(seen.values())
 
 
 def code_fingerprint(path) -> str:
     """A hash of a module's syntax tree: the same for two versions that differ only in comments or layout."""
-    tree = ast.parse(Path(path).read_text(encoding="utf-8"))
-    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()[:16]
+    path = Path(path)
+    return _fingerprint(path, path.stat().st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=None)
+def _fingerprint(path: Path, mtime_ns: int) -> str:
+    return hashlib.sha256(ast.dump(tree(path)).encode()).hexdigest()[:16]
 
 
 def _path_chain(node) -> tuple[str, tuple[str, ...]] | None:
@@ -124,29 +145,36 @@ def path_refs(source: str, modules: list[Path]) -> set[tuple[str, tuple[str, ...
     """The ``parking.paths`` names used by ``source`` or one of ``modules``, each with the constant parts
     joined to it (``paths.DATA / "paper" / "table1.csv"`` is ("DATA", ("paper", "table1.csv")))."""
     refs = set()
-    for text in [source] + [Path(m).read_text(encoding="utf-8") for m in modules]:
-        tree = ast.parse(text)
-        inner = set()
-        for node in ast.walk(tree):  # breadth first: the outermost '/' of a chain comes first
-            if isinstance(node, ast.BinOp) and id(node) not in inner:
-                chain = _path_chain(node)
-                if chain is not None:
-                    refs.add(chain)
-                    sub = node.left
-                    while isinstance(sub, ast.BinOp):
-                        inner.add(id(sub))
-                        sub = sub.left
-                    inner.add(id(sub))
-        for node in ast.walk(tree):
-            if id(node) in inner:
-                continue
-            if isinstance(node, ast.BinOp) and _path_chain(node) is not None:
-                continue
-            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "paths":
-                refs.add((node.attr, ()))
-            elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[-1] == "paths":
-                refs.update((alias.name, ()) for alias in node.names)
+    for parsed in [ast.parse(source)] + [tree(m) for m in modules]:
+        refs |= _refs(parsed)
     return refs
+
+
+@functools.lru_cache(maxsize=None)
+def _refs(parsed: ast.AST) -> frozenset:
+    """The references of one syntax tree (trees are cached, so is this)."""
+    refs = set()
+    inner = set()
+    for node in ast.walk(parsed):  # breadth first: the outermost '/' of a chain comes first
+        if isinstance(node, ast.BinOp) and id(node) not in inner:
+            chain = _path_chain(node)
+            if chain is not None:
+                refs.add(chain)
+                sub = node.left
+                while isinstance(sub, ast.BinOp):
+                    inner.add(id(sub))
+                    sub = sub.left
+                inner.add(id(sub))
+    for node in ast.walk(parsed):
+        if id(node) in inner:
+            continue
+        if isinstance(node, ast.BinOp) and _path_chain(node) is not None:
+            continue
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "paths":
+            refs.add((node.attr, ()))
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[-1] == "paths":
+            refs.update((alias.name, ()) for alias in node.names)
+    return frozenset(refs)
 
 
 # Where each parking.paths name points, under the project root, for a reference with more parts.
