@@ -1,0 +1,943 @@
+"""The planner's speed beside three peers (the path generation time of Table 1, Section 4; the A* of Section 2).
+
+A benchmark, not a test: it times our grid search on the paper's lot (one query
+from the entrance to each slot's route goal, through the planner's one face,
+:func:`parking.cspace` + :func:`parking.plan_route`), on the Moving AI sample
+maps and on growing synthetic grids, beside pyastar2d (C++), scikit-image's
+``MCP_Geometric`` (Cython) and networkx (pure Python), on the same problems and
+in one run, and compares with the paper's path generation times (Table 1).
+
+* Timing: :func:`run_timed` (one warm-up call, then ``n_min`` to ``n_max``
+  calls within a time budget, the median) and :func:`measure` (a failure is a
+  row with an error string, never fatal), under a :class:`Timing` protocol.
+* The machine and the library versions: :func:`environment`.
+* The planners behind one function each: :func:`ours`, :func:`ours_route`,
+  :func:`pyastar4`, :func:`mcp`, :func:`networkx8` (with :func:`grid_graph`).
+* Studies: :func:`lot_problem` / :func:`lot_queries` / :func:`lot_summary` /
+  :func:`lot_jps` / :func:`paper_comparison` / :func:`lot_peers`;
+  :func:`load_movingai` / :func:`movingai_sweep` / :func:`movingai_peers`;
+  :func:`scaling_study`; :func:`targets`; :func:`record`.
+"""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+import importlib.metadata
+import json
+import math
+import os
+import platform
+import statistics
+import time
+import traceback
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+
+from .. import paths
+from ..astar import plan
+from ..config import MissionConfig, PlannerConfig
+from ..gridsearch import heuristic_admissible, heuristic_names, path_length
+from ..movingai import read_map, read_scenarios
+from ..planner import cspace, plan_route, route_goal
+from ..scene import Lot
+
+SQRT2 = math.sqrt(2.0)
+#: The libraries whose versions the record keeps.
+LIBRARIES = ("numpy", "numba", "pyastar2d", "scikit-image", "networkx", "pandas")
+#: Our planner as it appears in the tables, and the problem each peer is compared on.
+OURS_8, OURS_JPS, OURS_4 = "ours (diagonal, 8)", "ours JPS (diagonal, 8)", "ours (manhattan, 4)"
+PYASTAR, MCP8, MCP4, NETWORKX = "pyastar2d (4)", "scikit-image MCP (8, cuts corners)", "scikit-image MCP (4)", "networkx A* (8)"
+
+
+# --------------------------------------------------------------------------- protocol and record
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How often a case is timed: ``min_repeats`` to ``repeats`` calls after a warm-up, within a budget."""
+
+    repeats: int = 30
+    min_repeats: int = 5
+    max_seconds_per_case: float = 0.1
+    peer_seconds_per_case: float = 0.05
+
+    def __post_init__(self):
+        for name in ("repeats", "min_repeats"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"Timing.{name} must be an integer >= 1, got {value!r}")
+        for name in ("max_seconds_per_case", "peer_seconds_per_case"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"Timing.{name} must be a finite number >= 0, got {value!r}")
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def version(dist: str) -> str:
+    try:
+        return importlib.metadata.version(dist)
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def load_average():
+    return list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+
+
+def environment() -> dict:
+    """The machine, the Python and library versions, and hashes of our search kernels' sources."""
+    env = {
+        "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "cpu_model": cpu_model(),
+        "logical_cpus": os.cpu_count(),
+        "cpus_usable": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "load_average_at_start": load_average(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "versions": {name: version(name) for name in LIBRARIES},
+    }
+    for module in ("astar", "gridsearch", "jps"):
+        source = paths.ROOT / "parking" / f"{module}.py"
+        env[f"parking_{module}_sha256"] = hashlib.sha256(source.read_bytes()).hexdigest()
+    return env
+
+
+def environment_table(env: dict, timing: Timing, scaling_repeats: int, n_rows: int, sweep_s: float,
+                      notebook_s: float) -> pd.DataFrame:
+    """The record of the run as an (item, value) table."""
+    return pd.DataFrame([
+        ("date (UTC)", env["date_utc"]),
+        ("CPU", f"{env['cpu_model']}, {env['logical_cpus']} logical CPUs"),
+        ("load average at start (1, 5, 15 min)", ", ".join(f"{v:.2f}" for v in env["load_average_at_start"] or [])),
+        ("Python", env["python"]),
+        *[(name, v) for name, v in env["versions"].items()],
+        ("timed calls per case", f"lot: {timing.min_repeats} to {timing.repeats} after one warm-up (budget "
+                                 f"{timing.max_seconds_per_case} s per case); Moving AI subsample: the same with "
+                                 f"budget {timing.peer_seconds_per_case} s, MCP 1 to 3, networkx 1; scaling: "
+                                 f"{scaling_repeats}"),
+        ("Moving AI sweep", f"{n_rows} rows in {sweep_s:.0f} s, one timed call each"),
+        ("notebook wall time", f"{notebook_s:.0f} s"),
+    ], columns=["item", "value"])
+
+
+# --------------------------------------------------------------------------- timing helpers
+
+
+def run_timed(fn, timing: Timing = Timing(), warmup=True, n_max=None, budget_s=None, n_min=None):
+    """(last result, median ns, number of timed calls) of calling fn().
+
+    One untimed warm-up call when ``warmup``; then timed calls until ``n_max``
+    (default ``timing.repeats``) or until the budget (default
+    ``timing.max_seconds_per_case``) is spent, but at least ``n_min`` (default
+    ``timing.min_repeats``, at most ``n_max``).
+    """
+    n_max = timing.repeats if n_max is None else n_max
+    n_min = min(timing.min_repeats if n_min is None else n_min, n_max)
+    budget_ns = (timing.max_seconds_per_case if budget_s is None else budget_s) * 1e9
+    if warmup:
+        fn()
+    times = []
+    spent = 0
+    result = None
+    while len(times) < n_max and (len(times) < n_min or spent < budget_ns):
+        t0 = time.perf_counter_ns()
+        result = fn()
+        dt = time.perf_counter_ns() - t0
+        times.append(dt)
+        spent += dt
+    return result, float(statistics.median(times)), len(times)
+
+
+def median_ratio(peer, ours) -> float:
+    """median(peer) / median(ours) over the finite values of each (nan when either has none)."""
+    p = np.asarray(peer, dtype=float)
+    o = np.asarray(ours, dtype=float)
+    p, o = p[np.isfinite(p)], o[np.isfinite(o)]
+    if p.size == 0 or o.size == 0:
+        return math.nan
+    return float(np.median(p) / np.median(o))
+
+
+def error_text(exc: BaseException) -> str:
+    last = traceback.extract_tb(exc.__traceback__)[-1:] if exc.__traceback__ else []
+    where = f" at {last[0].filename.rsplit('/', 1)[-1]}:{last[0].lineno}" if last else ""
+    return f"{type(exc).__name__}: {exc}{where}"
+
+
+def cost_of_cells(path) -> float:
+    """Length of a (row, col) cell path: 1 per straight step, sqrt(2) per diagonal."""
+    if path is None or len(path) == 0:
+        return math.inf
+    return path_length(np.asarray(path))
+
+
+def corner_cuts(occ, path) -> int:
+    """Diagonal steps of ``path`` that squeeze between two cells of which one is blocked."""
+    cuts = 0
+    for (r0, c0), (r1, c1) in zip(path[:-1], path[1:]):
+        if r0 != r1 and c0 != c1 and (occ[r0, c1] or occ[r1, c0]):
+            cuts += 1
+    return cuts
+
+
+def value_range(values, fmt="{:.3f}") -> str:
+    """'min to max' of the finite values, or 'none' when there are none."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return "none" if v.size == 0 else f"{fmt.format(v.min())} to {fmt.format(v.max())}"
+
+
+def agree(a: float, b: float, tol: float = 1e-6) -> bool:
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= tol * max(1.0, abs(b))
+
+
+def within(cost, length) -> bool:
+    """The Moving AI tolerance: |cost - length| <= 1e-4 * length + 0.01."""
+    return math.isfinite(cost) and abs(cost - length) <= 1e-4 * length + 0.01
+
+
+# --------------------------------------------------------------------------- the planners
+
+
+def ours(occ, start, goal, heuristic, connectivity, algorithm="astar"):
+    """Our grid search, :func:`parking.plan`, on cells."""
+    p = plan(occ, start, goal, heuristic=heuristic, connectivity=connectivity, algorithm=algorithm)
+    return {"cost": p.cost, "expanded": p.expanded, "found": p.found, "n_cells": len(p.path)}
+
+
+def ours_route(grid, start, goal, config: PlannerConfig):
+    """Our planner's one face, :func:`parking.plan_route` (metres in, search only: no smoothing)."""
+    p = plan_route(grid, start, goal, config, smooth=False).cells
+    return {"cost": p.cost, "expanded": p.expanded, "found": p.found, "n_cells": len(p.path)}
+
+
+def pyastar_weights(occ):
+    return np.where(np.asarray(occ) != 0, np.inf, 1.0).astype(np.float32)
+
+
+def pyastar4(weights, start, goal):
+    """pyastar2d on the 4-connected unit-cost problem (``allow_diagonal=False``)."""
+    import pyastar2d
+
+    path = pyastar2d.astar_path(weights, tuple(start), tuple(goal), allow_diagonal=False)
+    if path is None:
+        return {"cost": math.inf, "found": False, "n_cells": 0}
+    return {"cost": float(len(path) - 1), "found": True, "n_cells": len(path)}
+
+
+def mcp_costs(occ):
+    return np.where(np.asarray(occ) != 0, np.inf, 1.0)
+
+
+def mcp(costs, start, goal, fully_connected):
+    """scikit-image ``MCP_Geometric``, built and run per query (fully connected: cuts corners)."""
+    from skimage.graph import MCP_Geometric
+
+    m = MCP_Geometric(costs, fully_connected=fully_connected)
+    cumulative, _ = m.find_costs(starts=[tuple(start)], ends=[tuple(goal)], find_all_ends=True)
+    cost = float(cumulative[tuple(goal)])
+    if not math.isfinite(cost):
+        return {"cost": math.inf, "found": False, "n_cells": 0, "path": []}
+    path = m.traceback(tuple(goal))
+    return {"cost": cost, "found": True, "n_cells": len(path), "path": path}
+
+
+def grid_graph(occ):
+    """networkx graph of the free cells: 8-connected, no corner cutting, weights 1 and sqrt(2).
+
+    Nodes are flat indices r * W + c (integers hash faster than tuples, which
+    halves the build time); ``G.graph["width"]`` keeps W.
+    """
+    import networkx as nx
+
+    free = np.asarray(occ) == 0
+    H, W = free.shape
+    index = np.arange(H * W).reshape(H, W)
+    G = nx.Graph(width=W)
+    G.add_nodes_from(index[free].tolist())
+    for dr, dc, w in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, SQRT2), (1, -1, SQRT2)):
+        c0, c1 = max(0, -dc), W - max(0, dc)
+        ok = free[0:H - dr, c0:c1] & free[dr:H, c0 + dc:c1 + dc]
+        if dr and dc:  # no corner cutting: both orthogonal neighbours free
+            ok &= free[dr:H, c0:c1] & free[0:H - dr, c0 + dc:c1 + dc]
+        u = index[0:H - dr, c0:c1][ok]
+        v = index[dr:H, c0 + dc:c1 + dc][ok]
+        G.add_weighted_edges_from(zip(u.tolist(), v.tolist(), [w] * len(u)), weight="weight")
+    return G
+
+
+def networkx8(G, start, goal):
+    """networkx ``astar_path`` with the octile heuristic on :func:`grid_graph`."""
+    import networkx as nx
+
+    W = G.graph["width"]
+
+    def octile(a, b):
+        dr = abs(a // W - b // W)
+        dc = abs(a % W - b % W)
+        return max(dr, dc) + (SQRT2 - 1.0) * min(dr, dc)
+
+    s, g = start[0] * W + start[1], goal[0] * W + goal[1]
+    try:
+        path = nx.astar_path(G, s, g, heuristic=octile, weight="weight")
+    except nx.NetworkXNoPath:
+        return {"cost": math.inf, "found": False, "n_cells": 0}
+    return {"cost": cost_of_cells([divmod(n, W) for n in path]), "found": True, "n_cells": len(path)}
+
+
+def networkx_or_error(G, err, start, goal):
+    if G is None:
+        raise RuntimeError(f"no graph: {err}")
+    return networkx8(G, start, goal)
+
+
+def build_graph(occ):
+    """(graph, error text, seconds to build): a failure is recorded, not raised."""
+    t0 = time.perf_counter()
+    try:
+        G, err = grid_graph(occ), ""
+    except Exception as exc:  # noqa: BLE001 - recorded, the run carries on
+        G, err = None, error_text(exc)
+    return G, err, time.perf_counter() - t0
+
+
+def measure(label, fn, timing: Timing = Timing(), warmup=True, **kw):
+    """Run and time fn (see :func:`run_timed`); a failure gives a row with an error string."""
+    try:
+        out, ns, n = run_timed(fn, timing, warmup=warmup, **kw)
+        out = dict(out)
+        out.pop("path", None)
+        return {"planner": label, "ms": ns / 1e6, "timed_calls": n, "error": "", **out}
+    except Exception as exc:  # noqa: BLE001 - recorded, never fatal
+        return {"planner": label, "ms": math.nan, "timed_calls": 0, "error": error_text(exc),
+                "cost": math.nan, "expanded": math.nan, "found": False, "n_cells": 0}
+
+
+def warm_up() -> None:
+    """Compile (numba) and load every planner once, before any timing."""
+    tiny = np.zeros((8, 8), dtype=np.uint8)
+    for h in heuristic_names:
+        for c in (4, 8):
+            ours(tiny, (0, 0), (7, 7), h, c)
+    ours(tiny, (0, 0), (7, 7), "diagonal", 8, "jps")
+    pyastar4(pyastar_weights(tiny), (0, 0), (7, 7))
+    mcp(mcp_costs(tiny), (0, 0), (7, 7), True)
+    networkx8(grid_graph(tiny), (0, 0), (7, 7))
+
+
+# --------------------------------------------------------------------------- the lot
+
+
+@dataclass(frozen=True)
+class LotQuery:
+    slot: int
+    way: str
+    goal_pose: tuple  # (x, y, heading) in metres
+    goal: tuple  # (row, col)
+
+
+@dataclass(frozen=True, eq=False)
+class LotProblem:
+    """The lot's configuration space, the start pose and one query per slot (to its route goal)."""
+
+    grid: object  # GridMap
+    start_pose: tuple
+    start: tuple
+    queries: tuple
+    inflation_radius_m: float
+
+
+def lot_problem(lot: Lot, occupied=(), config: MissionConfig = MissionConfig()) -> LotProblem:
+    """The 14 queries of the benchmark: entrance to ``route_goal(slot, way)`` for each slot's first way.
+
+    Planned on ``cspace(lot, occupied, config)``, as the mission plans.
+    """
+    grid = cspace(lot, occupied, config)
+    start_pose = lot.start_pose.as_tuple()
+    queries = []
+    for slot in lot.slots:
+        way = slot.ways_of_parking[0]
+        goal = route_goal(slot, way, config.manoeuvre).as_tuple()
+        queries.append(LotQuery(slot.number, way, goal, grid.cell(goal[:2])))
+    return LotProblem(grid, start_pose, grid.cell(start_pose[:2]), tuple(queries),
+                      config.planner.inflation_radius_m(config.robot))
+
+
+def lot_queries(problem: LotProblem, timing: Timing = Timing()) -> pd.DataFrame:
+    """Ours on every query, every heuristic, 8 and 4 connectivity, through ``plan_route``."""
+    rows = []
+    for heuristic in heuristic_names:
+        for connectivity in (8, 4):
+            config = PlannerConfig(heuristic=heuristic, connectivity=connectivity)
+            for q in problem.queries:
+                row = measure("ours", lambda: ours_route(problem.grid, problem.start_pose, q.goal_pose, config),
+                              timing)
+                rows.append({"slot": q.slot, "goal": str(q.goal), "heuristic": heuristic,
+                             "connectivity": connectivity, **row})
+    df = pd.DataFrame(rows)
+    df["ns_per_expanded"] = df["ms"] * 1e6 / df["expanded"]
+    # The optimal cost of each query and connectivity: the zero heuristic (Dijkstra).
+    optimal = df[df.heuristic == "zero"].set_index(["connectivity", "slot"])["cost"]
+    df["optimal_cost"] = [optimal.get((c, s), math.nan) for c, s in zip(df.connectivity, df.slot)]
+    df["optimal"] = [agree(a, b) for a, b in zip(df.cost, df.optimal_cost)]
+    return df
+
+
+def _summarise(df):
+    ok = df[df.error == ""]
+    return pd.Series({
+        "queries": len(df),
+        "errors": int((df.error != "").sum()),
+        "median ms": ok.ms.median(),
+        "min ms": ok.ms.min(),
+        "max ms": ok.ms.max(),
+        "sum ms (14 queries)": ok.ms.sum(),
+        "median expanded": ok.expanded.median(),
+        "ns per expanded node": ok.ms.sum() * 1e6 / ok.expanded.sum(),
+        "total path cost": ok.cost.sum(),
+        "optimal paths": f"{int(ok.optimal.sum())}/{len(df)}",
+        "admissible": heuristic_admissible(df.heuristic.iloc[0], int(df.connectivity.iloc[0])),
+    })
+
+
+def lot_summary(lot_ours: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(numbers, formatted table) per heuristic and connectivity."""
+    summary = (lot_ours.groupby(["heuristic", "connectivity"], sort=False)[lot_ours.columns.tolist()]
+               .apply(_summarise).reset_index())
+    table = summary.copy()
+    for col in ("median ms", "min ms", "max ms", "sum ms (14 queries)"):
+        table[col] = table[col].map(lambda v: f"{v:.3f}")
+    table["median expanded"] = table["median expanded"].map(lambda v: f"{v:.0f}")
+    table["ns per expanded node"] = table["ns per expanded node"].map(lambda v: f"{v:.0f}")
+    table["total path cost"] = table["total path cost"].map(lambda v: f"{v:.2f}")
+    return summary, table
+
+
+def lot_jps(problem: LotProblem, lot_ours: pd.DataFrame, timing: Timing = Timing()):
+    """(JPS rows, table of A* beside JPS per slot): diagonal heuristic, 8 connectivity."""
+    config = PlannerConfig(heuristic="diagonal", connectivity=8, algorithm="jps")
+    rows = []
+    for q in problem.queries:
+        row = measure("ours JPS", lambda: ours_route(problem.grid, problem.start_pose, q.goal_pose, config), timing)
+        rows.append({"slot": q.slot, "goal": str(q.goal), **row})
+    jps = pd.DataFrame(rows)
+    a8 = lot_ours[(lot_ours.heuristic == "diagonal") & (lot_ours.connectivity == 8)].set_index("slot")
+    table = pd.DataFrame({
+        "slot": jps.slot,
+        "A* ms": [f"{a8.loc[s, 'ms']:.3f}" for s in jps.slot],
+        "JPS ms": jps.ms.map("{:.3f}".format),
+        "speed-up (A* / JPS)": [f"{a8.loc[s, 'ms'] / m:.1f}" for s, m in zip(jps.slot, jps.ms)],
+        "A* expanded cells": [f"{a8.loc[s, 'expanded']:.0f}" for s in jps.slot],
+        "JPS expanded jump points": jps.expanded.map("{:.0f}".format),
+        "same cost": [agree(c, a8.loc[s, "cost"]) for s, c in zip(jps.slot, jps.cost)],
+        "error": jps.error,
+    })
+    return jps, table
+
+
+def paper_comparison(table1: pd.DataFrame, summary: pd.DataFrame, ours_jps_ms: float):
+    """(numbers, table): the paper's PGT (Table 1, minutes) beside our median search time on the lot."""
+    pgt_ms = table1.pgt_min.to_numpy() * 60_000.0
+    diag8 = summary[(summary.heuristic == "diagonal") & (summary.connectivity == 8)].iloc[0]
+    ours_ms = float(diag8["median ms"])
+    paper = {
+        "pgt_min_median": float(np.median(table1.pgt_min)), "pgt_min_min": float(table1.pgt_min.min()),
+        "pgt_min_max": float(table1.pgt_min.max()),
+        "pgt_ms_median": float(np.median(pgt_ms)), "pgt_ms_min": float(pgt_ms.min()), "pgt_ms_max": float(pgt_ms.max()),
+        "ours_diagonal8_median_ms": ours_ms,
+        "ours_diagonal8_max_ms": float(diag8["max ms"]),
+    }
+    paper["ratio_median"] = paper["pgt_ms_median"] / ours_ms
+    paper["ratio_min"] = paper["pgt_ms_min"] / ours_ms
+    paper["ratio_max"] = paper["pgt_ms_max"] / ours_ms
+    paper["ratio_fastest_paper_to_slowest_ours"] = paper["pgt_ms_min"] / paper["ours_diagonal8_max_ms"]
+    paper["ours_jps_median_ms"] = ours_jps_ms
+    paper["ratio_median_jps"] = paper["pgt_ms_median"] / ours_jps_ms
+    table = pd.DataFrame([
+        ("paper PGT, median of Table 1", f"{paper['pgt_min_median']:.3f} min = {paper['pgt_ms_median']:.0f} ms"),
+        ("paper PGT, min and max", f"{paper['pgt_min_min']:.2f} to {paper['pgt_min_max']:.2f} min"),
+        ("ours, diagonal / 8, median per query", f"{ours_ms:.3f} ms"),
+        ("ours, diagonal / 8, slowest query", f"{paper['ours_diagonal8_max_ms']:.3f} ms"),
+        ("paper median / ours median", f"{paper['ratio_median']:,.0f}"),
+        ("paper min / ours median ... paper max / ours median",
+         f"{paper['ratio_min']:,.0f} ... {paper['ratio_max']:,.0f}"),
+        ("paper fastest / ours slowest", f"{paper['ratio_fastest_paper_to_slowest_ours']:,.0f}"),
+        ("ours, jump point search (diagonal / 8), median per query", f"{ours_jps_ms:.3f} ms"),
+        ("paper median / ours JPS median", f"{paper['ratio_median_jps']:,.0f}"),
+    ], columns=["quantity", "value"])
+    return paper, table
+
+
+_OURS_REF = {4: ("manhattan", 4), 8: ("diagonal", 8)}
+
+
+def lot_peers(problem: LotProblem, lot_ours: pd.DataFrame, ours_jps_ms: float, timing: Timing = Timing()) -> dict:
+    """The peers on the lot's queries beside ours on the same problem.
+
+    Returns {"queries", "summary", "table", "per_slot", "graph_build_s", "graph"}: ours with Manhattan / 4
+    beside the 4-connected peers, diagonal / 8 beside the 8-connected ones.
+    """
+    occ = problem.grid.occupancy
+    start = problem.start
+    weights, costs = pyastar_weights(occ), mcp_costs(occ)
+    G, G_error, graph_s = build_graph(occ)
+    rows = []
+    for q in problem.queries:
+        goal = q.goal
+        cases = [
+            (PYASTAR, 4, lambda: pyastar4(weights, start, goal), True, {}),
+            (MCP8, 8, lambda: mcp(costs, start, goal, True), False, {}),
+            (MCP4, 4, lambda: mcp(costs, start, goal, False), False, {}),
+            (NETWORKX, 8, lambda: networkx_or_error(G, G_error, start, goal), False,
+             {"n_max": 3, "n_min": 1, "budget_s": 1.0}),
+        ]
+        for label, connectivity, fn, warm, kw in cases:
+            row = measure(label, fn, timing, warmup=warm, **kw)
+            if label == MCP8:
+                try:
+                    row["corner_cuts"] = corner_cuts(occ, mcp(costs, start, goal, True)["path"])
+                except Exception as exc:  # noqa: BLE001
+                    row["corner_cuts"] = math.nan
+                    row["error"] = row["error"] or error_text(exc)
+            rows.append({"slot": q.slot, "goal": str(goal), "connectivity": connectivity, **row})
+    peers = pd.DataFrame(rows)
+    ours_by = lot_ours.set_index(["heuristic", "connectivity", "slot"])
+    peers["ours_ms"] = [ours_by.loc[(*_OURS_REF[c], s), "ms"] for c, s in zip(peers.connectivity, peers.slot)]
+    peers["ours_cost"] = [ours_by.loc[(*_OURS_REF[c], s), "cost"] for c, s in zip(peers.connectivity, peers.slot)]
+    peers["cost_difference"] = peers.cost - peers.ours_cost
+    peers["same_cost"] = [agree(a, b) for a, b in zip(peers.cost, peers.ours_cost)]
+
+    def peer_summary(df):
+        ok = df[(df.error == "") & np.isfinite(df.ours_ms)]  # both ran
+        c = int(df.connectivity.iloc[0])
+        h, _ = _OURS_REF[c]
+        return pd.Series({
+            "problem": f"{c}-connected",
+            "ours as": f"{h} / {c}",
+            "errors": int((df.error != "").sum()),
+            "peer median ms": ok.ms.median(),
+            "ours median ms": ok.ours_ms.median(),
+            "median ratio (peer / ours)": median_ratio(ok.ms, ok.ours_ms),
+            "sum ratio (peer / ours)": ok.ms.sum() / ok.ours_ms.sum(),
+            "same cost": f"{int(ok.same_cost.sum())}/{len(df)}",
+            "cost difference (peer - ours), min to max": value_range(ok.cost_difference, "{:.4f}"),
+            "median ratio (peer / ours JPS)": ok.ms.median() / ours_jps_ms if c == 8 else math.nan,
+        })
+
+    summary = peers.groupby("planner", sort=False)[peers.columns.tolist()].apply(peer_summary).reset_index()
+    table = summary.copy()
+    for col in ("peer median ms", "ours median ms"):
+        table[col] = table[col].map(lambda v: f"{v:.3f}")
+    for col in ("median ratio (peer / ours)", "sum ratio (peer / ours)", "median ratio (peer / ours JPS)"):
+        table[col] = table[col].map(lambda v: "" if not math.isfinite(v) else f"{v:.2f}")
+    per_slot = []
+    for q in problem.queries:
+        o8 = ours_by.loc[("diagonal", 8, q.slot)]
+        o4 = ours_by.loc[("manhattan", 4, q.slot)]
+        peer = peers[peers.slot == q.slot].set_index("planner")
+        per_slot.append({
+            "slot": q.slot, "goal (row, col)": str(q.goal),
+            "ours diagonal/8 ms": f"{o8.ms:.3f}", "expanded": f"{o8.expanded:.0f}", "cost": f"{o8.cost:.2f}",
+            "networkx ms": f"{peer.loc[NETWORKX, 'ms']:.1f}",
+            "MCP (8) ms": f"{peer.loc[MCP8, 'ms']:.1f}",
+            "MCP (8) cost": f"{peer.loc[MCP8, 'cost']:.2f}",
+            "ours manhattan/4 ms": f"{o4.ms:.3f}",
+            "pyastar2d ms": f"{peer.loc[PYASTAR, 'ms']:.3f}",
+            "cost (4)": f"{o4.cost:.0f}",
+        })
+    return {"queries": peers, "summary": summary, "table": table, "per_slot": pd.DataFrame(per_slot),
+            "graph_build_s": graph_s, "graph_nodes": G.number_of_nodes() if G is not None else 0}
+
+
+# --------------------------------------------------------------------------- Moving AI
+
+
+def load_movingai(root=paths.MOVINGAI):
+    """(maps {name: occupancy}, scenarios {name: [BenchmarkQuery]}, load errors {name: text}), sorted by name."""
+    names = sorted(p.name[: -len(".map")] for p in root.glob("*.map"))
+    maps, scenarios, errors = {}, {}, {}
+    for name in names:
+        try:
+            maps[name] = read_map(root / f"{name}.map")
+            scenarios[name] = read_scenarios(root / f"{name}.map.scen")
+        except Exception as exc:  # noqa: BLE001 - recorded
+            errors[name] = error_text(exc)
+    return maps, scenarios, errors
+
+
+def movingai_rows(scenarios, run_all: bool, row_step: int):
+    """The rows the sweep runs: all of them, or every ``row_step``-th of each file."""
+    if isinstance(row_step, bool) or not isinstance(row_step, int) or row_step < 1:
+        raise ValueError(f"row_step must be an integer >= 1, got {row_step!r}")
+    return scenarios if run_all else scenarios[::row_step]
+
+
+def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) -> dict:
+    """Every (or every k-th) scenario row with ours, A* and JPS (diagonal, 8), against the optimal lengths.
+
+    One timed call per row and algorithm. Returns {"sweep", "mismatches", "sweep_s", "summary", "table"}.
+    """
+    rows, mismatches = [], []
+    t_start = time.perf_counter()
+    for name, occ in maps.items():
+        for index, sc in enumerate(movingai_rows(scenarios[name], run_all, row_step)):
+            try:
+                t0 = time.perf_counter_ns()
+                p = plan(occ, sc.start, sc.goal, heuristic="diagonal", connectivity=8)
+                ns = time.perf_counter_ns() - t0
+                ok = within(p.cost, sc.optimal_length)
+                t0 = time.perf_counter_ns()
+                pj = plan(occ, sc.start, sc.goal, heuristic="diagonal", connectivity=8, algorithm="jps")
+                ns_jps = time.perf_counter_ns() - t0
+                ok_jps = within(pj.cost, sc.optimal_length)
+                rows.append((name, ns, p.expanded, ok, ns_jps, ok_jps))
+                if not (ok and ok_jps):
+                    mismatches.append({"map": name, "row": index, "start": str(sc.start), "goal": str(sc.goal),
+                                       "optimal_length": sc.optimal_length, "ours": p.cost, "ours JPS": pj.cost,
+                                       "error": ""})
+            except Exception as exc:  # noqa: BLE001 - recorded
+                rows.append((name, math.nan, 0, False, math.nan, False))
+                mismatches.append({"map": name, "row": index, "start": str(sc.start), "goal": str(sc.goal),
+                                   "optimal_length": sc.optimal_length, "ours": math.nan, "ours JPS": math.nan,
+                                   "error": error_text(exc)})
+    sweep_s = time.perf_counter() - t_start
+    sweep = pd.DataFrame(rows, columns=["map", "ns", "expanded", "match", "ns_jps", "match_jps"])
+    mismatch_table = pd.DataFrame(mismatches, columns=["map", "row", "start", "goal", "optimal_length", "ours",
+                                                       "ours JPS", "error"])
+
+    def sweep_summary(df):
+        name = df["map"].iloc[0]
+        return pd.Series({
+            "size (h x w)": "{} x {}".format(*maps[name].shape),
+            "rows in file": len(scenarios[name]),
+            "rows run": len(df),
+            "match optimal": f"{int(df.match.sum())}/{len(df)}",
+            "median ms": df.ns.median() / 1e6,
+            "max ms": df.ns.max() / 1e6,
+            "median expanded": df.expanded.median(),
+            "ns per expanded node": df.ns.sum() / df.expanded.sum(),
+            "total s": df.ns.sum() / 1e9,
+            "JPS match optimal": f"{int(df.match_jps.sum())}/{len(df)}",
+            "JPS median ms": df.ns_jps.median() / 1e6,
+            "JPS total s": df.ns_jps.sum() / 1e9,
+        })
+
+    summary = sweep.groupby("map", sort=True)[sweep.columns.tolist()].apply(sweep_summary).reset_index()
+    table = summary.copy()
+    for col, fmt in (("median ms", "{:.3f}"), ("max ms", "{:.1f}"), ("median expanded", "{:.0f}"),
+                     ("ns per expanded node", "{:.0f}"), ("total s", "{:.1f}"), ("JPS median ms", "{:.3f}"),
+                     ("JPS total s", "{:.1f}")):
+        table[col] = table[col].map(fmt.format)
+    return {"sweep": sweep, "mismatches": mismatch_table, "sweep_s": sweep_s, "summary": summary, "table": table}
+
+
+def subsample(items, n):
+    """Indices of every k-th item, k = len // n, at most n of them (spans the whole list)."""
+    step = max(1, len(items) // max(1, n))
+    return list(range(0, len(items), step))[:n]
+
+
+def reference(planner):
+    """Which of our planners a peer is compared with."""
+    return OURS_4 if planner == PYASTAR else OURS_8
+
+
+def movingai_peers(maps, scenarios, rows_per_map: int, networkx_rows: int, timing: Timing = Timing()) -> dict:
+    """Ours and the peers side by side, query by query, on a subsample of each map's rows.
+
+    Returns {"queries", "summary", "table", "graph_build_s"}.
+    """
+    rows, graph_s = [], {}
+    fast = {"budget_s": timing.peer_seconds_per_case}
+    for name, occ in maps.items():
+        weights, costs = pyastar_weights(occ), mcp_costs(occ)
+        picked = subsample(scenarios[name], rows_per_map)
+        spread = np.linspace(0, len(picked) - 1, min(networkx_rows, len(picked))).round().astype(int)
+        nx_picked = {picked[i] for i in np.unique(spread)}
+        G, G_error, graph_s[name] = build_graph(occ) if nx_picked else (None, "", 0.0)
+        for index in picked:
+            sc = scenarios[name][index]
+            cases = [
+                (OURS_8, lambda: ours(occ, sc.start, sc.goal, "diagonal", 8), True, fast),
+                (OURS_JPS, lambda: ours(occ, sc.start, sc.goal, "diagonal", 8, "jps"), True, fast),
+                (OURS_4, lambda: ours(occ, sc.start, sc.goal, "manhattan", 4), True, fast),
+                (PYASTAR, lambda: pyastar4(weights, sc.start, sc.goal), True, fast),
+                (MCP8, lambda: mcp(costs, sc.start, sc.goal, True), False,
+                 {"n_max": 3, "n_min": 1, "budget_s": timing.peer_seconds_per_case}),
+            ]
+            if index in nx_picked:
+                cases.append((NETWORKX, lambda: networkx_or_error(G, G_error, sc.start, sc.goal), False,
+                              {"n_max": 1, "n_min": 1}))
+            for label, fn, warm, kw in cases:
+                row = measure(label, fn, timing, warmup=warm, **kw)
+                rows.append({"map": name, "row": index, "optimal_length": sc.optimal_length, **row})
+        del G
+    cmp = pd.DataFrame(rows)
+    by_query = cmp.set_index(["map", "row", "planner"])
+    out = []
+    for (name, planner), df in cmp.groupby(["map", "planner"], sort=False):
+        ok = df[df.error == ""]
+        ref = reference(planner)
+        ref_rows = by_query.loc[[(name, r, ref) for r in ok.row]]
+        ref_ok = ref_rows.error.to_numpy() == ""
+        entry = {"map": name, "planner": planner, "rows": len(df), "errors": int((df.error != "").sum()),
+                 "median ms": ok.ms.median()}
+        if planner.startswith("ours"):
+            if planner in (OURS_8, OURS_JPS):
+                good = [within(c, L) for c, L in zip(ok.cost, ok.optimal_length)]
+                entry["cost check"] = f"{sum(good)}/{len(df)} match optimal"
+            else:
+                entry["cost check"] = "4-connected (no published optimum)"
+            entry["ours median ms (same rows)"] = ok.ms.median()
+            entry["ratio (peer / ours)"] = 1.0
+        else:
+            # Ratio on the rows where both ran.
+            entry["ours median ms (same rows)"] = ref_rows.ms[ref_ok].median()
+            entry["ratio (peer / ours)"] = median_ratio(ok.ms[ref_ok], ref_rows.ms[ref_ok])
+            diff = ok.cost.to_numpy(dtype=float) - ref_rows.cost.to_numpy(dtype=float)
+            same = int(sum(agree(a, b) for a, b in zip(ok.cost, ref_rows.cost)))
+            entry["cost check"] = (f"{same}/{len(df)} equal to {ref}"
+                                   + (f"; peer - ours {value_range(diff)}" if same < len(df) else ""))
+        out.append(entry)
+    summary = pd.DataFrame(out)
+    table = summary.copy()
+    for col in ("median ms", "ours median ms (same rows)"):
+        table[col] = table[col].map(lambda v: f"{v:.3f}")
+    table["ratio (peer / ours)"] = table["ratio (peer / ours)"].map(lambda v: f"{v:.2f}")
+    return {"queries": cmp, "summary": summary, "table": table, "graph_build_s": graph_s}
+
+
+# --------------------------------------------------------------------------- scaling
+
+
+def scaling_grid(n: int, obstacle_fraction: float, seed: int) -> np.ndarray:
+    """An n x n grid, each cell blocked with probability ``obstacle_fraction`` (rng seeded by [seed, n]),
+    the 3 x 3 corners cleared."""
+    if not 0.0 <= obstacle_fraction < 1.0:
+        raise ValueError(f"obstacle_fraction must be in [0, 1), got {obstacle_fraction!r}")
+    rng = np.random.default_rng([seed, n])
+    occ = (rng.random((n, n)) < obstacle_fraction).astype(np.uint8)
+    occ[:3, :3] = 0
+    occ[-3:, -3:] = 0
+    return occ
+
+
+def scaling_study(sizes, networkx_sizes, obstacle_fraction: float, seed: int, repeats: int,
+                  timing: Timing = Timing()):
+    """(raw rows, formatted table): one corner-to-corner query per grid size, each planner ``repeats`` calls."""
+    rows = []
+    for n in sizes:
+        occ = scaling_grid(n, obstacle_fraction, seed)
+        start, goal = (0, 0), (n - 1, n - 1)
+        weights = pyastar_weights(occ)
+        cases = [
+            (OURS_8, lambda: ours(occ, start, goal, "diagonal", 8), True),
+            (OURS_JPS, lambda: ours(occ, start, goal, "diagonal", 8, "jps"), True),
+            (OURS_4, lambda: ours(occ, start, goal, "manhattan", 4), True),
+            (PYASTAR, lambda: pyastar4(weights, start, goal), True),
+        ]
+        G = None
+        if n in networkx_sizes:
+            G, G_error, _ = build_graph(occ)
+            cases.append((NETWORKX, lambda: networkx_or_error(G, G_error, start, goal), False))
+        for label, fn, warm in cases:
+            row = measure(label, fn, timing, warmup=warm, n_max=repeats, n_min=repeats)
+            rows.append({"size": n, "cells": n * n, **row})
+        del G, weights
+    scaling = pd.DataFrame(rows)
+    if "expanded" in scaling:
+        scaling["ns_per_expanded"] = scaling.ms * 1e6 / scaling.expanded
+    # Cost agreement at each size: pyastar2d vs ours (manhattan, 4), networkx vs ours (diagonal, 8).
+    ref_cost = scaling.set_index(["size", "planner"]).cost
+    scaling["ours cost"] = [ref_cost.get((n, reference(p)), math.nan) if not p.startswith("ours") else c
+                            for n, p, c in zip(scaling["size"], scaling.planner, scaling.cost)]
+    scaling["same cost as ours"] = [agree(a, b) for a, b in zip(scaling.cost, scaling["ours cost"])]
+    table = scaling[["size", "cells", "planner", "ms", "timed_calls", "expanded", "ns_per_expanded", "cost",
+                     "same cost as ours", "error"]].copy()
+    table["ms"] = table.ms.map(lambda v: f"{v:.2f}")
+    table["expanded"] = table.expanded.map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
+    table["ns_per_expanded"] = table.ns_per_expanded.map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
+    table["cost"] = table.cost.map(lambda v: f"{v:.2f}")
+    table = table.rename(columns={"ms": "median ms", "ns_per_expanded": "ns per expanded node",
+                                  "timed_calls": "timed calls"})
+    return scaling, table
+
+
+# --------------------------------------------------------------------------- targets and record
+
+
+def _row_of(df, **match):
+    sel = np.ones(len(df), dtype=bool)
+    for k, v in match.items():
+        sel &= (df[k] == v).to_numpy()
+    return df[sel].iloc[0] if sel.any() else None
+
+
+def _all_of(fraction: str) -> bool:
+    a, b = fraction.split("/")
+    return a == b
+
+
+def targets(paper: dict, lot_peer_summary, sweep: pd.DataFrame, n_in_files: int, movingai_peer_summary,
+            movingai_cmp, scaling, notebook_s: float) -> pd.DataFrame:
+    """The benchmark's targets, what this run measured, and whether each was met."""
+    out = []
+    a8, jps = paper["ours_diagonal8_median_ms"], paper["ours_jps_median_ms"]
+    out.append(("lot: ours, plain A* (diagonal, 8), median per query under 2 ms", f"{a8:.3f} ms", a8 < 2.0))
+    out.append(("lot: ours, jump point search (diagonal, 8), median per query under 2 ms", f"{jps:.3f} ms",
+                jps < 2.0))
+    py = _row_of(lot_peer_summary, planner=PYASTAR)
+    if py is not None:
+        r = float(py["median ratio (peer / ours)"])
+        out.append(("lot: ours (manhattan, 4) at least as fast as pyastar2d (median ratio pyastar2d / ours >= 1)",
+                    f"{r:.3f} (sum ratio {float(py['sum ratio (peer / ours)']):.3f})", r >= 1.0))
+        out.append(("lot: pyastar2d cost equals ours (manhattan, 4)", py["same cost"], _all_of(py["same cost"])))
+    nxr = _row_of(lot_peer_summary, planner=NETWORKX)
+    if nxr is not None:
+        r = float(nxr["median ratio (peer / ours)"])
+        out.append(("lot: ours, plain A* (diagonal, 8), at least 100x faster than networkx (median ratio)",
+                    f"{r:.0f}x" if math.isfinite(r) else "n/a (failed)", r >= 100.0))
+        rj = float(nxr["median ratio (peer / ours JPS)"])
+        out.append(("lot: ours, jump point search (diagonal, 8), at least 100x faster than networkx (median ratio)",
+                    f"{rj:.0f}x" if math.isfinite(rj) else "n/a (failed)", rj >= 100.0))
+        out.append(("lot: networkx cost equals ours (diagonal, 8)", nxr["same cost"], _all_of(nxr["same cost"])))
+    n_rows, n_match, n_match_jps = len(sweep), int(sweep.match.sum()), int(sweep.match_jps.sum())
+    out.append(("Moving AI: every scenario row run, and all match the optimal length (A*)",
+                f"{n_match}/{n_rows} match; {n_rows}/{n_in_files} rows run", n_match == n_rows == n_in_files))
+    out.append(("Moving AI: every scenario row run, and all match the optimal length (JPS)",
+                f"{n_match_jps}/{n_rows} match; {n_rows}/{n_in_files} rows run",
+                n_match_jps == n_rows == n_in_files))
+    py_mai = movingai_peer_summary[movingai_peer_summary.planner == PYASTAR]
+    if len(py_mai):
+        faster = int((py_mai["ratio (peer / ours)"] >= 1.0).sum())
+        out.append(("Moving AI subsample: ours (manhattan, 4) at least as fast as pyastar2d, per map",
+                    f"{faster}/{len(py_mai)} maps; ratios {py_mai['ratio (peer / ours)'].min():.3f} to "
+                    f"{py_mai['ratio (peer / ours)'].max():.3f}", faster == len(py_mai)))
+    nx_mai = movingai_peer_summary[movingai_peer_summary.planner == NETWORKX]
+    if len(nx_mai):
+        r = float(nx_mai["ratio (peer / ours)"].min())
+        out.append(("Moving AI subsample: ours, plain A* (diagonal, 8), at least 100x faster than networkx, every map",
+                    f"{r:.0f}x on the closest map" if math.isfinite(r) else "n/a (failed)", r >= 100.0))
+        jps_ms = movingai_cmp[(movingai_cmp.planner == OURS_JPS) & (movingai_cmp.error == "")]
+        nx_ms = movingai_cmp[(movingai_cmp.planner == NETWORKX) & (movingai_cmp.error == "")]
+        both = nx_ms.merge(jps_ms, on=["map", "row"], suffixes=("_nx", "_jps"))
+        per_map = both.groupby("map").apply(lambda d: d.ms_nx.median() / d.ms_jps.median(), include_groups=False)
+        rj = float(per_map.min()) if len(per_map) else math.nan
+        out.append(("Moving AI subsample: ours, jump point search (diagonal, 8), at least 100x faster than networkx, "
+                    "every map", f"{rj:.0f}x on the closest map" if math.isfinite(rj) else "n/a", rj >= 100.0))
+    py_sc = scaling[(scaling.planner == PYASTAR) & (scaling.error == "")]
+    if len(py_sc):
+        ours_sc = scaling[(scaling.planner == OURS_4)].set_index("size").ms
+        ratios = py_sc.set_index("size").ms / ours_sc.reindex(py_sc["size"])
+        out.append(("scaling: ours (manhattan, 4) at least as fast as pyastar2d, every size",
+                    f"ratios {ratios.min():.3f} to {ratios.max():.3f}", bool((ratios >= 1.0).all())))
+    out.append(("whole notebook within about 6 minutes (up to this cell)", f"{notebook_s:.0f} s", notebook_s <= 360))
+    table = pd.DataFrame(out, columns=["target", "measured", "met"])
+    table["met"] = table.met.map({True: "yes", False: "no"})
+    return table
+
+
+def records(df: pd.DataFrame) -> list:
+    return json.loads(df.to_json(orient="records"))
+
+
+def record(**parts) -> str:
+    """The JSON record of a run: DataFrames become lists of rows, the rest is kept as is."""
+    def convert(value):
+        if isinstance(value, pd.DataFrame):
+            return records(value)
+        if isinstance(value, dict):
+            return {k: convert(v) for k, v in value.items()}
+        if isinstance(value, Timing):
+            return asdict(value)
+        return value
+    return json.dumps({k: convert(v) for k, v in parts.items()}, indent=1, default=str)
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def plot_lot_heuristics(lot_ours: pd.DataFrame):
+    """Time per query on the lot per heuristic, one dot per slot, a bar at the median (8 and 4 connectivity)."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    for ax, connectivity in zip(axes, (8, 4)):
+        sub = lot_ours[(lot_ours.connectivity == connectivity) & (lot_ours.error == "")]
+        data = [sub[sub.heuristic == h].ms.to_numpy() for h in heuristic_names]
+        for i, d in enumerate(data):
+            ax.plot(np.full(len(d), i) + np.linspace(-0.15, 0.15, len(d)), d, "o", ms=4, alpha=0.7)
+            ax.hlines(np.median(d) if len(d) else np.nan, i - 0.3, i + 0.3, color="black")
+        ax.set_xticks(range(len(heuristic_names)), heuristic_names, rotation=20)
+        ax.set_yscale("log")
+        ax.set_ylabel("ms per query (median of repeats)")
+        ax.set_title(f"Lot, {connectivity}-connected: {len(data[0])} queries (bar = median)")
+        ax.grid(True, which="both", axis="y", alpha=0.3)
+    return fig
+
+
+def plot_movingai(summary: pd.DataFrame, names):
+    """Median time per query per map and planner (log scale)."""
+    import matplotlib.pyplot as plt
+
+    planners = [OURS_8, OURS_JPS, OURS_4, PYASTAR, MCP8, NETWORKX]
+    fig, ax = plt.subplots(figsize=(10, 4.2))
+    width = 0.135
+    names = list(names)
+    for i, planner in enumerate(planners):
+        vals = []
+        for n in names:
+            sel = (summary["map"] == n) & (summary.planner == planner)
+            vals.append(summary.loc[sel, "median ms"].squeeze() if sel.any() else np.nan)
+        ax.bar(np.arange(len(names)) + (i - 2.5) * width, np.asarray(vals, dtype=float), width, label=planner)
+    ax.set_xticks(range(len(names)), names)
+    ax.set_yscale("log")
+    ax.set_ylabel("median ms per query")
+    ax.set_title("Moving AI maps, subsample of rows (networkx: fewer rows)")
+    ax.legend(fontsize=8, ncol=2)
+    ax.grid(True, which="both", axis="y", alpha=0.3)
+    return fig
+
+
+def plot_scaling(scaling: pd.DataFrame, obstacle_fraction: float):
+    """Time per query against grid cells (log-log, slope-1 line) and our time per expanded node."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    markers = {OURS_8: "o-", OURS_JPS: "D-", OURS_4: "s-", PYASTAR: "^--", NETWORKX: "x:"}
+    ok = scaling[scaling.error == ""]
+    for planner, style in markers.items():
+        sub = ok[ok.planner == planner]
+        if len(sub):
+            axes[0].plot(sub.cells, sub.ms, style, label=planner)
+        if planner.startswith("ours") and len(sub):
+            axes[1].plot(sub.cells, sub.ns_per_expanded, style, label=planner)
+    cells = np.array(sorted(set(ok.cells)), dtype=float)
+    ref_ms = ok[(ok.planner == OURS_8)].ms
+    if len(cells) and len(ref_ms):
+        axes[0].plot(cells, ref_ms.iloc[0] * cells / cells[0], color="grey", lw=0.8, label="slope 1 (linear in cells)")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xlabel("grid cells")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_yscale("log")
+    axes[1].set_ylim(bottom=0)
+    axes[0].set_ylabel("ms per query (median)")
+    axes[0].set_title(f"Corner to corner, {obstacle_fraction:.0%} random obstacles")
+    axes[1].set_ylabel("ns per expanded node")
+    axes[1].set_title("Ours: time per expanded node")
+    return fig

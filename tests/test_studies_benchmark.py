@@ -1,0 +1,182 @@
+"""parking.studies.benchmark: the peers' adapters solve the problems they claim to, and the harness counts right.
+
+Independent references: scipy's Dijkstra on a sparse graph of the grid (the
+same graph as tests/test_priority.py's), the Moving AI optimal lengths, and
+medians and ratios worked out by hand.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import parking
+from parking import paths
+from parking.studies import benchmark as bm
+
+
+def grid_graph(free, connectivity=8):
+    """Sparse graph of free cells; 8: no corner cutting, costs 1 and sqrt(2); 4: unit steps."""
+    h, w = free.shape
+    index = -np.ones(free.shape, int)
+    index[free] = np.arange(free.sum())
+    rows, cols, costs = [], [], []
+    moves = [(0, 1), (1, 0), (1, 1), (1, -1)] if connectivity == 8 else [(0, 1), (1, 0)]
+    for dr, dc in moves:
+        r0, r1 = max(0, -dr), h - max(0, dr)
+        c0, c1 = max(0, -dc), w - max(0, dc)
+        ok = free[r0:r1, c0:c1] & free[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        if dr and dc:
+            ok &= free[r0 + dr:r1 + dr, c0:c1] & free[r0:r1, c0 + dc:c1 + dc]
+        ia = index[r0:r1, c0:c1][ok]
+        ib = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
+        rows += [ia, ib]
+        cols += [ib, ia]
+        costs += [np.full(len(ia), np.hypot(dr, dc))] * 2
+    n = int(free.sum())
+    graph = coo_matrix((np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    return graph.tocsr(), index
+
+
+@pytest.fixture(scope="module")
+def small():
+    """A 40 x 40 grid with 25% random obstacles and a wall with a gap; queries between free cells."""
+    rng = np.random.default_rng(7)
+    occ = (rng.random((40, 40)) < 0.25).astype(np.uint8)
+    occ[20, 2:] = 1
+    occ[:2, :2] = 0
+    free = occ == 0
+    cells = np.argwhere(free)
+    picks = rng.choice(len(cells), size=(12, 2), replace=False)
+    queries = [(tuple(map(int, cells[a])), tuple(map(int, cells[b]))) for a, b in picks]
+    queries.append(((0, 0), (0, 0)))
+    return occ, queries
+
+
+def reference_costs(occ, queries, connectivity):
+    graph, index = grid_graph(occ == 0, connectivity)
+    out = []
+    for s, g in queries:
+        dist = dijkstra(graph, indices=index[s])
+        out.append(float(dist[index[g]]))
+    return out
+
+
+def test_ours_and_networkx_match_scipy_dijkstra_on_8(small):
+    occ, queries = small
+    expected = reference_costs(occ, queries, 8)
+    G = bm.grid_graph(occ)
+    for (s, g), want in zip(queries, expected):
+        assert bm.ours(occ, s, g, "diagonal", 8)["cost"] == pytest.approx(want, abs=1e-9)
+        assert bm.ours(occ, s, g, "diagonal", 8, "jps")["cost"] == pytest.approx(want, abs=1e-9)
+        assert bm.networkx8(G, s, g)["cost"] == pytest.approx(want, abs=1e-9)
+
+
+def test_pyastar2d_and_mcp4_match_scipy_dijkstra_on_4(small):
+    occ, queries = small
+    expected = reference_costs(occ, queries, 4)
+    weights, costs = bm.pyastar_weights(occ), bm.mcp_costs(occ)
+    for (s, g), want in zip(queries, expected):
+        assert bm.pyastar4(weights, s, g)["cost"] == pytest.approx(want, abs=1e-9)
+        assert bm.ours(occ, s, g, "manhattan", 4)["cost"] == pytest.approx(want, abs=1e-9)
+        if math.isfinite(want) and s != g:
+            # MCP's cumulative cost counts half of each end cell: the same number of unit steps.
+            assert bm.mcp(costs, s, g, False)["cost"] == pytest.approx(want, abs=1e-9)
+
+
+def test_mcp8_cuts_corners_and_is_never_dearer(small):
+    occ, queries = small
+    expected = reference_costs(occ, queries, 8)
+    costs = bm.mcp_costs(occ)
+    for (s, g), want in zip(queries, expected):
+        if s != g and math.isfinite(want):
+            assert bm.mcp(costs, s, g, True)["cost"] <= want + 1e-9
+    # A diagonal squeeze past one blocked cell: 2 steps of 1 for us, one of sqrt(2) for MCP.
+    occ = np.array([[0, 1], [0, 0]], dtype=np.uint8)
+    out = bm.mcp(bm.mcp_costs(occ), (0, 0), (1, 1), True)
+    assert out["cost"] == pytest.approx(math.sqrt(2))
+    assert bm.corner_cuts(occ, out["path"]) == 1
+    assert bm.ours(occ, (0, 0), (1, 1), "diagonal", 8)["cost"] == 2.0
+
+
+def test_unreachable_goal_is_infinite_for_every_adapter():
+    occ = np.zeros((5, 5), dtype=np.uint8)
+    occ[:, 2] = 1
+    s, g = (0, 0), (4, 4)
+    assert bm.ours(occ, s, g, "diagonal", 8)["found"] is False
+    assert bm.pyastar4(bm.pyastar_weights(occ), s, g)["cost"] == math.inf
+    assert bm.mcp(bm.mcp_costs(occ), s, g, True)["cost"] == math.inf
+    assert bm.networkx8(bm.grid_graph(occ), s, g)["cost"] == math.inf
+
+
+def test_adapters_match_movingai_optimal_lengths():
+    occ = parking.read_map(paths.MOVINGAI / "AR0011SR.map")
+    rows = parking.read_scenarios(paths.MOVINGAI / "AR0011SR.map.scen")[::160]
+    G = bm.grid_graph(occ)
+    for sc in rows[:4]:
+        for cost in (bm.ours(occ, sc.start, sc.goal, "diagonal", 8)["cost"],
+                     bm.ours(occ, sc.start, sc.goal, "diagonal", 8, "jps")["cost"],
+                     bm.networkx8(G, sc.start, sc.goal)["cost"]):
+            assert bm.within(cost, sc.optimal_length)
+
+
+def test_run_timed_takes_the_median_of_the_timed_calls():
+    calls = []
+    result, ns, n = bm.run_timed(lambda: calls.append(1) or len(calls), bm.Timing(repeats=7, min_repeats=7),
+                                 budget_s=0.0)
+    assert n == 7 and len(calls) == 8  # one warm-up call, then seven timed
+    assert result == 8 and ns > 0
+    # The budget stops early, but never below n_min.
+    _, _, n = bm.run_timed(lambda: None, bm.Timing(repeats=50, min_repeats=3), budget_s=0.0, warmup=False)
+    assert n == 3
+
+
+def test_median_ratio_on_known_numbers():
+    assert bm.median_ratio([1.0, 3.0, 100.0], [2.0, 2.0]) == pytest.approx(1.5)
+    assert bm.median_ratio([4.0, math.nan, 6.0], [1.0, 2.0, 3.0, 4.0]) == pytest.approx(5.0 / 2.5)
+    assert math.isnan(bm.median_ratio([], [1.0]))
+    assert bm.value_range([3.0, math.inf, -1.0]) == "-1.000 to 3.000"
+    assert bm.value_range([math.nan]) == "none"
+    assert bm.agree(1.0, 1.0 + 1e-9) and not bm.agree(1.0, 1.01) and not bm.agree(math.inf, math.inf)
+    assert bm.within(100.0 + 0.019, 100.0) and not bm.within(100.0 + 0.03, 100.0)
+    assert bm.subsample(list(range(10)), 3) == [0, 3, 6]
+
+
+def test_measure_records_an_error_instead_of_raising():
+    row = bm.measure("boom", lambda: 1 / 0, bm.Timing(repeats=2, min_repeats=1))
+    assert row["planner"] == "boom" and row["error"].startswith("ZeroDivisionError")
+    assert math.isnan(row["ms"]) and row["found"] is False
+
+
+def test_environment_has_machine_and_library_versions():
+    env = bm.environment()
+    assert set(bm.LIBRARIES) <= set(env["versions"])
+    for name in ("numpy", "numba", "pandas", "networkx", "scikit-image", "pyastar2d"):
+        assert env["versions"][name][0].isdigit(), name
+    import numba
+    assert env["versions"]["numba"] == numba.__version__ and env["versions"]["numpy"] == np.__version__
+    assert env["logical_cpus"] >= 1 and env["python"].count(".") == 2
+    assert all(len(env[f"parking_{m}_sha256"]) == 64 for m in ("astar", "gridsearch", "jps"))
+
+
+def test_timing_and_rows_reject_bad_input():
+    with pytest.raises(ValueError, match="repeats"):
+        bm.Timing(repeats=0)
+    with pytest.raises(ValueError, match="max_seconds_per_case"):
+        bm.Timing(max_seconds_per_case=math.nan)
+    with pytest.raises(ValueError, match="row_step"):
+        bm.movingai_rows([1, 2, 3], False, 0)
+    with pytest.raises(ValueError, match="obstacle_fraction"):
+        bm.scaling_grid(16, 1.5, 0)
+
+
+def test_lot_queries_go_to_the_route_goal(lot):
+    problem = bm.lot_problem(lot)
+    assert len(problem.queries) == len(lot.slots)
+    for q, slot in zip(problem.queries, lot.slots):
+        entry = parking.route_goal(slot, slot.ways_of_parking[0])
+        assert q.goal_pose == entry.as_tuple()
+        assert q.goal == problem.grid.cell((entry.x_m, entry.y_m))
+        assert problem.grid.occupancy[q.goal] == 0
