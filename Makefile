@@ -53,10 +53,10 @@ ONLY ?=
 EXECUTOR ?=
 SCHEDULER ?=
 SNAKEMAKE_ARGS ?=
+PIPELINE_ARGS = --cores $(JOBS) $(if $(FORCE),--forceall) $(if $(EXECUTOR),--executor $(EXECUTOR)) \
+  $(SNAKEMAKE_ARGS) $(addprefix run_,$(subst -,_,$(subst .,_,$(ONLY))))
 experiments: $(STAMP) graphviz
-	$(if $(SCHEDULER),PARKING_DASK_SCHEDULER=$(SCHEDULER)) $(PY) -m parking.workflow.pipeline --cores $(JOBS) \
-	  $(if $(FORCE),--forceall) $(if $(EXECUTOR),--executor $(EXECUTOR)) $(SNAKEMAKE_ARGS) \
-	  $(addprefix run_,$(subst -,_,$(subst .,_,$(ONLY))))
+	$(if $(SCHEDULER),PARKING_DASK_SCHEDULER=$(SCHEDULER)) $(PY) -m parking.workflow.pipeline $(strip $(PIPELINE_ARGS))
 
 # The results of the runs the workflow completed go to data/results,
 # book/generated and book/notebooks (and nothing else stays there), then Sphinx.

@@ -332,8 +332,13 @@ def test_editing_plotting_reruns_only_the_jobs_that_draw(built):
     assert would_run(d) == {"run_draws": 1, **BOOKKEEPING}
     assert would_run(d, "--forceall") == {"run_draws": 1, "run_lot_paper": 1, "run_lot_mine": 1, "dag": 1,
                                           **BOOKKEEPING}
+    # A job starts from an empty directory: what a cache there held (the robustness trials) is redone.
+    cached = d / "build" / "runs" / "draws" / "data" / "results" / "montecarlo" / "trial_00000.json"
+    cached.parent.mkdir(parents=True)
+    cached.write_text("{}")
     pipeline(d)
     assert would_run(d) == {}
+    assert not cached.exists() and (d / "build" / "runs" / "draws" / "data" / "results" / "draws.csv").is_file()
 
 
 def test_changed_parameters_rerun_that_run(built):
