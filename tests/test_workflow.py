@@ -210,6 +210,17 @@ def test_the_project_runs_file_is_valid():
         assert "output_root" in runner.check_parameters(run)
 
 
+def test_zero_jobs_at_a_time_is_refused_not_waited_on(tmp_path):
+    from parking.workflow import pipeline as launcher
+
+    for args in (["--cores", "0"], ["--cores=0"], ["-j", "x"], ["--jobs"]):
+        assert "positive number" in launcher.check_counts(args)
+    assert launcher.check_counts(["--cores", "2", "--jobs", "all", "-n"]) is None
+    proc = subprocess.run([sys.executable, "-m", "parking.workflow.pipeline", "--cores", "0"], capture_output=True,
+                          text=True, env=_env(), timeout=60)
+    assert proc.returncode == 2 and "--cores must be a positive number" in proc.stderr
+
+
 def test_a_bad_runs_file_stops_the_workflow_before_anything_runs(tmp_path):
     d = _project(tmp_path, "runs:\n  - notebook: lot.ipynb\n    name: ../../../tmp/evil_run\n")
     proc = pipeline(d, check=False)

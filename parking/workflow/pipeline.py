@@ -68,8 +68,23 @@ def quiet(lines):
         yield line
 
 
+def check_counts(argv) -> str | None:
+    """A message if ``--cores``/``--jobs`` is not a positive number (Snakemake waits forever on 0)."""
+    for i, arg in enumerate(argv):
+        name, _, value = arg.partition("=")
+        if name in ("--cores", "-c", "--jobs", "-j"):
+            value = value if _ else (argv[i + 1] if i + 1 < len(argv) else "")
+            if value != "all" and not (value.isdigit() and int(value) > 0):
+                return f"{name} must be a positive number of jobs at a time (or 'all'), not {value!r}"
+    return None
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    problem = check_counts(argv)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     command = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--keep-going", "--rerun-incomplete",
                "--quiet", "rules", "host", "--nocolor", *argv]
     # Ctrl-C goes to the whole process group; Snakemake handles it, this process waits for it. (A handler,
