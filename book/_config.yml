@@ -38,8 +38,14 @@ repository:
   url: ""
 
 sphinx:
+  # The API reference (api.md) from the package's docstrings.
+  extra_extensions:
+    - sphinx.ext.autodoc
+    - sphinx.ext.autosummary
   local_extensions:
     strip_thebe: _ext
+    bibstyle: _ext
+    apiref: _ext
   config:
     intersphinx_mapping: {}
     # Relative to _static, hence the '..': the file is at the site root.
@@ -57,6 +63,13 @@ sphinx:
         preferredFont: null
         webFont: STIX-Web
         imageFont: null
+        # MathJax measures fonts against a blank face loaded from about:blank,
+        # which the browser refuses (a CORS error on every page with
+        # equations); a local() face that does not exist fails silently.
+        styles:
+          "@font-face":
+            font-family: MathJax_Blank
+            src: "local('MathJax_Blank')"
       SVG:
         font: STIX-Web
       tex2jax:
@@ -65,8 +78,38 @@ sphinx:
         processClass: "math|tex2jax_process|mathjax_process"
         ignoreClass: "tex2jax_ignore|mathjax_ignore"
     bibtex_reference_style: author_year
+    # book/_ext/bibstyle.py: the bibliography labelled "Çelebi et al. 2021", like the citations.
+    bibtex_default_style: authoryear
     numfig: true
+    autodoc_member_order: bysource
+    autodoc_default_options:
+      undoc-members: false
+    autosummary_generate: false
+    # Types of other libraries have no documentation in this offline book to link to.
+    nitpick_ignore_regex:
+      - [py:class, "(numpy|np|pandas|pd|pymunk|matplotlib|plt|shapely|networkx|dask|distributed|nbformat|PIL|numba|scipy)(\\..*)?"]
+      - [py:class, "(ndarray|NDArray|DataFrame|Series|Figure|Axes|ArrayLike)"]
+      - [py:class, "(pathlib|os|collections|typing|concurrent|subprocess|numbers|types)\\..*"]
+      - [py:func, "platform\\..*"]
+      # Private helpers, and module constants without a docstring, are not documented.
+      - [py:.*, "(.*\\.)?_\\w+"]
+      - [py:data, "(parking\\.)?(\\w+\\.)*[A-Z][A-Z0-9_]+"]
+      - [py:attr, "SimConfig\\.\\w+"]
+      - [py:func, "parameter_table"]
+    html_static_path: [_static]
+    html_css_files: [publish.css]
+    html_favicon: _static/favicon.svg
+    # The page's own contents go to the left column, above the book's: the
+    # right column is left free so that figures and tables can be shown at a
+    # legible size (tools/check_book_browser.py checks it).
+    html_sidebars:
+      "**": [navbar-logo.html, search-button-field.html, page-toc.html, sbt-sidebar-nav.html]
+    # No stored mode on a first visit: start light instead of logging
+    # "Got invalid theme mode" in the console.
+    html_context:
+      default_mode: light
     html_theme_options:
+      secondary_sidebar_items: []
       use_download_button: false
       use_fullscreen_button: false
       search_bar_text: "Search this book..."

@@ -15,3 +15,8 @@ parts:
   - caption: The executed notebooks
     chapters:
       - glob: notebooks/*
+  - caption: Reference
+    chapters:
+      - file: api
+      - file: glossary
+      - file: own_experiment

@@ -9,7 +9,17 @@ would for a reader) it checks that
 * every link inside the book points at a page that exists, and at an anchor
   that exists on it;
 * no directive was left unparsed (its source text shown instead of a table);
-* the browser logged no failed request.
+* the browser logged no error (every SEVERE entry of the console, failed
+  requests included);
+* no table is clipped: a table wider than the text column must sit in a
+  scrolling wrapper (an ancestor with ``overflow-x: auto`` or ``scroll``);
+* no raster figure is shrunk below a legible size: 10 pt text in it (the
+  smallest matplotlib draws by default) stays at least 7 px on the screen. At
+  72 dpi, 10 pt is 10 px and the image must be shown at ``MIN_IMAGE_SCALE``
+  (0.7) of its natural width or more; an image that records a higher
+  resolution (matplotlib writes it into the PNG) has larger text and may be
+  shrunk in proportion (0.46 at the 110 dpi of ``save_figure``);
+* no two pages share a title.
 
     python tools/check_book_browser.py book/_build/html
 
@@ -35,6 +45,22 @@ from selenium.webdriver.chrome.service import Service
 CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 TIMEOUT_S = 20
+# Rendered / natural width of a raster image: 10 px text in a figure stays >= 7 px on screen.
+MIN_IMAGE_SCALE = 0.7
+BASE_DPI = 72
+
+
+@functools.lru_cache(maxsize=None)
+def _min_scale(path: Path) -> float:
+    """The smallest legible rendered/natural width of a raster image: 0.7 at 72 dpi, less at more."""
+    from PIL import Image
+
+    try:
+        with Image.open(path) as image:
+            dpi = float((image.info.get("dpi") or (BASE_DPI, BASE_DPI))[0])
+    except OSError:
+        dpi = BASE_DPI
+    return MIN_IMAGE_SCALE * BASE_DPI / max(dpi, BASE_DPI)
 
 PAGE_STATE_JS = """
 const images = Array.from(document.images);
@@ -52,6 +78,23 @@ return {
   mathjax_busy: hub ? (hub.queue.pending > 0 || hub.queue.running > 0) : null,
   links: Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href')),
   // A directive MyST failed to parse shows up as its own source text.
+  // Raster images shown smaller than they are (SVGs scale without loss).
+  images_scaled: images.filter(i => i.complete && i.naturalWidth > 0 && !/\.svg($|[?#])/i.test(i.currentSrc || i.src))
+      .map(i => ({src: i.getAttribute('src'), natural: i.naturalWidth,
+                  rendered: i.getBoundingClientRect().width})),
+  // A table is clipped when it is wider than the text column and no ancestor lets it scroll.
+  clipped_tables: Array.from((document.querySelector('main') || document.body).querySelectorAll('table')).map(t => {
+      const column = t.closest('article') || document.querySelector('main') || document.body;
+      let scrolls = false;
+      for (let e = t; e && e !== column.parentElement; e = e.parentElement) {
+        const o = getComputedStyle(e).overflowX;
+        if (o === 'auto' || o === 'scroll') { scrolls = true; break; }
+      }
+      const width = t.getBoundingClientRect().width, room = column.getBoundingClientRect().width;
+      const caption = t.querySelector('caption');
+      return {scrolls, width, room, wide: t.scrollWidth > t.clientWidth + 1 || width > room + 1,
+              name: (caption ? caption.innerText : (t.id || t.className || 'table')).slice(0, 60)};
+  }).filter(t => t.wide && !t.scrolls),
   raw_directives: (document.querySelector('main') || document.body).innerText.split(String.fromCharCode(10))
       .filter(l => /^(```|:::)\{[a-z-]+\}|^:file: /.test(l.trim())).length,
 };
@@ -92,7 +135,10 @@ def _driver() -> webdriver.Chrome:
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-                "--window-size=1280,900"):
+                "--window-size=1280,900", "--force-device-scale-factor=1",
+                # The machine's network is closed: no background requests to Google's hosts.
+                "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                "--no-first-run", "--disable-quic"):
         options.add_argument(arg)
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
@@ -139,6 +185,16 @@ def check_page(driver, root: Path, base_url: str, page: Path) -> tuple[list[str]
         problems.append(f"{state['maths'] - state['typeset']} of {state['maths']} equations were not typeset")
     if state["raw_directives"]:
         problems.append(f"{state['raw_directives']} directive(s) rendered as text (a table or figure did not parse)")
+    for image in state["images_scaled"]:
+        path = root / unquote(urlsplit(urljoin(driver.current_url, image["src"])).path[len(urlsplit(base_url).path):])
+        need = _min_scale(path)
+        if image["rendered"] < need * image["natural"]:
+            problems.append(f"image {image['src']!r} shown at {image['rendered'] / image['natural']:.2f} of its "
+                            f"natural width ({image['rendered']:.0f} of {image['natural']} px; legible needs "
+                            f">= {need:.2f})")
+    for table in state["clipped_tables"]:
+        problems.append(f"table {table['name']!r} is clipped: {table['width']:.0f} px wide in a "
+                        f"{table['room']:.0f} px column, with no scrolling wrapper")
     if state["math_errors"]:
         problems.append(f"{state['math_errors']} MathJax error(s)")
     for href in sorted(set(state["links"])):
@@ -148,11 +204,6 @@ def check_page(driver, root: Path, base_url: str, page: Path) -> tuple[list[str]
         if issue:
             problems.append(issue)
     for entry in driver.get_log("browser"):
-        message = entry.get("message", "")
-        # The site has no favicon; the theme logs an empty stored colour mode as an error on first visit;
-        # MathJax probes for locally installed fonts with a request to about:blank, which Chromium refuses.
-        if "favicon.ico" in message or "invalid theme mode" in message or "about:blank" in message:
-            continue
         if entry.get("level") == "SEVERE":
             problems.append(f"browser error: {entry.get('message', '')[:200]}")
     return [f"{rel}: {p}" for p in problems], state
@@ -167,21 +218,28 @@ def main(root: str) -> int:
         return 2
     server, base_url = _serve(root)
     driver = _driver()
-    problems, images, maths = [], 0, 0
+    problems, images, maths, titles = [], 0, 0, {}
     try:
         for page in pages:
             found, state = check_page(driver, root, base_url, page)
             problems.extend(found)
             images += state["images"]
             maths += state["maths"]
+            titles.setdefault(state["title"].strip(), []).append(page.relative_to(root).as_posix())
     finally:
         driver.quit()
         server.shutdown()
+    for title, having in sorted(titles.items()):
+        # index.html only redirects to the first page, whose title it repeats.
+        having = [p for p in having if p != "index.html"]
+        if len(having) > 1:
+            problems.append(f"{len(having)} pages share the title {title!r}: {', '.join(having)}")
     if problems:
         print("the rendered book has problems:\n  " + "\n  ".join(problems), file=sys.stderr)
         return 1
     print(f"checked {len(pages)} pages in headless Chromium: {images} images loaded, {maths} equations typeset, "
-          f"every link inside the book resolves")
+          f"every link inside the book resolves, no console error, no clipped table, no shrunk figure, "
+          f"{len(titles)} distinct titles")
     return 0
 
 

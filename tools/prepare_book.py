@@ -6,11 +6,19 @@ book/_extra (copied to the site root by html_extra_path), not book/_static:
 Jupyter Book adds every .js file under _static to every page. It also fails
 early, with a message, when a figure the chapters refer to has not been made,
 and copies the executed notebooks into book/notebooks/, the book's last part.
+
+The copies (never the committed or executed notebooks) are then made fit to
+read (``polish_notebooks``): code cells collapsed (tag ``hide-input``), the
+figures the run saved shown at the end of its page, the machine's paths and
+floating-point noise taken out of the printed outputs, and a page title
+that says which run it is when one notebook ran several times.
 """
 
+import json
 import re
 import shutil
 import sys
+from collections import Counter
 from pathlib import Path
 
 import jupyter_server_mathjax
@@ -49,7 +57,120 @@ def copy_notebooks() -> None:
         shutil.copy2(nb, dst / nb.name)
 
 
+FIGURE_NAME = re.compile(r"""(f?)(["'])([^"'\n]*?\.(?:png|gif|svg))\2""")
+LONG_FLOAT = re.compile(r"(?<![\w.])-?\d+\.\d{12,}(?:e[-+]?\d+)?")
+
+
+def _parameters(nb: dict) -> dict:
+    """The run's parameter values: the notebook's defaults, then papermill's injected ones."""
+    values = {}
+    for cell in nb["cells"]:
+        tags = cell.get("metadata", {}).get("tags", [])
+        if cell["cell_type"] == "code" and ({"parameters", "injected-parameters"} & set(tags)):
+            try:
+                exec("".join(cell["source"]), {}, values)  # the cells are plain assignments
+            except Exception:  # noqa: BLE001 - a cell that does more is not needed here
+                pass
+    return values
+
+
+def _chapter_figures(notebook: str) -> set[str]:
+    """Figures of the chapters that say they are written by experiments/<notebook>."""
+    found = set()
+    for page in BOOK.glob("*.md"):
+        text = page.read_text(encoding="utf-8")
+        if f"experiments/{notebook}" in text:
+            found.update(Path(ref).name for ref in re.findall(r"generated/figures/([\w./-]+)", text))
+    return found
+
+
+def run_figures(nb: dict, figures: Path) -> list[str]:
+    """The figures a run saved: names in its code (f-strings filled with its parameters), found in ``figures``.
+
+    A name the code builds from a loop variable matches any file; those are kept only if a chapter
+    that names the notebook shows them.
+    """
+    params = _parameters(nb)
+    source = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code")
+    notebook = Path(nb.get("metadata", {}).get("papermill", {}).get("input_path", "")).name
+    chapter = _chapter_figures(notebook) if notebook else set()
+    existing = sorted(p.name for p in figures.iterdir()) if figures.is_dir() else []
+    names = []
+    for is_f, _, text in FIGURE_NAME.findall(source):
+        text = Path(text).name
+        exact = True
+        if is_f:
+            def field(m):
+                nonlocal exact
+                value = params.get(m.group(1).strip())
+                if isinstance(value, (str, int)):
+                    return re.escape(str(value))
+                exact = False
+                return r"[\w-]+"
+            pattern = re.sub(r"\{([^{}]*)\}", field, re.escape(text).replace(r"\{", "{").replace(r"\}", "}"))
+        else:
+            pattern = re.escape(text)
+        for name in existing:
+            if re.fullmatch(pattern, name) and (exact or name in chapter) and name not in names:
+                names.append(name)
+    return names
+
+
+def _clean_text(text: str, roots: list[str]) -> str:
+    for root in roots:
+        text = text.replace(root.rstrip("/") + "/", "")
+    return LONG_FLOAT.sub(lambda m: repr(float(f"{float(m.group(0)):.12g}")), text)
+
+
+def polish_notebooks() -> None:
+    """Make the copies in book/notebooks/ readable; the executed notebooks stay as they ran."""
+    copies = sorted((BOOK / "notebooks").glob("*.ipynb"))
+    notebooks = {p: json.loads(p.read_text(encoding="utf-8")) for p in copies}
+
+    def title(nb):
+        for cell in nb["cells"]:
+            if cell["cell_type"] == "markdown":
+                m = re.match(r"#\s+(.+)", "".join(cell["source"]))
+                return (cell, m.group(1).strip()) if m else (None, None)
+        return None, None
+
+    counts = Counter(title(nb)[1] for nb in notebooks.values())
+    for path, nb in notebooks.items():
+        input_path = nb.get("metadata", {}).get("papermill", {}).get("input_path", "")
+        # Where the run happened (its repository root) and this checkout: neither means anything to a reader.
+        roots = [str(BOOK.parent)] + ([str(Path(input_path).parent.parent)] if input_path else [])
+        for cell in nb["cells"]:
+            if cell["cell_type"] != "code":
+                continue
+            tags = cell.setdefault("metadata", {}).setdefault("tags", [])
+            if not {"hide-input", "remove-input", "remove-cell"} & set(tags):
+                tags.append("hide-input")
+            for out in cell.get("outputs", []):
+                if "text" in out:
+                    out["text"] = _clean_text("".join(out["text"]), roots)
+                for mime in ("text/plain", "text/html", "text/markdown"):
+                    if mime in out.get("data", {}):
+                        out["data"][mime] = _clean_text("".join(out["data"][mime]), roots)
+        cell, heading = title(nb)
+        if heading and counts[heading] > 1:
+            run = json.dumps(nb.get("metadata", {}).get("papermill", {}).get("parameters", {}))
+            source = "".join(cell["source"])
+            cell["source"] = source.replace(heading, f"{heading} (run `{path.stem}`)", 1)
+            cell["source"] += f"\n\nThis page is the run `{path.stem}` of `experiments/runs.yaml`, with parameters `{run}`."
+        figures = run_figures(nb, BOOK / "generated" / "figures")
+        if figures:
+            lines = ["## Figures this run saved", "",
+                     "The notebook saves its figures to files rather than showing them; these are the files it wrote "
+                     "(in `book/generated/figures/`).", ""]
+            for name in figures:
+                lines += [f"```{{figure}} ../generated/figures/{name}", f":alt: {name}", "", f"`{name}`", "```", ""]
+            nb["cells"].append({"cell_type": "markdown", "id": "book-figures", "metadata": {},
+                                "source": "\n".join(lines)})
+        path.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+
+
 if __name__ == "__main__":
     copy_mathjax()
     check_generated()
     copy_notebooks()
+    polish_notebooks()
