@@ -69,3 +69,20 @@ clean:
 
 distclean: clean
 	rm -rf $(VENV)
+
+# The whole book as one PDF, offline: the single-page build printed by
+# Debian's headless Chromium (tools/make_pdf.py, print rules in
+# book/_static/publish.css), then checked page by page (tools/check_pdf.py,
+# with Debian's poppler-utils). Needs book/generated and the executed notebooks.
+PDF := book/_build/pdf/book.pdf
+.PHONY: pdf pdf-tools
+pdf: $(STAMP) browser pdf-tools
+	$(PY) tools/prepare_book.py
+	$(VENV)/bin/jupyter-book build book --builder singlehtml --warningiserror --nitpick --keep-going
+	$(PY) tools/make_pdf.py book/_build/singlehtml $(PDF)
+	$(PY) tools/check_pdf.py $(PDF)
+	@echo "The book as a PDF: $(PDF)"
+
+pdf-tools:
+	@command -v pdftoppm >/dev/null && command -v pdftotext >/dev/null || \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq poppler-utils >/dev/null)
