@@ -95,8 +95,15 @@ return {
       return {scrolls, width, room, wide: t.scrollWidth > t.clientWidth + 1 || width > room + 1,
               name: (caption ? caption.innerText : (t.id || t.className || 'table')).slice(0, 60)};
   }).filter(t => t.wide && !t.scrolls),
-  raw_directives: (document.querySelector('main') || document.body).innerText.split(String.fromCharCode(10))
-      .filter(l => /^(```|:::)\{[a-z-]+\}|^:file: /.test(l.trim())).length,
+  // (Code blocks are left out: a page may show a chapter's source as an example.)
+  raw_directives: (() => {
+      const main = (document.querySelector('main') || document.body).cloneNode(true);
+      main.querySelectorAll('pre, div.highlight').forEach(e => e.remove());
+      document.body.appendChild(main);  // innerText needs a rendered node
+      const text = main.innerText;
+      main.remove();
+      return text.split(String.fromCharCode(10)).filter(l => /^(```|:::)\{[a-z-]+\}|^:file: /.test(l.trim())).length;
+  })(),
 };
 """
 

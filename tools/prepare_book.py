@@ -35,10 +35,30 @@ def copy_mathjax() -> None:
         shutil.copytree(src, dst)
 
 
+def generated_refs(text: str) -> list[str]:
+    """The generated files a page names: what it shows (``:file:``, figures) and files its text points at.
+
+    A directory (``book/generated/tables/``) or a path inside a literal block (a fence that opens no
+    directive, such as an example of a chapter's source or a console session) is not a reference.
+    """
+    refs, literal = [], None
+    for line in text.splitlines():
+        fence = re.match(r"\s*(`{3,}|:{3,})(\{[\w-]+\})?", line)
+        if literal:
+            if fence and fence.group(1) == literal and not fence.group(2):
+                literal = None
+            continue
+        if fence and not fence.group(2) and line.strip() != fence.group(1):
+            literal = fence.group(1)  # e.g. ```console or ````md: not parsed by MyST
+            continue
+        refs += re.findall(r"(generated/[\w./-]*\w\.\w+)", line)
+    return refs
+
+
 def check_generated() -> None:
     missing = []
     for page in BOOK.glob("*.md"):
-        for ref in re.findall(r"(generated/[\w./-]+)", page.read_text(encoding="utf-8")):
+        for ref in generated_refs(page.read_text(encoding="utf-8")):
             if not (BOOK / ref).is_file():
                 missing.append(f"{page.name}: {ref}")
     if missing:
