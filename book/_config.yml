@@ -82,6 +82,8 @@ sphinx:
     bibtex_default_style: authoryear
     numfig: true
     autodoc_member_order: bysource
+    # The page's contents list its modules, not every function and attribute.
+    toc_object_entries: false
     autodoc_default_options:
       undoc-members: false
     autosummary_generate: false
