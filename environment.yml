@@ -15,6 +15,8 @@ dependencies:
       - pymunk==7.4.0
       - pandas==3.1.2
       - matplotlib==3.11.2
+      - pydantic==2.14.4
+      - pydantic-core==2.50.5
       # experiments and the book
       - papermill==2.7.0
       - ipykernel==7.4.0
@@ -31,6 +33,7 @@ dependencies:
       - scipy==1.17.1
       - pytest-cov==7.1.0
       - coverage==7.18.0
+      - jsonschema==4.26.0
       # benchmark peers
       - pyastar2d==1.1.4
       - scikit-image==0.26.0

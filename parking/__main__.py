@@ -29,7 +29,7 @@ from . import __version__
 from .config import ALGORITHMS, HEURISTICS, ManoeuvreConfig, MissionConfig, PlannerConfig
 from .planner import cspace, plan_route, route_goal, warm_kernels
 from .scene import WAYS, LotError, load_lot
-from .topview import camera_scale, render_topview, threshold, write_image
+from .topview import render_topview, threshold, write_image
 
 
 class _DeprecatedAlias(argparse.Action):
@@ -52,8 +52,7 @@ def _lot(args) -> int:
     if args.out:
         print(f"top view -> {write_image(args.out, image)}")
     if args.grid:
-        _, m_per_px = camera_scale(lot, args.resolution)
-        grid = threshold(image, m_per_px=m_per_px, offset_m=lot.camera.offset_m)
+        grid = threshold(image, camera=lot.camera)
         if args.inflate:
             config = MissionConfig()
             grid = grid.inflate(config.planner.inflation_radius_m(config.robot))

@@ -5,9 +5,11 @@
   with the Manhattan metric (``td_manhattan_cm``, "TD ... measured using
   Manhattan distance"), and Eq. 10 taken literally (``f_d``).
 * Eq. 10, F_D = sum over k of D_k, with D_k the distance of the k-th position
-  from the start. The positions are taken one grid cell (the paper's
-  0.01075269 m) apart along the driven path, the steps of the A* path the
-  paper evaluates it on; F_D is in metres.
+  from the start. The positions are taken one grid cell apart along the
+  driven path, the steps of the A* path the paper evaluates it on; F_D is in
+  metres. The cell is the lot camera's pixel: the paper's Eq. 8 scale
+  (0.01075269 m) for the paper's lot, the lot's own ``camera.m_per_px`` for
+  any other (so a lot seen at another scale sums over its own grid's steps).
 * Eq. 11, F_t = sum over k of D_k / V_k, with V_k the robot's average speed
   from the start to the k-th position (distance driven over time taken); F_t
   is in seconds. The k = 0 term (0 / 0) is left out.
@@ -86,11 +88,15 @@ def heading_error_deg(theta_rad: float, target_rad: float) -> float:
 
 
 def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, braking_j: float,
-            contacts: int, line_crossings: int) -> Metrics:
-    """The metrics of one run from its trajectory and what the world counted."""
+            contacts: int, line_crossings: int, step_m: float = PAPER_M_PER_PX) -> Metrics:
+    """The metrics of one run from its trajectory and what the world counted.
+
+    ``step_m`` is Eq. 10-11's step, the grid cell of the lot's camera (the
+    mission passes ``lot.camera.m_per_px``; the default is the paper's Eq. 8 scale).
+    """
     xy = trajectory[["x_m", "y_m"]].to_numpy()
     t = trajectory["t_s"].to_numpy()
-    f_d, f_t = eq10_eq11(t, xy)
+    f_d, f_t = eq10_eq11(t, xy, step_m)
     last = trajectory.iloc[-1]
     return Metrics(
         td_cm=100 * path_length_m(xy),

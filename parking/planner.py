@@ -60,9 +60,7 @@ def cspace(lot: Lot, occupied=(), config: MissionConfig = MissionConfig()) -> Gr
     (resolution, scale and offset), so every lot, not only the paper's, maps
     pixels to metres by its own Eq. 8-9.
     """
-    camera = lot.camera
-    grid = threshold(render_topview(lot, occupied=list(occupied)), m_per_px=camera.m_per_px,
-                     offset_m=camera.offset_m)
+    grid = threshold(render_topview(lot, occupied=list(occupied)), camera=lot.camera)
     return grid.inflate(config.planner.inflation_radius_m(config.robot))
 
 

@@ -14,8 +14,10 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
 from .geometry import wrap_angle
 from .paths import SCENES
@@ -79,9 +81,25 @@ class Slot:
 
 @dataclass(frozen=True)
 class Camera:
+    """The lot's top-view camera: Eq. 8's scaling and offset for an image ``resolution_px`` a side.
+
+    The paper's camera is 512 px at 0.01075269 m/px with a 2.74 m offset
+    (``data/scenes/paper_lot.toml``); another lot states its own.
+    """
+
     resolution_px: int
     m_per_px: float
     offset_m: float
+
+    @property
+    def view_m(self) -> tuple[float, float, float, float]:
+        """(x_min, y_min, x_max, y_max) in metres of the floor the image covers, pixel edges included."""
+        from .gridmap import GridMap  # Eq. 8 lives there; gridmap does not import the scene
+
+        frame = GridMap(np.zeros((1, 1), np.uint8), self.m_per_px, self.offset_m)
+        edge = self.resolution_px - 0.5
+        (x0, y1), (x1, y0) = frame.to_world(np.array([[-0.5, -0.5], [edge, edge]]))
+        return float(x0), float(y0), float(x1), float(y1)
 
 
 @dataclass(frozen=True)
@@ -145,6 +163,14 @@ def load_lot(path_or_name: str | Path = "paper") -> Lot:
     return lot
 
 
+def lot_from_dict(raw: dict, source: Path | None = None) -> Lot:
+    """Validate and build a lot from a lot file's parsed contents (what ``tomllib`` returns).
+
+    The same checks as :func:`load_lot`; the generator (:mod:`parking.lotgen`) uses it.
+    """
+    return _build(raw, source)
+
+
 def _resolve(path_or_name: str | Path) -> Path:
     candidate = Path(path_or_name)
     if candidate.suffix == ".toml" or candidate.exists() or len(candidate.parts) > 1:
@@ -162,157 +188,261 @@ def _resolve(path_or_name: str | Path) -> Path:
 
 # Lengths beyond this (metres) are not a parking lot, and their products overflow the geometry checks.
 MAX_COORDINATE_M = 1e6
+# The largest camera image a lot may ask for (px a side): 8192^2 RGB pixels are 200 MB.
+MAX_RESOLUTION_PX = 8192
 
 
-def _as_float(value, where: str, key: str) -> float:
+# ---------------------------------------------------------------- the lot file's schema
+# Declared once, with pydantic: field types, ranges and allowed words. The JSON
+# Schema published as data/scenes/lot.schema.json is generated from these
+# classes (:func:`write_lot_schema`; a test keeps the file in step with them).
+# What a field-by-field schema cannot say (slots that overlap, walls the camera
+# does not see, a start pose on the island) is checked in :func:`_build`.
+
+
+def _finite(description: str, **bounds):
+    return Field(description=description, allow_inf_nan=False, **bounds)
+
+
+Metres = Annotated[float, _finite("metres", ge=-MAX_COORDINATE_M, le=MAX_COORDINATE_M)]
+PositiveMetres = Annotated[float, _finite("metres, > 0", gt=0, le=MAX_COORDINATE_M)]
+Side = Literal["east", "north", "west", "south"]
+
+
+def _ordered_rect(rect: list[float]) -> list[float]:
+    x0, y0, x1, y1 = rect
+    if not (x0 < x1 and y0 < y1):
+        raise ValueError(f"'rect_m' must be [x_min, y_min, x_max, y_max] with min < max, got {rect}")
+    return rect
+
+
+Rect = Annotated[list[Metres], Field(min_length=4, max_length=4,
+                                     description="[x_min, y_min, x_max, y_max] in metres, min < max"),
+                 AfterValidator(_ordered_rect)]
+
+
+class _Schema(BaseModel):
+    # strict: 1.0 is not a slot number, true is not a length; an integer is a length.
+    model_config = ConfigDict(strict=True, extra="forbid", frozen=True)
+
+
+class CameraFile(_Schema):
+    """[camera]: Eq. 8, scene = offset - scaling * image (per axis, after the flip)."""
+
+    resolution_px: int = Field(ge=8, le=MAX_RESOLUTION_PX, description="image size, px a side")
+    m_per_px: PositiveMetres = Field(description="Eq. 8's scaling factor, metres per pixel")
+    offset_m: Metres = Field(description="Eq. 8's offset, metres (the same on both axes)")
+
+
+class BoundaryFile(_Schema):
+    """[boundary]: the outer walls, a square whose outer faces are at +-half_size_m."""
+
+    half_size_m: PositiveMetres
+    wall_thickness_m: PositiveMetres
+
+
+class EntranceFile(_Schema):
+    """[entrance]: a gap in one outer wall, and the robot's start pose."""
+
+    wall: Side
+    centre_m: Metres = Field(description="along the wall: y for west/east walls, x for north/south")
+    width_m: PositiveMetres
+    start_pose: Annotated[list[Metres], Field(min_length=3, max_length=3,
+                                              description="[x_m, y_m, heading_rad]")]
+
+
+class LinesFile(_Schema):
+    """[lines]: painted slot demarcation, centred on every slot side except its opening."""
+
+    width_m: PositiveMetres
+
+
+class ParkedCarFile(_Schema):
+    """[parked_car]: what an occupied slot holds, centred, its long side along the slot's."""
+
+    length_m: PositiveMetres
+    width_m: PositiveMetres
+
+
+class ApproachFile(_Schema):
+    """[approach]: how far in front of a slot's mouth its approach point lies."""
+
+    distance_m: PositiveMetres
+
+
+class WallFile(_Schema):
+    """[[walls]]: an interior wall (an island's curb, say)."""
+
+    name: str | None = None
+    rect_m: Rect
+
+
+class SlotFile(_Schema):
+    """[[slots]]: one numbered parking slot."""
+
+    number: int = Field(description="1 to the number of slots, each once; low numbers are nearer the entrance")
+    kind: Literal["perpendicular", "parallel"]
+    rect_m: Rect
+    opening: Side = Field(description="the side the robot enters through (no line is painted there)")
+    travel: Side = Field(description="the direction the robot drives past the opening")
+
+
+class LotFile(_Schema):
+    """A parking lot file (data/scenes/*.toml). All lengths are metres in the scene frame
+    (x east, y north); headings are radians, counter-clockwise from east."""
+
+    model_config = ConfigDict(title="parking lot", json_schema_extra={
+        "$schema": "https://json-schema.org/draft/2020-12/schema"})
+
+    name: str
+    description: str = ""
+    camera: CameraFile
+    boundary: BoundaryFile
+    entrance: EntranceFile
+    lines: LinesFile
+    parked_car: ParkedCarFile
+    approach: ApproachFile
+    walls: list[WallFile] = []
+    slots: list[SlotFile]
+
+
+LOT_SCHEMA = SCENES / "lot.schema.json"
+
+
+def lot_json_schema() -> dict:
+    """The JSON Schema of a lot file, as published in ``data/scenes/lot.schema.json``.
+
+    An editor that reads TOML against a JSON Schema (Taplo, "Even Better TOML")
+    validates a lot file as it is typed when the file's first line is
+    ``#:schema ./lot.schema.json`` (or the schema is mapped to ``data/scenes/*.toml``).
+    """
+    return LotFile.model_json_schema()
+
+
+def write_lot_schema(path: str | Path = LOT_SCHEMA) -> Path:
+    """Write :func:`lot_json_schema` as JSON: ``python -c "import parking.scene as s; s.write_lot_schema()"``."""
+    import json
+
+    path = Path(path)
+    path.write_text(json.dumps(lot_json_schema(), indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    return path
+
+
+_TABLES = ("camera", "boundary", "entrance", "lines", "parked_car", "approach")
+_KINDS = {"float_type": "a number", "int_type": "an integer", "string_type": "a string",
+          "bool_type": "true or false", "list_type": "a list", "model_type": "a table", "dict_type": "a table",
+          "model_attributes_type": "a table"}
+
+
+def _element(loc: tuple, raw: dict) -> tuple[str, tuple]:
+    """Where in the file an error lies ('[camera]', 'slot 5', '[[walls]] #1', 'lot file') and the rest of its loc."""
+    if len(loc) >= 2 and loc[0] in _TABLES:
+        return f"[{loc[0]}]", loc[1:]
+    if len(loc) >= 2 and loc[0] in ("slots", "walls") and isinstance(loc[1], int):
+        entries = raw.get(loc[0])
+        entry = entries[loc[1]] if isinstance(entries, list) and loc[1] < len(entries) else None
+        if loc[0] == "slots" and isinstance(entry, dict) and type(entry.get("number")) is int and loc[2:3] != ("number",):
+            return f"slot {entry['number']}", loc[2:]
+        return f"[[{loc[0]}]] #{loc[1] + 1}", loc[2:]
+    return "lot file", loc
+
+
+def _message(error: dict, raw: dict) -> str:
+    """One pydantic error as one line that names the element and the key."""
+    where, rest = _element(tuple(error["loc"]), raw)
+    keys = [k for k in rest if isinstance(k, str)]
+    items = [k for k in rest if isinstance(k, int)]
+    key = repr(keys[0]) if keys else ""
+    what = f"{key} item {items[0] + 1}" if key and items else key
+    kind, value = error["type"], error.get("input")
+    shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
+    if kind == "missing":
+        return f"{where}: missing key {key}"
+    if kind == "extra_forbidden":
+        return f"{where}: unknown key(s) {key}"
+    if kind == "value_error":
+        return f"{where}: {error['ctx']['error']}"
+    if kind == "literal_error":
+        options = error["ctx"]["expected"].replace("'", "").replace(" or ", ", ")
+        return f"{where}: {what} must be one of {options}; got {shown}"
+    if kind in ("too_short", "too_long"):
+        n = error["ctx"].get("min_length", error["ctx"].get("max_length"))
+        return f"{where}: {what} must be a list of {n} numbers, got {shown}"
+    if kind in ("greater_than",) and error["ctx"].get("gt") == 0:
+        return f"{where}: {what} must be positive, got {shown}"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        bound = next(iter(error["ctx"].values()))
+        sign = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[kind]
+        if abs(bound) == MAX_COORDINATE_M:
+            return f"{where}: {what} must be at most {MAX_COORDINATE_M:g} in size, got {shown}"
+        return f"{where}: {what} must be {sign} {bound}, got {shown}"
+    if kind == "finite_number":
+        return f"{where}: {what} must be finite, got {shown}"
+    if kind in _KINDS:
+        if isinstance(value, int) and not isinstance(value, bool) and kind == "float_type":
+            return f"{where}: {what} is too large a number, got an integer of {len(str(value))} digits"
+        named = f"{where}: {what}" if what else where
+        sep = " " if not what else " "
+        return f"{named}{sep}must be {_KINDS[kind]}, got {shown}"
+    return f"{where}: {what or 'value'}: {error['msg']}"
+
+
+def parse_lot_file(raw) -> LotFile:
+    """Validate a lot file's contents (the parsed TOML) against the schema; LotError names the first problem."""
+    if not isinstance(raw, dict):
+        raise LotError(f"lot file must be a table, got {type(raw).__name__}")
     try:
-        return float(value)
-    except OverflowError:
-        raise LotError(f"{where}: {key!r} is too large a number, got an integer of {len(str(value))} digits") from None
+        return LotFile.model_validate(raw)
+    except ValidationError as exc:
+        raise LotError(_message(exc.errors(include_url=False)[0], raw)) from None
 
 
-class _Table:
-    """A TOML table read with checks: every key is asked for once, extras are errors."""
-
-    def __init__(self, raw, where: str):
-        if not isinstance(raw, dict):
-            raise LotError(f"{where} must be a table, got {type(raw).__name__}")
-        self.raw, self.where, self.used = raw, where, set()
-
-    def get(self, key, kind, default=None, required=True):
-        self.used.add(key)
-        if key not in self.raw:
-            if required:
-                raise LotError(f"{self.where}: missing key {key!r}")
-            return default
-        value = self.raw[key]
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = _as_float(value, self.where, key)
-        if kind is not None and (not isinstance(value, kind) or isinstance(value, bool) and kind is not bool):
-            raise LotError(f"{self.where}: {key!r} must be {kind.__name__}, got {value!r}")
-        if kind is float and not (math.isfinite(value) and abs(value) <= MAX_COORDINATE_M):
-            raise LotError(f"{self.where}: {key!r} must be finite and at most {MAX_COORDINATE_M:g} in size, "
-                           f"got {value!r}")
-        return value
-
-    def numbers(self, key, count):
-        value = self.get(key, list)
-        if len(value) != count or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            raise LotError(f"{self.where}: {key!r} must be a list of {count} numbers, got {value!r}")
-        floats = [_as_float(v, self.where, key) for v in value]
-        if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE_M for v in floats):
-            raise LotError(f"{self.where}: {key!r} must be finite numbers at most {MAX_COORDINATE_M:g} in size, "
-                           f"got {value!r}")
-        return floats
-
-    def positive(self, key):
-        value = self.get(key, float)
-        if value <= 0:
-            raise LotError(f"{self.where}: {key!r} must be positive, got {value!r}")
-        return value
-
-    def choice(self, key, options):
-        value = self.get(key, str)
-        if value not in options:
-            raise LotError(f"{self.where}: {key!r} must be one of {', '.join(options)}; got {value!r}")
-        return value
-
-    def table(self, key):
-        return _Table(self.get(key, dict), f"[{key}]")
-
-    def done(self):
-        extra = sorted(set(self.raw) - self.used)
-        if extra:
-            raise LotError(f"{self.where}: unknown key(s) {', '.join(map(repr, extra))}")
-
-
-def _build(raw: dict, path: Path) -> Lot:
-    top = _Table(raw, "lot file")
-    name = top.get("name", str)
-    description = top.get("description", str, default="", required=False)
-
-    cam = top.table("camera")
-    resolution_px = cam.get("resolution_px", int)
-    if resolution_px < 8:
-        raise LotError(f"[camera]: 'resolution_px' must be at least 8, got {resolution_px}")
-    camera = Camera(resolution_px, cam.positive("m_per_px"), cam.get("offset_m", float))
-    cam.done()
-
-    bnd = top.table("boundary")
-    half_m, wall_m = bnd.positive("half_size_m"), bnd.positive("wall_thickness_m")
-    bnd.done()
+def _build(raw: dict, path: Path | None) -> Lot:
+    f = parse_lot_file(raw)
+    camera = Camera(f.camera.resolution_px, f.camera.m_per_px, f.camera.offset_m)
+    half_m, wall_m = f.boundary.half_size_m, f.boundary.wall_thickness_m
     if wall_m >= half_m:
         raise LotError("[boundary]: 'wall_thickness_m' must be less than 'half_size_m'")
     inner_m = half_m - wall_m
     interior = (-inner_m, -inner_m, inner_m, inner_m)
 
-    ent = top.table("entrance")
-    ent_wall = ent.choice("wall", tuple(SIDES))
-    ent_centre_m, ent_width_m = ent.get("centre_m", float), ent.positive("width_m")
-    start = Pose(*ent.numbers("start_pose", 3))
-    ent.done()
-    if abs(ent_centre_m) + ent_width_m / 2 > inner_m:
+    ent = f.entrance
+    start = Pose(*ent.start_pose)
+    if abs(ent.centre_m) + ent.width_m / 2 > inner_m:
         raise LotError("[entrance]: the gap does not fit in its wall")
-    walls, gap = _outer_walls(half_m, wall_m, ent_wall, ent_centre_m, ent_width_m)
-
-    lines_t = top.table("lines")
-    line_width_m = lines_t.positive("width_m")
-    lines_t.done()
-    car = top.table("parked_car")
-    car_length_m, car_width_m = car.positive("length_m"), car.positive("width_m")
-    car.done()
-    appr = top.table("approach")
-    approach_m = appr.positive("distance_m")
-    appr.done()
-
-    for i, w in enumerate(top.get("walls", list, default=[], required=False)):
-        wt = _Table(w, f"[[walls]] #{i + 1}")
-        wt.get("name", str, required=False)
-        walls.append(_checked_rect(wt, "rect_m"))
-        wt.done()
-
-    raw_slots = top.get("slots", list)
-    slots = [_slot(_Table(s, f"[[slots]] #{i + 1}"), approach_m) for i, s in enumerate(raw_slots)]
-    top.done()
+    walls, gap = _outer_walls(half_m, wall_m, ent.wall, ent.centre_m, ent.width_m)
+    n_outer = len(walls)
+    walls += [_rect(*w.rect_m) for w in f.walls]
+    slots = [_slot(s, f.approach.distance_m) for s in f.slots]
 
     _check_numbers(slots)
     slots.sort(key=lambda s: s.number)
+    view = camera.view_m
+    _check_in_view(walls, n_outer, f.walls, slots, view)
     _check_slots_inside(slots, interior, walls)
     _check_no_overlap(slots)
-    if not (_inside(interior, start.x_m, start.y_m) or _point_in_rect(gap, start.x_m, start.y_m)):
-        raise LotError(f"[entrance]: start_pose ({start.x_m}, {start.y_m}) is not inside the lot")
+    _check_cars_fit(slots, f.parked_car.length_m, f.parked_car.width_m)
+    _check_start(start, interior, gap, walls, n_outer, f.walls, slots, view)
 
     # Neighbouring slots share a side: paint it once.
     lines, seen = [], set()
-    for poly in (p for s in slots for p in _slot_lines(s, line_width_m)):
+    for poly in (p for s in slots for p in _slot_lines(s, f.lines.width_m)):
         key = tuple(np.round(poly, 9).ravel())
         if key not in seen:
             seen.add(key)
             lines.append(poly)
     lines = tuple(lines)
     return Lot(
-        name=name, description=description, camera=camera, interior_m=interior,
+        name=f.name, description=f.description, camera=camera, interior_m=interior,
         walls=tuple(walls), lines=lines, slots=tuple(slots), entrance_polygon_m=gap,
-        start_pose=start, parked_car_length_m=car_length_m, parked_car_width_m=car_width_m,
-        line_width_m=line_width_m, source=path,
+        start_pose=start, parked_car_length_m=f.parked_car.length_m, parked_car_width_m=f.parked_car.width_m,
+        line_width_m=f.lines.width_m, source=path,
     )
 
 
-def _checked_rect(t: _Table, key: str) -> np.ndarray:
-    x0, y0, x1, y1 = t.numbers(key, 4)
-    if not (x0 < x1 and y0 < y1):
-        raise LotError(f"{t.where}: {key!r} must be [x_min, y_min, x_max, y_max] with min < max, got {[x0, y0, x1, y1]}")
-    return _rect(x0, y0, x1, y1)
-
-
-def _slot(t: _Table, approach_m: float) -> Slot:
-    number = t.get("number", int)
-    t.where = f"slot {number}"
-    kind = t.choice("kind", SLOT_KINDS)
-    polygon = _checked_rect(t, "rect_m")
-    opening = t.choice("opening", tuple(SIDES))
-    travel = t.choice("travel", tuple(SIDES))
-    t.done()
+def _slot(s: SlotFile, approach_m: float) -> Slot:
+    number, kind, opening, travel = s.number, s.kind, s.opening, s.travel
+    polygon = _rect(*s.rect_m)
     n = np.array(SIDES[opening])
     d = np.array(SIDES[travel])
     if abs(float(n @ d)) > 1e-9:
@@ -420,6 +550,65 @@ def _check_no_overlap(slots) -> None:
             area = overlap_area(a.polygon_m, b.polygon_m)
             if area > _AREA_TOLERANCE_M2:
                 raise LotError(f"slots {a.number} and {b.number} overlap (by {area:.4g} m^2)")
+
+
+def _rect_of(poly) -> tuple[float, float, float, float]:
+    (x0, y0), (x1, y1) = poly.min(axis=0), poly.max(axis=0)
+    return float(x0), float(y0), float(x1), float(y1)
+
+
+def _view_text(view) -> str:
+    return f"x in [{view[0]:.4g}, {view[2]:.4g}], y in [{view[1]:.4g}, {view[3]:.4g}] m"
+
+
+def _wall_name(i: int, n_outer: int, wall_files) -> str:
+    if i < n_outer:
+        return "an outer wall ([boundary])"
+    w = wall_files[i - n_outer]
+    return f"[[walls]] #{i - n_outer + 1}" + (f" ({w.name!r})" if w.name else "")
+
+
+def _check_in_view(walls, n_outer, wall_files, slots, view) -> None:
+    """Every wall and every slot inside the camera's image: what it does not see, the planner cannot avoid."""
+    for i, w in enumerate(walls):
+        x0, y0, x1, y1 = _rect_of(w)
+        if not (_inside(view, x0, y0) and _inside(view, x1, y1)):
+            what = _wall_name(i, n_outer, wall_files)
+            raise LotError(f"{what} reaches outside the camera's view ({_view_text(view)}): its rect "
+                           f"[{x0:g}, {y0:g}, {x1:g}, {y1:g}] would be invisible to the planner; "
+                           f"widen [camera] or move the wall")
+    for s in slots:
+        for x, y in s.polygon_m:
+            if not _inside(view, x, y):
+                raise LotError(f"slot {s.number} is partly outside the camera's view ({_view_text(view)}): "
+                               f"its corner ({x:g}, {y:g}) is not in the image")
+
+
+def _check_cars_fit(slots, length_m: float, width_m: float) -> None:
+    """A parked car, long side along the slot's long side, fits inside every slot."""
+    for s in slots:
+        x0, y0, x1, y1 = _rect_of(s.polygon_m)
+        short, long_ = sorted((x1 - x0, y1 - y0))
+        if length_m > long_ + 1e-12 or width_m > short + 1e-12:
+            raise LotError(f"slot {s.number} ({long_:g} m x {short:g} m) is too small for the [parked_car] "
+                           f"({length_m:g} m x {width_m:g} m): a parked car would stick out of it")
+
+
+def _check_start(start: Pose, interior, gap, walls, n_outer, wall_files, slots, view) -> None:
+    """The start pose: inside the lot (or its entrance), in the camera's view, on open floor."""
+    x, y = start.x_m, start.y_m
+    if not (_inside(interior, x, y) or _point_in_rect(gap, x, y)):
+        raise LotError(f"[entrance]: start_pose ({x}, {y}) is not inside the lot")
+    if not _inside(view, x, y):
+        raise LotError(f"[entrance]: start_pose ({x}, {y}) is outside the camera's view ({_view_text(view)})")
+    for i, w in enumerate(walls):
+        x0, y0, x1, y1 = _rect_of(w)
+        if x0 < x < x1 and y0 < y < y1:
+            raise LotError(f"[entrance]: start_pose ({x}, {y}) lies inside {_wall_name(i, n_outer, wall_files)}")
+    for s in slots:
+        x0, y0, x1, y1 = _rect_of(s.polygon_m)
+        if x0 < x < x1 and y0 < y < y1:
+            raise LotError(f"[entrance]: start_pose ({x}, {y}) lies in slot {s.number}, where a car may be parked")
 
 
 # ---------------------------------------------------------------- geometry

@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 
 from .gridmap import PAPER_M_PER_PX, PAPER_OFFSET_M, PAPER_RESOLUTION_PX, GridMap
-from .scene import Lot
+from .scene import Camera, Lot
 
 COLOURS_RGB = MappingProxyType({
     "floor": (205, 205, 205),  # light grey concrete: no saturation
@@ -148,17 +148,31 @@ def _check_ranges(hsv_ranges) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
 
 
 def threshold(image, hsv_ranges=DEFAULT_HSV_RANGES, m_per_px: float | None = None,
-              offset_m: float = PAPER_OFFSET_M) -> GridMap:
+              offset_m: float | None = None, camera: Camera | None = None) -> GridMap:
     """Colour-threshold a top-view image into an occupancy grid (obstacle 1, floor 0).
 
     ``image`` is an RGB uint8 array or a path to an image file. A pixel is an
     obstacle when its HSV colour falls in any range of any class of
-    ``hsv_ranges``; the per-class masks are kept in ``GridMap.layers``. The
-    scale defaults to the paper's camera: 0.01075269 m/px at 512 px, finer in
-    proportion for larger images.
+    ``hsv_ranges``; the per-class masks are kept in ``GridMap.layers``.
+
+    The grid's Eq. 8-9 come from ``camera`` (a lot's :class:`~parking.scene.Camera`,
+    ``lot.camera``): its offset, and its scale at the image's width (a finer
+    image has proportionally smaller pixels). ``m_per_px`` and ``offset_m``
+    give them directly instead. With neither, the image is taken to be the
+    paper's camera (Eq. 8: 0.01075269 m/px at 512 px, 2.74 m offset), which is
+    right only for the paper's lot: pass the lot's camera for any other.
     """
     rgb = read_image(image) if isinstance(image, (str, Path)) else _check_image(image)
     ranges = _check_ranges(hsv_ranges)
+    if camera is not None:
+        if not isinstance(camera, Camera):
+            raise ValueError(f"camera must be a parking.scene.Camera (a lot's .camera); got {camera!r}")
+        if m_per_px is not None or offset_m is not None:
+            raise ValueError("give camera, or m_per_px and offset_m, not both")
+        m_per_px = camera.m_per_px * camera.resolution_px / rgb.shape[1]
+        offset_m = camera.offset_m
+    if offset_m is None:
+        offset_m = PAPER_OFFSET_M
     checked = (("offset_m", offset_m),) if m_per_px is None else (("m_per_px", m_per_px), ("offset_m", offset_m))
     for name, value in checked:
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):

@@ -160,7 +160,7 @@ def test_overlapping_slots(tmp_path):
 
 
 def test_slot_outside_the_walls(tmp_path):
-    text = _replace_slot(PAPER_TOML, 4, "rect_m", "[0.60, 1.87, 1.25, 2.80]")
+    text = _replace_slot(PAPER_TOML, 4, "rect_m", "[0.60, 1.87, 1.25, 2.70]")  # into the wall, still in view
     with pytest.raises(LotError, match="slot 4 is outside the walls"):
         parking.load_lot(_write(tmp_path, text))
 
@@ -186,7 +186,7 @@ def test_repeated_slot_number(tmp_path):
 @pytest.mark.parametrize("old, new, message", [
     ('kind = "parallel"', 'kind = "diagonal"', "'kind' must be one of perpendicular, parallel"),
     ("m_per_px = 0.01075269", "m_per_px = -1.0", "'m_per_px' must be positive"),
-    ("m_per_px = 0.01075269", 'm_per_px = "small"', "'m_per_px' must be float"),
+    ("m_per_px = 0.01075269", 'm_per_px = "small"', "'m_per_px' must be a number"),
     ("width_m = 0.03", "width_m = 0.03\ncolour = 'yellow'", "unknown key"),
     ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-2.45, 1.235]", "'start_pose' must be a list of 3 numbers"),
     ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-3.5, 1.235, 0.0]", "start_pose .* is not inside the lot"),
@@ -210,3 +210,64 @@ def test_error_names_the_file(tmp_path):
     p = _write(tmp_path, PAPER_TOML.replace("half_size_m = 2.70", "half_size_m = 0.05"))
     with pytest.raises(LotError, match=re.escape(str(p))):
         parking.load_lot(p)
+
+
+# ---------------------------------------------------------------- stricter loading (issue 11, part 2)
+
+
+@pytest.mark.parametrize("old, new, message", [
+    # A wall beyond the image: the planner would never see it.
+    ("rect_m = [-2.62, -0.05, 1.35, 0.05]", "rect_m = [-2.62, -0.05, 2.90, 0.05]",
+     r"\[\[walls\]\] #1 \('island curb'\) reaches outside the camera's view"),
+    ("half_size_m = 2.70", "half_size_m = 2.80", r"an outer wall \(\[boundary\]\) reaches outside the camera's view"),
+    ("resolution_px = 512", "resolution_px = 500", r"outer wall .* reaches outside the camera's view"),
+    ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-2.0, 0.0, 0.0]",
+     r"\[entrance\]: start_pose \(-2.0, 0.0\) lies inside \[\[walls\]\] #1 \('island curb'\)"),
+    ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-1.0, 2.2, 0.0]", r"start_pose .* lies in slot 1"),
+    ("length_m = 0.455", "length_m = 0.80", r"slot 1 \(0.75 m x 0.65 m\) is too small for the \[parked_car\]"),
+    ("width_m = 0.381", "width_m = 0.60", r"slot 5 \(0.9 m x 0.55 m\) is too small for the \[parked_car\]"),
+    ("resolution_px = 512", "resolution_px = 512.0", r"\[camera\]: 'resolution_px' must be an integer, got 512.0"),
+    ("resolution_px = 512", "resolution_px = 4", r"\[camera\]: 'resolution_px' must be >= 8"),
+    ('kind = "parallel"', "kind = 3", r"slot 5: 'kind' must be one of perpendicular, parallel; got 3"),
+    ("number = 3\n", "number = true\n", r"\[\[slots\]\] #3: 'number' must be an integer, got True"),
+    ("rect_m = [-0.05, 1.87, 0.60, 2.62]", "rect_m = [-0.05, 1.87, 0.60, inf]", r"slot 3: 'rect_m' item 4 must be finite"),
+    ("rect_m = [-0.05, 1.87, 0.60, 2.62]", "rect_m = [0.60, 1.87, -0.05, 2.62]", r"slot 3: 'rect_m' must be .* min < max"),
+])
+def test_bad_lots_are_refused_naming_the_element_and_why(tmp_path, old, new, message):
+    assert old in PAPER_TOML
+    with pytest.raises(LotError, match=message) as info:
+        parking.load_lot(_write(tmp_path, PAPER_TOML.replace(old, new, 1)))
+    assert "\n" not in str(info.value)
+
+
+def test_a_slot_partly_outside_the_view_is_refused(tmp_path):
+    # The camera sees y up to 2.745 m: slot 4 reaching to 2.80 m would be cut off by the image's edge.
+    text = _replace_slot(PAPER_TOML, 4, "rect_m", "[0.60, 1.87, 1.25, 2.80]")
+    with pytest.raises(LotError, match=r"slot 4 is partly outside the camera's view .*\(1.25, 2.8\)"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_the_camera_view_is_eq8_at_the_pixel_edges():
+    cam = parking.load_lot().camera
+    x0, y0, x1, y1 = cam.view_m
+    m, off, n = 0.01075269, 2.74, 512
+    assert (x0, x1) == pytest.approx((-0.5 * m - off, (n - 0.5) * m - off))
+    assert (y0, y1) == pytest.approx((off - (n - 0.5) * m, off + 0.5 * m))
+
+
+def test_the_published_schema_is_the_loaders_and_the_paper_lot_validates():
+    import json
+    import tomllib
+
+    import jsonschema
+
+    from parking.scene import LOT_SCHEMA, lot_json_schema
+
+    published = json.loads(LOT_SCHEMA.read_text(encoding="utf-8"))
+    assert published == lot_json_schema(), "regenerate: python -c 'import parking.scene as s; s.write_lot_schema()'"
+    jsonschema.Draft202012Validator.check_schema(published)
+    jsonschema.validate(tomllib.loads(PAPER_TOML), published)
+    bad = tomllib.loads(PAPER_TOML)
+    bad["camera"]["resolution_px"] = 4
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(bad, published)
