@@ -40,3 +40,7 @@ __all__ = [
     "smoothing_weight_limit", "table1_pairs", "threshold", "wrap_angle", "write_image",
 ]
 __version__ = "0.1.0"
+
+from .lotgen import generate_lot  # noqa: E402  (the lot generator, issue 11)
+
+__all__ += ["generate_lot"]

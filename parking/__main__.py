@@ -10,6 +10,11 @@
         configuration space, and report the path's length, the nodes expanded
         and the time.
 
+    python -m parking generate-lot --seed 3 --out lot.toml [--size 7] [--slots 18] [--islands 1]
+                                   [--resolution 664] [--entrance west]
+        generate a lot of the paper's kind (parking.lotgen), check it as any
+        lot is checked, and write it as a lot file.
+
     python -m parking park --slot 6 --way parallel [--occupied 5,7] [--json]
     python -m parking scenario --free 1,5,10 [--way backward] [--json]
         park once, or let the mission choose the slot, in the physics world.
@@ -86,6 +91,25 @@ def _plan(args) -> int:
         points = route.smoothed_m if args.smooth else route.path_m
         np.savetxt(args.csv, points, delimiter=",", header="x_m,y_m", comments="", fmt="%.6f")
         print(f"path -> {args.csv}")
+    return 0
+
+
+def _generate_lot(args) -> int:
+    from .lotgen import describe, generate_lot_dict, lot_from_dict, write_lot
+
+    _check_seed(args.seed)
+    params = {k: v for k, v in (("size_m", args.size), ("slots", args.slots), ("islands", args.islands),
+                                ("entrance", args.entrance)) if v is not None}
+    if args.resolution is not None:
+        params.update(resolution_px=args.resolution, m_per_px=None)
+    raw = generate_lot_dict(args.seed, **params)
+    lot = lot_from_dict(raw)  # every check a lot file gets, before anything is written
+    info = describe(lot)
+    path = write_lot(raw, args.out)
+    load_lot(path)  # and the file as written loads
+    print(f"{lot.name}: {info['size_m']:g} m across, {info['slots']} slots ({info['perpendicular']} perpendicular, "
+          f"{info['parallel']} parallel), {info['islands']} island(s), camera {info['resolution_px']} px at "
+          f"{info['m_per_px']:.8g} m/px -> {path}")
     return 0
 
 
@@ -199,6 +223,15 @@ def main(argv=None) -> int:
     q.add_argument("--smooth", action="store_true", help="smooth the path (Eq. 6-7), keeping it off obstacles")
     q.add_argument("--csv", help="write the path's (x, y) metres here")
     q.set_defaults(run=_plan)
+    g = sub.add_parser("generate-lot", help="generate a lot of the paper's kind and write it as a lot file")
+    g.add_argument("--seed", type=int, required=True, help="the generator's seed: one seed, one lot")
+    g.add_argument("--out", required=True, help="the lot file to write (.toml)")
+    g.add_argument("--size", type=float, help="outer size in m (default: drawn, about 4 to 12)")
+    g.add_argument("--slots", type=int, help="number of slots (default: drawn, 6 to 40)")
+    g.add_argument("--islands", type=int, choices=(0, 1, 2, 3), help="number of islands (default: drawn)")
+    g.add_argument("--entrance", choices=("east", "north", "west", "south"), help="entrance wall (default: drawn)")
+    g.add_argument("--resolution", type=int, help="camera image size in px (default: Eq. 8's 0.01075269 m/px)")
+    g.set_defaults(run=_generate_lot)
     k = sub.add_parser("park", help="park once in the physics world and print the metrics")
     k.add_argument("--lot", default="paper", help="lot name in data/scenes or path to a .toml file")
     k.add_argument("--slot", type=int, required=True, help="slot number")

@@ -411,11 +411,11 @@ def write_lot(raw: dict, path, schema: str | None = None) -> Path:
     path = Path(path)
     if path.suffix != ".toml":
         raise ValueError(f"a lot file's name must end in .toml; got {path}")
-    if schema is None:
-        try:
-            schema = str(Path(_relative(SCENES / "lot.schema.json", path.parent)))
-        except ValueError:
-            schema = str(SCENES / "lot.schema.json")
+    if schema is None:  # relative inside the project, absolute elsewhere
+        from .paths import ROOT
+
+        inside = path.resolve().parent.is_relative_to(ROOT.resolve())
+        schema = _relative(SCENES / "lot.schema.json", path.parent) if inside else str(SCENES / "lot.schema.json")
     return write_text(lot_toml(raw, schema), path)
 
 
