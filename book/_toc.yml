@@ -9,6 +9,7 @@ parts:
       - file: table1
       - file: figures
       - file: beyond
+      - file: other_lots
       - file: robustness
       - file: performance
       - file: notes

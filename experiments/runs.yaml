@@ -29,3 +29,7 @@ runs:
   - notebook: 08_sweeps.ipynb
     name: 08_sweeps_ways
     parameters: {sweep: ways}
+  # Other lots (issue 11): 100 generated lots, one (slot, way) pair each per clearance, about a
+  # minute; the book's full count is -p full True (every slot of every lot in every way).
+  - notebook: 10_other_lots.ipynb
+    parameters: {n_lots: 100, pairs_per_lot: 1}

@@ -89,3 +89,12 @@ def test_records_cover_the_lots_asked_for():
     table = g.bins(g.frame(records))
     assert set(table.columns) >= {"failure_mode", "size_bin", "density_bin", "td_per_path_m"}
     assert np.all(table["n_slots"] >= 6)
+
+
+def test_stopped_near_names_the_nearest_wall():
+    lot = parking.load_lot()  # the island curb is lot.walls[5]: y in [-0.05, 0.05] from x = -2.62 to 1.35
+    assert g.stopped_near(lot, "emergency stop in segment 0 (path): sonar: obstacle 0.13 m ahead at (0.50, 0.30) m, "
+                               "t = 3.00 s") == "island"
+    assert g.stopped_near(lot, "emergency stop in segment 0 (path): sonar: obstacle 0.13 m ahead at (2.40, 2.40) m, "
+                               "t = 3.00 s") == "outer"
+    assert g.stopped_near(lot, "heading error 6.0 deg") == ""

@@ -116,10 +116,35 @@ def failure_mode(row) -> str:
     return "not in the slot"
 
 
+def stopped_near(lot, failure: str) -> str:
+    """For a sonar stop, the kind of wall nearest the robot where it stopped: "island" or "outer" ("" otherwise)."""
+    import re
+
+    m = re.search(r"sonar: .* at \((-?[\d.]+), (-?[\d.]+)\) m", failure or "")
+    if not m:
+        return ""
+    x, y = float(m.group(1)), float(m.group(2))
+    gaps = []
+    for w in lot.walls:
+        (x0, y0), (x1, y1) = w.min(axis=0), w.max(axis=0)
+        gaps.append(np.hypot(max(x0 - x, 0.0, x - x1), max(y0 - y, 0.0, y - y1)))
+    return "island" if int(np.argmin(gaps)) >= 5 else "outer"  # the outer walls are lot.walls[:5]
+
+
 def frame(records) -> pd.DataFrame:
-    """The records as a table, with a ``failure_mode`` column."""
+    """The records as a table, with ``failure_mode`` and, for sonar stops, ``stopped_near`` columns."""
     out = to_frame(records)
     out["failure_mode"] = [failure_mode(r) for r in out.to_dict("records")]
+    lots = {}
+    near = []
+    for row in out.to_dict("records"):
+        if "sonar" in row["failure_mode"]:
+            seed = int(row["lot_seed"])
+            lot = lots.setdefault(seed, generate_lot(seed))
+            near.append(stopped_near(lot, row["failure"]))
+        else:
+            near.append("")
+    out["stopped_near"] = near
     return out
 
 
