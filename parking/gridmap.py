@@ -56,6 +56,11 @@ class GridMap:
 
     ``layers`` optionally keeps the per-class masks (``"wall"``, ``"line"``,
     ``"car"``) that thresholding found; ``occupancy`` is their union.
+
+    ``m_per_px`` and ``offset_m`` are Eq. 8's scaling and offset. They default
+    to the paper's camera, which is right only for the paper's lot: a lot's
+    grid takes them from the lot's own ``[camera]``
+    (``threshold(image, camera=lot.camera)``, or :func:`parking.planner.cspace`).
     """
 
     occupancy: np.ndarray
