@@ -68,8 +68,9 @@ def _entrance_wall(lot):
 
 
 def test_every_generated_lot_validates_against_the_published_schema():
-    for seed in SEEDS:
-        jsonschema.validate(lotgen.generate_lot_dict(seed), SCHEMA)
+    validator = jsonschema.Draft202012Validator(SCHEMA)
+    for seed in range(100):  # the lots of the generalisation study
+        validator.validate(lotgen.generate_lot_dict(seed))
 
 
 def test_the_paper_lot_is_a_member_of_the_family():
