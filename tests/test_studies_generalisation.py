@@ -86,6 +86,7 @@ def test_bad_arguments():
 def test_records_cover_the_lots_asked_for():
     records = g.generalisation_records([2, 5], pairs_per_lot=1)
     assert [r.labels["lot_seed"] for r in records] == [2, 5]
+    assert all((r.run is None) == r.success for r in records)  # runs are kept to be drawn when they failed
     table = g.bins(g.frame(records))
     assert set(table.columns) >= {"failure_mode", "size_bin", "density_bin", "td_per_path_m"}
     assert np.all(table["n_slots"] >= 6)

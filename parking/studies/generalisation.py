@@ -82,8 +82,12 @@ def park_record(lot, seed: int, slot: int, way: str, occupied: str = "others",
 
 
 def generalisation_records(seeds, pairs_per_lot: int | None = None, occupied: str = "others",
-                           config: MissionConfig = MissionConfig()) -> list[RunRecord]:
-    """Park on every lot of ``seeds``: every (slot, way) pair, or ``pairs_per_lot`` of them drawn per lot."""
+                           config: MissionConfig = MissionConfig(), keep_runs: bool = False) -> list[RunRecord]:
+    """Park on every lot of ``seeds``: every (slot, way) pair, or ``pairs_per_lot`` of them drawn per lot.
+
+    A record keeps its run (trajectory and all, for drawing) only when the run
+    failed, unless ``keep_runs``: the full study has thousands of runs.
+    """
     if occupied not in OCCUPANCY:
         raise ValueError(f"occupied must be one of {', '.join(OCCUPANCY)}; got {occupied!r}")
     if pairs_per_lot is not None and (isinstance(pairs_per_lot, bool) or int(pairs_per_lot) < 1):
@@ -92,7 +96,10 @@ def generalisation_records(seeds, pairs_per_lot: int | None = None, occupied: st
     for seed in seeds:
         lot = generate_lot(int(seed))
         for slot, way in sample_pairs(lot, pairs_per_lot, seed):
-            records.append(park_record(lot, seed, slot, way, occupied, config))
+            record = park_record(lot, seed, slot, way, occupied, config)
+            if record.success and not keep_runs:
+                record.run = None
+            records.append(record)
     return records
 
 
