@@ -11,6 +11,7 @@ parts:
       - file: beyond
       - file: other_lots
       - file: robustness
+      - file: carlike
       - file: performance
       - file: notes
   - caption: The executed notebooks

@@ -21,10 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .astar import Plan, path_length
 from .astar import plan as plan_cells
 from .config import ManoeuvreConfig, MissionConfig, PlannerConfig
 from .gridmap import GridMap
+from .gridsearch import Plan, path_length
 from .manoeuvres import plan_manoeuvre
 from .scene import Lot, Pose, Slot
 from .smoothing import SmoothResult, smooth_report

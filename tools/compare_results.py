@@ -1,14 +1,15 @@
 """Compare two results directories CSV by CSV: identical apart from wall-clock columns?
 
-    python tools/compare_results.py BEFORE_DIR AFTER_DIR [--rename old=new ...] [--rtol 0]
+    python tools/compare_results.py BEFORE_DIR AFTER_DIR [--rename old=new ...] [--rtol 0] [--atol 0]
 
 Every CSV under BEFORE_DIR (recursively) is read and compared with the file of
 the same relative path under AFTER_DIR: the same columns in the same order
 (after the explicit ``--rename`` mappings), the same rows, and the same values
 in every column except the wall-clock ones (``pgt_ms``, ``real_time_factor``,
-``wall_time_s``, and any column whose name ends in ``_ms``, ``_us`` or
-``_s_wall``). Text and integer columns must match exactly; float columns
-within ``--rtol`` (default 0: exactly). It prints one line per file and the
+``wall_time_s``, any column whose name ends in ``_ms``, ``_us``, ``_s_wall`` or
+``_ratio``, and the book tables' columns that name a clock in words: PGT,
+real-time factor, wall time, (ms), steps per second, CPU). Text and integer columns must match exactly; float columns
+within ``--rtol`` and ``--atol`` (default 0: exactly). It prints one line per file and the
 largest float difference, and exits 1 if any file differs.
 """
 
@@ -24,11 +25,17 @@ import pandas as pd
 WALL_CLOCK = {"pgt_ms", "real_time_factor", "wall_time_s"}
 
 
+# The book's tables name the same clocks in words.
+WALL_CLOCK_WORDS = ("pgt", "real-time factor", "wall time", "(ms)", "(µs)", "steps per second", "cpu")
+
+
 def _wall_clock(column: str) -> bool:
-    return column in WALL_CLOCK or column.endswith(("_ms", "_us", "_s_wall"))
+    lower = column.lower()
+    return (column in WALL_CLOCK or column.endswith(("_ms", "_us", "_s_wall", "_ratio"))
+            or any(word in lower for word in WALL_CLOCK_WORDS))
 
 
-def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool, str]:
+def compare(before: Path, after: Path, renames: dict, rtol: float, atol: float = 0.0) -> tuple[bool, str]:
     a = pd.read_csv(before).rename(columns=renames)
     if not after.is_file():
         return False, "missing after"
@@ -37,7 +44,7 @@ def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool
         return False, f"columns differ: {sorted(set(a.columns) ^ set(b.columns))} or order"
     if len(a) != len(b):
         return False, f"rows differ: {len(a)} vs {len(b)}"
-    worst = 0.0
+    worst, problems = 0.0, []
     for column in a.columns:
         if _wall_clock(column):
             continue
@@ -45,16 +52,21 @@ def compare(before: Path, after: Path, renames: dict, rtol: float) -> tuple[bool
         if x.dtype.kind == "f" or y.dtype.kind == "f":
             x, y = x.to_numpy(float), y.to_numpy(float)
             same_nan = np.isnan(x) == np.isnan(y)
-            ok = same_nan & (np.isnan(x) | np.isclose(x, y, rtol=rtol, atol=0))
-            if not ok.all():
-                return False, f"column {column!r} differs in {int((~ok).sum())} row(s)"
-            finite = ~np.isnan(x)
+            ok = same_nan & (np.isnan(x) | np.isclose(x, y, rtol=rtol, atol=atol))
+            finite = ~np.isnan(x) & ~np.isnan(y)
+            rel = 0.0
             if finite.any():
                 scale = np.maximum(np.abs(x[finite]), 1e-300)
-                worst = max(worst, float(np.max(np.abs(x[finite] - y[finite]) / scale)))
+                rel = float(np.max(np.abs(x[finite] - y[finite]) / scale))
+            if not ok.all():
+                problems.append(f"{column!r} in {int((~ok).sum())} row(s), largest relative difference {rel:.1e}")
+            else:
+                worst = max(worst, rel)
         elif not x.astype(str).equals(y.astype(str)):
-            return False, f"column {column!r} differs"
-    return True, "identical" if worst == 0 else f"equal within rtol (largest relative difference {worst:.1e})"
+            problems.append(f"{column!r} (text) in {int((x.astype(str) != y.astype(str)).sum())} row(s)")
+    if problems:
+        return False, "differs: " + "; ".join(problems)
+    return True, "identical" if worst == 0 else f"equal within tolerance (largest relative difference {worst:.1e})"
 
 
 def main(argv=None) -> int:
@@ -63,12 +75,13 @@ def main(argv=None) -> int:
     parser.add_argument("after", type=Path)
     parser.add_argument("--rename", action="append", default=[], help="old=new column name mapping")
     parser.add_argument("--rtol", type=float, default=0.0)
+    parser.add_argument("--atol", type=float, default=0.0)
     args = parser.parse_args(argv)
     renames = dict(item.split("=", 1) for item in args.rename)
     bad = 0
     for before in sorted(args.before.rglob("*.csv")):
         rel = before.relative_to(args.before)
-        ok, why = compare(before, args.after / rel, renames, args.rtol)
+        ok, why = compare(before, args.after / rel, renames, args.rtol, args.atol)
         bad += not ok
         print(f"{'ok  ' if ok else 'DIFF'} {rel}: {why}")
     return 1 if bad else 0

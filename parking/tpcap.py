@@ -1,0 +1,227 @@
+"""TPCAP parking cases: reader, the cases' vehicle, and a Hybrid A* solver.
+
+The Trajectory Planning Competition for Automated Parking (TPCAP, IEEE ITSC
+2022) publishes its cases as one line of comma-separated numbers (see
+``data/benchmarks/tpcap/README.md``): the start pose (x0, y0, theta0) and goal
+pose (xf, yf, thetaf) of the rear-axle centre, the number n of obstacles, n
+vertex counts, then every obstacle's vertices as x, y pairs. The map is the
+rectangle 8 m beyond the start and goal on every side (the cases' own plotting
+script). The car: wheelbase 2.8 m, overhangs 0.96 m (front) and 0.929 m (rear),
+width 1.942 m, steering limit 0.75 rad, so R_min = 2.8 / tan(0.75) = 3.006 m.
+
+:func:`solve_case` plans with :func:`parking.hybrid_astar.plan_hybrid` against
+the exact polygons and reports the exact minimum clearance of the footprint
+along the returned poses. Command line::
+
+    python -m parking.tpcap CASE.csv [--json]
+
+prints the result (one JSON object with ``--json``; exit status 0 when a path is
+found, 1 when not); bad input prints one line ``error: ...`` on stderr and exits
+with status 2. The command first plans a tiny made-up case (:func:`warm_up`) so
+that the reported planning_ms excludes numba's compilation and cache loading.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
+from .paths import TPCAP
+
+__all__ = ["TpcapCase", "read_case", "solve_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
+           "TPCAP_SCHEDULE", "CASES_DIR", "warm_up", "main"]
+
+CASES_DIR = TPCAP
+MAP_MARGIN_M = 8.0
+#: The cases' car (README of the cases).
+TPCAP_VEHICLE = Vehicle(wheelbase_m=2.8, front_overhang_m=0.96, rear_overhang_m=0.929, width_m=1.942,
+                        max_steer_rad=0.75)
+#: Search settings tried in turn for each case until one finds a path. First, from
+#: the goal out of its slot with partial steps (a blocked primitive still counts up to
+#: just before contact): 13 of the 14 cases. Second, for very tight slots (Case7: a
+#: 5.19 m gap for the 4.69 m car, 0.14 m to the kerb), a fine lattice (5 cm, 0.5 deg)
+#: whose 1 m primitives become "drive until contact" moves, checked every 5 mm so the
+#: swept-area margin is only 5.7 mm (an expansion costs ~0.4 ms here, so this try is
+#: capped at 2,000; Case7 needs ~450). Last, the plain forward search. A case that
+#: fails every try costs about 2-3 s on a 2-core machine.
+TPCAP_SCHEDULE = (
+    HybridConfig(from_goal=True, min_partial_step_m=0.1, max_expansions=20_000),
+    HybridConfig(from_goal=True, min_partial_step_m=0.01, check_step_m=0.005, xy_cell_m=0.05, step_m=1.0,
+                 heading_bins=720, n_steer=7, gear_switch_cost_m=1.0, shot_every=1, max_expansions=2_000),
+    HybridConfig(max_expansions=20_000),
+)
+TPCAP_CONFIG = TPCAP_SCHEDULE[0]
+_MAX_FILE_BYTES = 10_000_000
+
+
+@dataclass(frozen=True, eq=False)
+class TpcapCase:
+    """One case: poses (x_m, y_m, heading_rad) of the rear axle, polygons, map bounds."""
+
+    name: str
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    obstacles: tuple  # of (K, 2) float arrays
+    bounds_m: tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
+
+
+def read_case(path) -> TpcapCase:
+    """Read a TPCAP case file; ValueError with the file name and the problem when malformed."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if size > _MAX_FILE_BYTES:
+        raise ValueError(f"{path}: {size} bytes, larger than a case can be ({_MAX_FILE_BYTES})")
+    try:
+        text = path.read_text(encoding="ascii")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read as ASCII text ({exc})") from None
+    fields_ = [t.strip() for t in text.replace("\n", ",").split(",")]
+    fields_ = [t for t in fields_ if t]
+    values = []
+    for k, tok in enumerate(fields_):
+        try:
+            v = float(tok)
+        except ValueError:
+            raise ValueError(f"{path}: field {k + 1} ({tok[:20]!r}) is not a number") from None
+        if not math.isfinite(v):
+            raise ValueError(f"{path}: field {k + 1} ({tok[:20]!r}) is not finite")
+        values.append(v)
+    if len(values) < 7:
+        raise ValueError(f"{path}: need start (3), goal (3) and the obstacle count; got {len(values)} numbers")
+    count = values[6]
+    if count != int(count) or count < 0:
+        raise ValueError(f"{path}: the obstacle count (field 7) must be a whole number >= 0; got {count!r}")
+    n = int(count)
+    if len(values) < 7 + n:
+        raise ValueError(f"{path}: {n} obstacles announced but only {len(values) - 7} numbers follow")
+    counts = values[7:7 + n]
+    for k, c in enumerate(counts):
+        if c != int(c) or c < 3:
+            raise ValueError(f"{path}: obstacle {k + 1} has vertex count {c!r}; a polygon needs a whole number >= 3")
+    need = 7 + n + 2 * int(sum(counts))
+    if len(values) != need:
+        raise ValueError(f"{path}: the vertex counts call for {need} numbers in all; the file has {len(values)}")
+    polys = []
+    at = 7 + n
+    for c in counts:
+        k = int(c)
+        poly = np.array(values[at:at + 2 * k], dtype=np.float64).reshape(k, 2)
+        poly.flags.writeable = False
+        polys.append(poly)
+        at += 2 * k
+    start = tuple(values[0:3])
+    goal = tuple(values[3:6])
+    xmin = min(start[0], goal[0]) - MAP_MARGIN_M
+    xmax = max(start[0], goal[0]) + MAP_MARGIN_M
+    ymin = min(start[1], goal[1]) - MAP_MARGIN_M
+    ymax = max(start[1], goal[1]) + MAP_MARGIN_M
+    return TpcapCase(path.stem, start, goal, tuple(polys), (xmin, ymin, xmax, ymax))
+
+
+def obstacles_of(case: TpcapCase, grid_m: float = TPCAP_CONFIG.grid_m, origin=None) -> Obstacles:
+    """The case's polygons and bounds as :class:`Obstacles`, in a frame with its origin at ``origin``
+    (default: the start's x, y; the far-off cases 13 and 14 lose no precision this way)."""
+    ox, oy = (case.start[0], case.start[1]) if origin is None else origin
+    polys = [p - (ox, oy) for p in case.obstacles]
+    xmin, ymin, xmax, ymax = case.bounds_m
+    return Obstacles.from_polygons(polys, (xmin - ox, ymin - oy, xmax - ox, ymax - oy), grid_m=grid_m)
+
+
+def solve_case(case: TpcapCase, config=None) -> dict:
+    """Plan one case; a dict with found, planning_ms, length_m, gear_switches, min_clearance_m, poses.
+
+    poses: list of [x, y, heading_rad, direction] of the rear axle, <= 0.1 m apart,
+    from the start to the goal (in the case's own frame). planning_ms counts
+    everything from building the obstacle grid to the path, over every try of
+    :data:`TPCAP_SCHEDULE` (or just ``config`` when given), numba's compilation
+    excepted. Also: reason (when not found), expansions, tries.
+    """
+    schedule = TPCAP_SCHEDULE if config is None else (HybridConfig.from_options(config),)
+    ox, oy = case.start[0], case.start[1]
+    start = (0.0, 0.0, case.start[2])
+    goal = (case.goal[0] - ox, case.goal[1] - oy, case.goal[2])
+    t0 = time.perf_counter()
+    expansions = 0
+    grids = {}
+    for tries, cfg in enumerate(schedule, 1):
+        if cfg.grid_m not in grids:
+            grids[cfg.grid_m] = obstacles_of(case, cfg.grid_m)
+        obs = grids[cfg.grid_m]
+        result = plan_hybrid(obs, start, goal, TPCAP_VEHICLE, cfg)
+        expansions += result.expansions
+        if result.found:
+            break
+    planning_ms = (time.perf_counter() - t0) * 1e3
+    out = {"case": case.name, "found": bool(result.found), "reason": result.reason,
+           "planning_ms": round(planning_ms, 3), "expansions": expansions, "tries": tries}
+    if not result.found:
+        out.update(length_m=None, gear_switches=None, min_clearance_m=None, poses=[])
+        return out
+    local = np.array(result.poses)
+    clearance = min_clearance_m(obs, local, TPCAP_VEHICLE)
+    poses = local.copy()
+    poses[:, 0] += ox
+    poses[:, 1] += oy
+    poses[0, :3] = case.start
+    poses[-1, :2] = case.goal[:2]
+    out.update(length_m=result.length_m, gear_switches=result.gear_switches, min_clearance_m=clearance,
+               poses=poses.tolist())
+    return out
+
+
+def warm_up() -> None:
+    """Load (or compile) the numba kernels on a tiny made-up case, so that timings exclude it.
+
+    The goal is one Reeds-Shepp shot away, so each configuration of the schedule
+    costs one expansion (numba compiles a kernel whole, whatever the path taken).
+    """
+    walls = [np.array([(4.0, 3.0), (5.0, 3.0), (5.0, 6.0), (4.0, 6.0)])]
+    obs = Obstacles.from_polygons(walls, (-4.0, -8.0, 14.0, 8.0), grid_m=TPCAP_CONFIG.grid_m)
+    for cfg in TPCAP_SCHEDULE:
+        result = plan_hybrid(obs, (0.0, 0.0, 0.0), (9.0, 0.0, 0.0), TPCAP_VEHICLE, cfg)
+        if result.found:
+            min_clearance_m(obs, result.poses, TPCAP_VEHICLE)
+
+
+def main(argv=None) -> int:
+    """``python -m parking.tpcap CASE.csv [--json]``; returns the exit status."""
+    parser = argparse.ArgumentParser(prog="python -m parking tpcap", description="Solve a TPCAP parking case "
+                                     "with Hybrid A*.")
+    parser.add_argument("case", help="a TPCAP case file (CaseN.csv)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object (with the poses)")
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed its message
+        return int(exc.code or 0) and 2
+    try:
+        case = read_case(args.case)
+        warm_up()  # planning_ms then excludes numba's compilation / cache loading
+        result = solve_case(case)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+    else:
+        if result["found"]:
+            print(f"{case.name}: found, {result['length_m']:.2f} m, {result['gear_switches']} gear switches, "
+                  f"min clearance {result['min_clearance_m']:.3f} m, {result['planning_ms']:.1f} ms, "
+                  f"{len(result['poses'])} poses")
+        else:
+            print(f"{case.name}: not found ({result['reason']}), {result['planning_ms']:.1f} ms")
+    return 0 if result["found"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
