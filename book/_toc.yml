@@ -9,6 +9,7 @@ parts:
       - file: table1
       - file: figures
       - file: beyond
+      - file: other_lots
       - file: robustness
       - file: carlike
       - file: performance
@@ -16,3 +17,8 @@ parts:
   - caption: The executed notebooks
     chapters:
       - glob: notebooks/*
+  - caption: Reference
+    chapters:
+      - file: api
+      - file: glossary
+      - file: own_experiment

@@ -70,15 +70,31 @@ def plan(manifest: Path, results: Path, generated: Path, notebooks: Path) -> dic
 
 
 def publish(manifest=paths.ROOT / MANIFEST, results=paths.RESULTS, generated=paths.BOOK / "generated",
-            notebooks=paths.BOOK / "notebooks") -> dict[str, int]:
-    """Make the three directories hold exactly what the manifest's runs produced; counts of what changed."""
+            notebooks=paths.BOOK / "notebooks", notebook_transform=None) -> dict[str, int]:
+    """Make the three directories hold exactly what the manifest's runs produced; counts of what changed.
+
+    ``notebook_transform`` (destination -> notebook JSON, to destination -> bytes) makes the book's copies of
+    the executed notebooks (the book polishes them); a file is written only when its bytes change.
+    """
     wanted = plan(manifest, results, generated, notebooks)
+    pages = {dst: src for dst, src in wanted.items() if dst.parent == Path(notebooks)}
     copied = removed = 0
     for dst, src in wanted.items():
-        if dst.is_file() and filecmp.cmp(src, dst, shallow=False):
+        if dst in pages or (dst.is_file() and filecmp.cmp(src, dst, shallow=False)):
             continue
         with atomic_path(dst) as tmp:
             shutil.copyfile(src, tmp)
+        copied += 1
+    # The notebooks last: a transform may read the figures just published.
+    if notebook_transform is None:
+        contents = {dst: src.read_bytes() for dst, src in pages.items()}
+    else:
+        contents = notebook_transform({dst: json.loads(src.read_text(encoding="utf-8")) for dst, src in pages.items()})
+    for dst, data in contents.items():
+        if dst.is_file() and dst.read_bytes() == data:
+            continue
+        with atomic_path(dst) as tmp:
+            tmp.write_bytes(data)
         copied += 1
     for top in (Path(results), Path(generated), Path(notebooks)):
         if not top.is_dir():

@@ -314,7 +314,7 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
     status, message = 1, ""
     try:
         with _ipc_kernel_manager(log.with_name(f"{name}.kernel.log")) as manager:
-            papermill.execute_notebook(str(notebook), str(executed), parameters=parameters,
+            papermill.execute_notebook(str(notebook.resolve()), str(executed), parameters=parameters,
                                        cwd=str(notebook.parent), progress_bar=False, log_output=False,
                                        kernel_manager_class=manager)
         status = 0
