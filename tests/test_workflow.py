@@ -532,3 +532,19 @@ def test_the_pipeline_on_slurm(tmp_path):
     assert would_run(d) == {}
     published(d)
     assert _files(d / "data" / "results") == {"draws.csv", "lot_a.csv", "lot_b.csv"}
+
+
+def test_the_book_copies_go_through_a_transform_and_are_written_only_when_they_change(tmp_path):
+    (tmp_path / "build" / "runs" / "one").mkdir(parents=True)
+    (tmp_path / "build" / "executed").mkdir()
+    (tmp_path / "build" / "executed" / "one.ipynb").write_text('{"cells": []}')
+    publish.write_manifest(tmp_path / publish.MANIFEST, ["one"])
+
+    def mark(notebooks):
+        return {dst: json.dumps(dict(nb, marked=True)).encode() for dst, nb in notebooks.items()}
+
+    page = tmp_path / "book" / "notebooks" / "one.ipynb"
+    run = lambda: publish.publish(tmp_path / publish.MANIFEST, tmp_path / "data" / "results",
+                                  tmp_path / "book" / "generated", tmp_path / "book" / "notebooks", mark)
+    assert run()["copied"] == 1 and json.loads(page.read_text())["marked"] is True
+    assert run()["copied"] == 0

@@ -146,7 +146,7 @@ def _clean_text(text: str, roots: list[str]) -> str:
 
 def polish(notebooks: dict) -> dict:
     """The readable copies (destination path -> bytes) of the executed notebooks (destination path -> JSON)."""
-    out = {}
+    pages = {}
 
     def title(nb):
         for cell in nb["cells"]:
@@ -188,8 +188,8 @@ def polish(notebooks: dict) -> dict:
                 lines += [f"```{{figure}} ../generated/figures/{name}", f":alt: {name}", "", f"`{name}`", "```", ""]
             nb["cells"].append({"cell_type": "markdown", "id": "book-figures", "metadata": {},
                                 "source": "\n".join(lines)})
-        out[path] = (json.dumps(nb, indent=1, ensure_ascii=False) + "\n").encode("utf-8")
-    return out
+        pages[path] = (json.dumps(nb, indent=1, ensure_ascii=False) + "\n").encode("utf-8")
+    return pages
 
 
 if __name__ == "__main__":
