@@ -539,6 +539,8 @@ def test_the_book_copies_go_through_a_transform_and_are_written_only_when_they_c
     (tmp_path / "build" / "executed").mkdir()
     (tmp_path / "build" / "executed" / "one.ipynb").write_text('{"cells": []}')
     publish.write_manifest(tmp_path / publish.MANIFEST, ["one"])
+    for name in ("reproduce_runs.csv", "workflow_dag.svg"):
+        (tmp_path / "build" / "workflow" / name).write_text("x")
 
     def mark(notebooks):
         return {dst: json.dumps(dict(nb, marked=True)).encode() for dst, nb in notebooks.items()}
@@ -546,5 +548,5 @@ def test_the_book_copies_go_through_a_transform_and_are_written_only_when_they_c
     page = tmp_path / "book" / "notebooks" / "one.ipynb"
     run = lambda: publish.publish(tmp_path / publish.MANIFEST, tmp_path / "data" / "results",
                                   tmp_path / "book" / "generated", tmp_path / "book" / "notebooks", mark)
-    assert run()["copied"] == 1 and json.loads(page.read_text())["marked"] is True
+    assert run()["copied"] == 3 and json.loads(page.read_text())["marked"] is True
     assert run()["copied"] == 0
