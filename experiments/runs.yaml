@@ -12,7 +12,7 @@ runs:
     parameters: {trials_per_noise_level: 30, single_source_trials: 10, n_lying: 60, n_lying_first: 20,
                  per_slot_trials: 4}
   - notebook: 02_performance.ipynb
-    parameters: {run_all_movingai: false, repeats: 15, peer_rows_per_map: 15, networkx_rows_per_map: 4}
+    parameters: {run_all_movingai: false, repeats: 15, peer_rows_per_map: 15, networkx_rows_per_map: 4, sota_repeats: 1}
   - notebook: 01_parking_lot.ipynb
   - notebook: 03_path_planning.ipynb
   - notebook: 04_robot_control.ipynb

@@ -12,7 +12,7 @@ from .config import (
 )
 from .geometry import wrap_angle
 from .gridmap import GridMap
-from .gridsearch import Plan, heuristic_admissible, heuristic_distance, heuristic_names, path_length
+from .gridsearch import Plan, SearchContext, heuristic_admissible, heuristic_distance, heuristic_names, path_length
 from .manoeuvres import Manoeuvre, plan_manoeuvre
 from .metrics import Metrics
 from .mission import LotFull, ParkingRun, ScenarioResult, choose_slot, judge, park, run_scenario, table1_pairs
@@ -32,7 +32,7 @@ from .topview import read_image, render_topview, threshold, write_image
 __all__ = [
     "BenchmarkQuery", "ControlConfig", "Drive", "GridMap", "Lot", "LotError", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics",
     "MissionConfig", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "PIDGains", "ParkingRun", "Pioneer3DX", "Plan",
-    "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "ScenarioResult",
+    "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "ScenarioResult", "SearchContext",
     "SimConfig", "Slot", "SlotRays", "SmoothResult", "Turn", "WAYS", "World", "WorldPlan",
     "choose_slot", "cspace", "footprint_world", "heuristic_admissible", "heuristic_distance", "heuristic_names",
     "is_collision_free", "judge", "load_lot", "park", "path_collisions", "path_length", "plan", "plan_manoeuvre",

@@ -8,7 +8,7 @@ Point Search kernel of :mod:`parking.jps`. What both kernels share lives in
 heuristics of Eqs. 3-5 and the two readings of Eq. 4 (``heuristic_names``),
 their admissibility, the move rule (4- or 8-connected, diagonal steps cost
 sqrt(2) * D and may not cut a blocked corner), the heap keys and tie-breaking,
-the work arrays and the input checks.
+the search context (node arrays reused across queries) and the input checks.
 
 A* in this kernel: the open list is the binary min-heap of
 :mod:`parking.gridsearch`, ordered by (f, float32 h, cell), with lazy deletion
@@ -22,9 +22,13 @@ path is legal but possibly longer than optimal.
 Implementation: the kernel ``_astar`` is a numba function compiled once and
 cached on disk by ``cache=True`` (the first call in a fresh environment compiles
 for several seconds, later processes load the cache). It works on the padded
-grid and the per-thread work arrays described in :mod:`parking.gridsearch`; a
-one-entry "pending" slot in front of the heap saves a push + pop for successors
-that would be popped next anyway, e.g. along corridors.
+grid of a :class:`~parking.gridsearch.SearchContext` (search marks instead of
+cleared arrays, see :mod:`parking.gridsearch`); a one-entry "pending" slot in
+front of the heap saves a push + pop for successors that would be popped next
+anyway, e.g. along corridors. :func:`plan` accepts the context in place of the
+grid; given an array it uses a per-thread context kept while the array's cells
+stay the same. Checked settings are remembered per argument set, so a trivial
+query on a context costs a few microseconds in all.
 
 Jump Point Search: ``plan(..., algorithm="jps")`` runs the kernel of
 :mod:`parking.jps` instead (Harabor & Grastien 2011, in the variant without
@@ -35,7 +39,7 @@ legal, possibly longer path for the others; among several optimal paths it may
 return a different one than A*. Its ``expanded`` counts the jump points popped
 and closed, not comparable with A*'s count (every JPS expansion also scans
 cells it never queues), and ``keep_closed=True`` marks just those jump points.
-The work arrays, heap layout and tie-breaking keys are shared with A*.
+The search context, heap layout and tie-breaking keys are shared with A*.
 """
 
 from __future__ import annotations
@@ -56,8 +60,10 @@ from .gridsearch import (
     _check_D,
     _check_grid,
     _check_heuristic,
+    SearchContext,
+    _context_for,
     _h,
-    _work_arrays,
+    heuristic_admissible,
 )
 from .jps import _jps
 
@@ -77,21 +83,23 @@ __all__ = ["plan"]
 
 
 @njit(cache=True)
-def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, parent, state):
-    """A* on a C-contiguous uint8 grid (nonzero = blocked).
+def _astar(mark, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, connectivity, D):
+    """A* on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
 
-    g (float64), parent (int32) and state (uint8) are work arrays of length
-    >= (H + 2) * (W + 2); their contents on entry do not matter. Inputs are
-    assumed valid (checked by ``plan``). Returns
-    (path (N, 2) int64, cost, expanded, found).
+    ``mark`` holds its type's largest value on blocked cells (``mark[0]``, a ring cell); a cell is open in this search
+    when its mark equals ``search``, closed when it equals ``search + 1``,
+    unseen when smaller. g (float64) and parent (int32) are read only where the
+    mark says open or closed. ``heap`` is the open list's array (any contents).
+    Inputs are assumed valid (checked by ``plan``). Returns
+    (path (N, 2) int64, cost, expanded, found, heap), heap possibly grown.
     """
-    H, W = grid.shape
-    Wp = W + 2
-    n_pad = (H + 2) * Wp
     D2 = math.sqrt(2.0) * D
     zero = np.uint64(0)
     one = np.uint64(1)
     low32 = np.int64(0xFFFFFFFF)
+    blocked = mark[0]  # the padding ring's first cell is always blocked
+    is_open = search
+    is_closed = search + 1
 
     # Neighbour offsets: N, S, W, E, then NW, NE, SW, SE.
     n_moves = 4 if connectivity == 4 else 8
@@ -100,33 +108,20 @@ def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, p
     move_off = move_dr * Wp + move_dc
     move_cost = np.array([D, D, D, D, D2, D2, D2, D2], dtype=np.float64)
 
-    # state: 0 unseen, 1 open, 2 closed, 3 blocked (including the padding ring).
-    # g and parent are valid only where state is 1 or 2, so they need no clearing.
-    for q in range(Wp):
-        state[q] = 3
-        state[n_pad - Wp + q] = 3
-    for r in range(H):
-        base = (r + 1) * Wp
-        state[base] = 3
-        state[base + Wp - 1] = 3
-        for c in range(W):
-            state[base + 1 + c] = 3 if grid[r, c] != 0 else 0
-
     # Scratch for reinterpreting f and h as integer bit patterns.
     f_buf = np.empty(1, dtype=np.float64)
     f_bits = f_buf.view(np.int64)
     h_buf = np.empty(1, dtype=np.float32)
     h_bits = h_buf.view(np.int32)
 
-    cap = np.uint64(4096)
-    heap = np.empty((cap, 2), dtype=np.int64)
+    cap = np.uint64(heap.shape[0])
     size = zero
 
     start = (start_r + 1) * Wp + start_c + 1
     goal = (goal_r + 1) * Wp + goal_c + 1
     g[start] = 0.0
     parent[start] = -1
-    state[start] = 1
+    mark[start] = is_open
     h0 = _h(h_code, start_r, start_c, goal_r, goal_c, D, D2)
     f_buf[0] = h0
     h_buf[0] = h0
@@ -175,9 +170,9 @@ def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, p
                 heap[i, 1] = l1
 
         u_node = np.uint64(node)
-        if state[u_node] == 2:  # outdated entry (lazy deletion)
+        if mark[u_node] == is_closed:  # outdated entry (lazy deletion)
             continue
-        state[u_node] = 2
+        mark[u_node] = is_closed
         expanded += 1
         if node == goal:
             found = True
@@ -191,21 +186,21 @@ def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, p
         # ran 20-40% slower with numba 0.68. Re-measure after editing.
         for k in range(n_moves):
             nb = np.uint64(node + move_off[k])
-            st = state[nb]
-            if st >= 2:  # closed or blocked
+            st = mark[nb]
+            if st > is_open:  # closed or blocked
                 continue
             if k >= 4:
                 # No corner cutting: both orthogonal neighbours must be free.
-                if state[np.uint64(node + move_dc[k])] == 3:
+                if mark[np.uint64(node + move_dc[k])] == blocked:
                     continue
-                if state[np.uint64(node + move_dr[k] * Wp)] == 3:
+                if mark[np.uint64(node + move_dr[k] * Wp)] == blocked:
                     continue
             g_new = g_node + move_cost[k]
-            if st == 1 and g_new >= g[nb]:
+            if st == is_open and g_new >= g[nb]:
                 continue
             g[nb] = g_new
             parent[nb] = node
-            state[nb] = 1
+            mark[nb] = is_open
             h_nb = _h(h_code, r + move_dr[k], c + move_dc[k], goal_r, goal_c, D, D2)
             f_nb = g_new + h_nb
             f_buf[0] = f_nb
@@ -244,7 +239,7 @@ def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, p
                 heap[i, 1] = k1
 
     if not found:
-        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False
+        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False, heap
 
     n_path = 1
     node = goal
@@ -258,7 +253,7 @@ def _astar(grid, start_r, start_c, goal_r, goal_c, h_code, connectivity, D, g, p
         path[j, 0] = row_p - 1
         path[j, 1] = node - row_p * Wp - 1
         node = parent[node]
-    return path, g[goal], expanded, True
+    return path, g[goal], expanded, True, heap
 
 
 # --------------------------------------------------------------------------- public
@@ -270,7 +265,9 @@ def plan(
 ) -> Plan:
     """Plan a shortest grid path from ``start`` to ``goal`` with A*.
 
-    grid: 2-D array, nonzero = obstacle (bool, integer or float; NaN = obstacle).
+    grid: 2-D array, nonzero = obstacle (bool, integer or float; NaN = obstacle),
+        or a :class:`~parking.gridsearch.SearchContext` built from one: then the
+        query pays nothing per grid cell, only for what it expands.
     start, goal: (row, col) integer cells; must be inside the grid and free.
     heuristic: one of :data:`parking.gridsearch.heuristic_names` (see that
         module's docstring for the formulas and their admissibility).
@@ -284,46 +281,78 @@ def plan(
     An unreachable goal is not an error: the Plan has found=False, an empty
     (0, 2) path and cost inf. Invalid input raises ValueError.
     """
+    settings = _settings(heuristic, connectivity, algorithm, D)
+    heuristic, connectivity, algorithm, D_value, h_code, exit_early = settings
+    if type(grid) is SearchContext:
+        ctx = grid
+    else:
+        ctx = _context_for(_check_grid(grid))
+    H, W = ctx.shape
+    start_rc = _cell(start, "start", H, W)
+    goal_rc = _cell(goal, "goal", H, W)
+    mark, Wp = ctx.mark, ctx.Wp
+    blocked = mark[0]
+    for name, (r, c) in (("start", start_rc), ("goal", goal_rc)):
+        if mark[(r + 1) * Wp + c + 1] == blocked:
+            raise ValueError(f"{name} ({r}, {c}) is on an obstacle")
+    if D_value != 1.0 and not math.isfinite(D_value * _SQRT2 * (H * W + 1)):
+        raise ValueError(
+            f"D is too large for a {H} x {W} grid (path costs could overflow), got {D!r}"
+        )
+    with ctx.lock:
+        search = ctx.next_search()
+        if algorithm == "jps":
+            row_bits, col_bits = ctx.jump_bits()
+            path, cost, expanded, found, ctx.heap = _jps(
+                ctx.mark, row_bits, col_bits, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
+                start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, D_value, exit_early)
+        else:
+            path, cost, expanded, found, ctx.heap = _astar(
+                ctx.mark, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
+                start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, connectivity, D_value)
+        closed = None
+        if keep_closed:
+            closed = ctx.closed_mask()
+            closed.flags.writeable = False
+    path.flags.writeable = False
+    return Plan._fast(path, float(cost), int(expanded), bool(found), heuristic, connectivity, D_value, closed,
+                      algorithm)
+
+
+_SETTINGS: dict = {}
+
+
+def _settings(heuristic, connectivity, algorithm, D):
+    """Checked (heuristic, connectivity, algorithm, D, h_code, exit_early), remembered per argument set.
+
+    The key holds the argument types as well, so that e.g. ``D=True`` or
+    ``connectivity=8.5`` are still refused even though ``True == 1``.
+    """
+    key = (heuristic, connectivity, algorithm, D, type(heuristic), type(connectivity), type(algorithm), type(D))
+    try:
+        return _SETTINGS[key]
+    except (KeyError, TypeError):  # TypeError: an unhashable argument, checked below
+        pass
     heuristic = _check_heuristic(heuristic)
     connectivity = _check_connectivity(connectivity)
     algorithm = _check_algorithm(algorithm, connectivity)
     D_value = _check_D(D)
-    occ = _check_grid(grid)
-    start_rc = _as_cell(start, "start", occ.shape)
-    goal_rc = _as_cell(goal, "goal", occ.shape)
-    for name, (r, c) in (("start", start_rc), ("goal", goal_rc)):
-        if occ[r, c]:
-            raise ValueError(f"{name} ({r}, {c}) is on an obstacle")
+    h_code = _HEURISTIC_CODE[heuristic]
+    # The early exit of the JPS kernel needs a consistent heuristic (zero gains nothing from it).
+    exit_early = h_code != 0 and heuristic_admissible(heuristic, 8, D_value)
+    settings = (heuristic, connectivity, algorithm, D_value, h_code, exit_early)
+    if len(_SETTINGS) < 256:
+        try:
+            _SETTINGS[key] = settings
+        except TypeError:
+            pass
+    return settings
 
-    H, W = occ.shape
-    if not math.isfinite(D_value * _SQRT2 * (H * W + 1)):
-        raise ValueError(
-            f"D is too large for a {H} x {W} grid (path costs could overflow), got {D!r}"
-        )
-    g, parent, state = _work_arrays((H + 2) * (W + 2))
-    query = (np.int64(start_rc[0]), np.int64(start_rc[1]), np.int64(goal_rc[0]),
-             np.int64(goal_rc[1]), np.int64(_HEURISTIC_CODE[heuristic]))
-    if algorithm == "jps":
-        path, cost, expanded, found = _jps(occ, *query, np.float64(D_value), g, parent, state)
-    else:
-        path, cost, expanded, found = _astar(
-            occ, *query, np.int64(connectivity), np.float64(D_value), g, parent, state
-        )
-    path.flags.writeable = False
-    closed = None
-    if keep_closed:
-        # state is laid out over the padded grid; 2 marks a closed node.
-        padded = state[: (H + 2) * (W + 2)].reshape(H + 2, W + 2)
-        closed = padded[1:-1, 1:-1] == 2
-        closed.flags.writeable = False
-    return Plan(
-        path=path,
-        cost=float(cost),
-        expanded=int(expanded),
-        found=bool(found),
-        heuristic=heuristic,
-        connectivity=connectivity,
-        D=D_value,
-        closed=closed,
-        algorithm=algorithm,
-    )
+
+def _cell(value, name, H, W):
+    """(row, col) of a checked cell; plain tuples of two ints take a short path."""
+    if type(value) is tuple and len(value) == 2:
+        r, c = value
+        if type(r) is int and type(c) is int and 0 <= r < H and 0 <= c < W:
+            return value
+    return _as_cell(value, name, (H, W))

@@ -69,7 +69,9 @@ class GridMap:
             raise ValueError(f"occupancy must be a non-empty 2-D array; got shape {occ.shape}")
         if not (np.isfinite(self.m_per_px) and self.m_per_px > 0):
             raise ValueError(f"m_per_px must be positive and finite; got {self.m_per_px}")
-        object.__setattr__(self, "occupancy", (occ != 0).astype(np.uint8))
+        occupancy = (occ != 0).astype(np.uint8)
+        occupancy.flags.writeable = False  # immutable, so the planner may keep a search context per grid
+        object.__setattr__(self, "occupancy", occupancy)
         object.__setattr__(self, "layers", MappingProxyType(dict(self.layers)))
 
     @property

@@ -6,7 +6,7 @@ d_y = |node_y - goal_y| (Eq. 2). Two search kernels implement it: A* in
 :mod:`parking.astar` (which also holds the public :func:`parking.plan`) and Jump
 Point Search in :mod:`parking.jps`. This module holds what both use, and imports
 no other module of the package: the :class:`Plan` record, the heuristics, the
-move costs, the heap layout and tie-breaking keys, the per-thread work arrays and
+move costs, the heap layout and tie-breaking keys, the reusable search context and
 the input checks.
 
 Heuristics (:data:`heuristic_names`, the kernel ``_h`` and the vectorised
@@ -47,17 +47,34 @@ exactly); this packs a heap entry into 16 bytes, see the layout notes below. (We
 use the cell index rather than an insertion counter as the last key for the same
 reason; both are deterministic.)
 
-Work arrays: the kernels keep g (float64), the parent flat index (int32) and a
-per-node state (0 unseen, 1 open, 2 closed, 3 blocked; uint8) in flat arrays over
-the grid padded with a ring of blocked cells. Only the state array is written per
-query (from the grid); g and parent are read only for opened nodes. Why a reused
-workspace: a fresh 512 x 512 float64 array costs nothing to allocate, but every
-page the search first touches is a page fault, and a diagonal search touches a
-new page per row (about 1.5 ms per 512 x 512 query, more than the search itself).
-So :func:`_work_arrays` keeps one set of work arrays per thread and reuses it for
-padded grids of up to ``_WORKSPACE_MAX_CELLS`` cells (about 55 MB); larger grids
-get fresh arrays per call. Grids must satisfy (H + 2) * (W + 2) < 2**31
-(:func:`_check_grid`).
+Search context (:class:`SearchContext`): the kernels keep g (float64), the
+parent flat index (int32) and a one-byte search mark (uint8) per cell of the
+grid padded with a ring of blocked cells. Blocked cells carry the largest mark
+(255) for good; a free cell is open in the current search when its mark equals
+the search number, closed when it equals the number + 1, unseen when smaller,
+and the number grows by 2 per query, so no array is filled per query and g and
+parent are read only where the mark says so (the search stamps of warthog).
+After 125 queries the numbers run out and the marks of the free cells are
+cleared once (one pass over the grid, a fraction of a microsecond per query on
+average). One byte a cell, not four, because the marks are the array every
+step of both searches reads: four times denser, they stay in cache (a 32-bit
+mark measured up to 1.5 times slower for jump point search on the maze map). The heap array
+is kept too, and for jump point search the blocked cells packed as 64-bit words
+per row and per column. A query on a context therefore costs what it expands
+and scans; the set-up, O(H * W), is paid once per grid.
+
+Where the context lives, and why: ``parking.plan(context, ...)`` takes one
+explicitly (the public face is unchanged, the grid argument may be a context);
+:func:`parking.plan_route` keeps one with each :class:`~parking.GridMap`, whose
+occupancy is its own read-only copy, so that cache can never be stale. A plain
+array cannot be cached safely by identity (its owner may write into it), and a
+hash of its content costs O(H * W), the very cost the context removes; so
+``parking.plan(array, ...)`` keeps one context per thread and reuses it while
+the array holds the same cells (compared 8 bytes at a time, about as fast as
+the input check that converts the array anyway), rebuilding it when they
+differ. Contexts of up to ``_WORKSPACE_MAX_CELLS`` padded cells are kept per
+thread; larger grids get a fresh context per call. Grids must satisfy
+(H + 2) * (W + 2) < 2**31 (:func:`_check_grid`).
 
 The numba functions here are compiled into the kernels that call them, which
 are cached on disk by ``cache=True``. Numba (0.68) checks a cached kernel only
@@ -81,6 +98,7 @@ from .config import ALGORITHMS, HEURISTICS
 
 __all__ = [
     "Plan",
+    "SearchContext",
     "path_length",
     "heuristic_names",
     "heuristic_distance",
@@ -94,27 +112,184 @@ _CONNECTIVITIES = (4, 8)
 _ALGORITHMS = ALGORITHMS
 _SQRT2 = math.sqrt(2.0)
 _MAX_CELLS = 2**31 - 1  # padded flat indices must fit int32 parents and 32 key bits
-_WORKSPACE_MAX_CELLS = 2**22  # reuse work arrays up to 4.2 M cells (~55 MB)
+_WORKSPACE_MAX_CELLS = 2**22  # keep a per-thread context for grids up to 4.2 M cells (~55 MB)
+_MARK_DTYPE = np.uint8  # search marks, one byte a cell; blocked cells carry the dtype's largest value
+_BLOCKED = int(np.iinfo(_MARK_DTYPE).max)  # the mark of a blocked cell (and of the padding ring), never reset
+_LAST_SEARCH = _BLOCKED - 3  # marks are cleared and numbering restarts before the counter gets here
 _workspace = threading.local()
 
 
-def _work_arrays(n_cells: int):
-    """(g, parent, state) of length >= n_cells; reused per thread when small."""
-    if n_cells > _WORKSPACE_MAX_CELLS:
-        return (
-            np.empty(n_cells, dtype=np.float64),
-            np.empty(n_cells, dtype=np.int32),
-            np.empty(n_cells, dtype=np.uint8),
-        )
-    arrays = getattr(_workspace, "arrays", None)
-    if arrays is None or arrays[0].size < n_cells:
-        arrays = (
-            np.empty(n_cells, dtype=np.float64),
-            np.empty(n_cells, dtype=np.int32),
-            np.empty(n_cells, dtype=np.uint8),
-        )
-        _workspace.arrays = arrays
-    return arrays
+class SearchContext:
+    """Reusable search state for one grid: a query then costs what it expands.
+
+    Built once per grid (O(H * W)); every query on it (``parking.plan(context,
+    start, goal, ...)``) then touches only the cells it expands or scans:
+
+    * ``mark`` (uint8, padded grid): blocked cells and the padding ring carry
+      255 for good; a free cell is open in the current search when its mark
+      equals the search number ``search``, closed when it equals ``search + 1``,
+      and unseen when it is smaller. Each query adds 2 to the number instead of
+      clearing the array (warthog's search stamps); every 125 queries the marks
+      of the free cells are cleared once and the numbering restarts.
+    * ``g`` (float64) and ``parent`` (int32): read only where the mark says open
+      or closed, so never cleared.
+    * ``heap``: the open list's array, kept (and grown) across queries.
+    * For jump point search, built on its first use: ``row_bits`` and
+      ``col_bits``, the blocked cells of the padded grid as 64-bit words per row
+      and per column (bit c of row r's words is cell (r, c)), so that a straight
+      jump scans 64 cells per step (the block-based scanning of Harabor and
+      Grastien's JPS+ / warthog's jps2).
+
+    The grid is copied on construction: later changes to the caller's array do
+    not reach the context (make a new one). A context is not for concurrent use;
+    ``plan`` holds its lock during a query. ``parking.plan`` called with a plain
+    array uses a per-thread context that it keeps as long as the grid's content
+    stays the same (compared cell by cell, which is O(H * W) but reads memory
+    only once and writes none).
+    """
+
+    def __init__(self, grid):
+        occ = _check_grid(grid)
+        if occ is grid or (isinstance(grid, np.ndarray) and np.shares_memory(occ, grid)):
+            occ = occ.copy()
+        self._reset(occ, None)
+
+    @classmethod
+    def _reusing(cls, occ, old):
+        """A context for ``occ`` (already checked, owned), reusing ``old``'s buffers where they fit."""
+        self = cls.__new__(cls)
+        self._reset(occ, old)
+        return self
+
+    def _reset(self, occ, old):
+        occ.flags.writeable = False
+        self.occupancy = occ
+        H, W = occ.shape
+        self.shape = (H, W)
+        self.Wp = W + 2
+        n = (H + 2) * (W + 2)
+        self.n_cells = n
+        if old is not None and old._capacity >= n:
+            mark, g, parent, heap = old._mark_buf, old._g_buf, old._parent_buf, old.heap
+        else:
+            mark = np.empty(n, dtype=_MARK_DTYPE)
+            g = np.empty(n, dtype=np.float64)
+            parent = np.empty(n, dtype=np.int32)
+            heap = np.empty((4096, 2), dtype=np.int64)
+        self._mark_buf, self._g_buf, self._parent_buf = mark, g, parent
+        self._capacity = mark.size
+        self.mark, self.g, self.parent = mark[:n], g[:n], parent[:n]
+        self.heap = heap
+        _fill_marks(occ, self.mark, _MARK_DTYPE(_BLOCKED))
+        self.search = 0
+        self.row_bits = None
+        self.col_bits = None
+        self.lock = threading.Lock()
+
+    def __reduce__(self):  # pickled as its grid; the receiver builds its own buffers and lock
+        return (SearchContext, (self.occupancy,))
+
+    def next_search(self) -> int:
+        """The number of a new search (even); clears the marks when the counter runs out."""
+        if self.search + 2 >= _LAST_SEARCH:
+            _clear_marks(self.mark)
+            self.search = 0
+        self.search += 2
+        return self.search
+
+    def jump_bits(self):
+        """(row_bits, col_bits) for jump point search, built on first use."""
+        if self.row_bits is None:
+            self.row_bits, self.col_bits = _build_bits(self.mark, self.shape[0] + 2, self.Wp)
+        return self.row_bits, self.col_bits
+
+    def closed_mask(self) -> np.ndarray:
+        """The (H, W) bool mask of the cells closed by the last search."""
+        H, W = self.shape
+        padded = self.mark.reshape(H + 2, W + 2)
+        return padded[1:-1, 1:-1] == self.search + 1
+
+    def __repr__(self) -> str:
+        return f"SearchContext(shape={self.shape}, searches={self.search // 2})"
+
+
+def _context_for(occ) -> SearchContext:
+    """The per-thread context for a checked grid ``occ``: kept while the grid's content is the same."""
+    if occ.size + 2 * (occ.shape[0] + occ.shape[1]) + 4 > _WORKSPACE_MAX_CELLS:
+        return SearchContext._reusing(occ, None)
+    ctx = getattr(_workspace, "context", None)
+    if ctx is not None and ctx.shape == occ.shape and _same_grid(ctx.occupancy, occ):
+        return ctx
+    ctx = SearchContext._reusing(occ, ctx)  # occ is _check_grid's fresh array: the context may keep it
+    _workspace.context = ctx
+    return ctx
+
+
+@njit(cache=True)
+def _fill_marks(grid, mark, blocked):
+    """mark := 0 on free cells, ``blocked`` on blocked ones and on the padding ring."""
+    H, W = grid.shape
+    Wp = W + 2
+    n_pad = (H + 2) * Wp
+    for q in range(Wp):
+        mark[q] = blocked
+        mark[n_pad - Wp + q] = blocked
+    for r in range(H):
+        base = (r + 1) * Wp
+        mark[base] = blocked
+        mark[base + Wp - 1] = blocked
+        for c in range(W):
+            mark[base + 1 + c] = blocked if grid[r, c] != 0 else 0
+
+
+@njit(cache=True)
+def _clear_marks(mark):
+    blocked = mark[0]  # the padding ring's first cell is always blocked
+    for i in range(mark.size):
+        if mark[i] != blocked:
+            mark[i] = 0
+
+
+@njit(cache=True)
+def _same_grid(a, b):
+    """Whether two C-contiguous uint8 grids of one shape hold the same cells (8 bytes at a time)."""
+    fa = a.ravel()
+    fb = b.ravel()
+    n = fa.size
+    n8 = n // 8
+    wa = fa[: n8 * 8].view(np.uint64)
+    wb = fb[: n8 * 8].view(np.uint64)
+    block = 512
+    for start in range(0, n8, block):
+        diff = np.uint64(0)
+        for i in range(start, min(start + block, n8)):
+            diff |= wa[i] ^ wb[i]
+        if diff != 0:
+            return False
+    for i in range(n8 * 8, n):
+        if fa[i] != fb[i]:
+            return False
+    return True
+
+
+def _build_bits(mark, Hp: int, Wp: int):
+    """Blocked cells of the padded grid as 64-bit words: per row (Hp, nw) and per column (Wp, nh).
+
+    Bit b of word w of line i is cell 64 w + b of that line. Every line has one
+    spare word of ones at its end, and the bits past the grid's edge are ones,
+    so a scan always stops inside the array.
+    """
+    blocked = (mark == mark[0]).reshape(Hp, Wp)
+
+    def pack(lines):
+        n_lines, length = lines.shape
+        words = (length + 63) // 64 + 1
+        padded = np.ones((n_lines, words * 64), dtype=bool)
+        padded[:, :length] = lines
+        packed = np.packbits(padded, axis=1, bitorder="little")
+        return np.ascontiguousarray(packed).view("<u8").astype(np.uint64)
+
+    return pack(blocked), pack(np.ascontiguousarray(blocked.T))
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,6 +318,14 @@ class Plan:
     D: float
     closed: np.ndarray | None = None
     algorithm: str = "astar"
+
+    @classmethod
+    def _fast(cls, path, cost, expanded, found, heuristic, connectivity, D, closed, algorithm):
+        """A Plan without the frozen dataclass's per-field ``__setattr__`` (a third of a trivial query)."""
+        plan = object.__new__(cls)
+        plan.__dict__.update(path=path, cost=cost, expanded=expanded, found=found, heuristic=heuristic,
+                             connectivity=connectivity, D=D, closed=closed, algorithm=algorithm)
+        return plan
 
     def __repr__(self) -> str:  # arrays make the default repr unwieldy
         return (

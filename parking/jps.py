@@ -56,12 +56,28 @@ point (then y is where the path must turn). Every edge between a jump point and
 its parent is therefore a straight or a diagonal segment of k steps, cost k D or
 k sqrt(2) D; the returned path expands each segment into its cells.
 
+Block-based scanning. The straight jumps read the grid 64 cells at a time
+(as warthog's jps2 and Harabor and Grastien's JPS+ do): the context packs the
+blocked cells into 64-bit words per row and per column, and one word of the
+line scanned and of its two side lines gives, for 64 cells at once, which are
+blocked and which have a forced neighbour (a side cell free here but blocked one
+step back); the first such cell, or the goal, ends the jump. The result is that
+of the cell-by-cell rule above, cell for cell (tests/test_search_context.py
+checks it against a slow scan). Diagonal jumps step cell by cell and start the
+two straight jumps from each cell.
+
+Early exit. With a consistent heuristic, when the goal is generated with a g no
+larger than the f of the node being expanded, the goal is the next node the
+search would pop, with this parent; the kernel stops there instead of scanning
+the node's remaining directions, which gives the same path, cost, ``expanded``
+and closed marks as the full search.
+
 Search. The open list, keys and tie-breaking are those of the A* kernel in
 :mod:`parking.astar`, both defined in :mod:`parking.gridsearch` (16-byte entries
 ordered by f, then float32 h, then flat cell index, pushed and popped by its
 ``_heap_push`` and ``_heap_pop``; one node state per cell, no reopening of
-closed nodes; a parent is replaced only on a strictly smaller g), and the work
-arrays come from the same per-thread workspace. There is no "pending" slot in
+closed nodes; a parent is replaced only on a strictly smaller g), and the node
+arrays are those of the same search context. There is no "pending" slot in
 front of the heap as in the A* kernel: JPS pushes few entries, so it would save
 little. The direction of
 travel into a node is not stored: it is the sign of the offset from its parent
@@ -88,6 +104,8 @@ import math
 import numpy as np
 from numba import njit
 
+from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+
 from .gridsearch import _h, _heap_pop, _heap_push
 
 __all__: list[str] = []  # private kernel; the public entry point is parking.plan
@@ -98,112 +116,185 @@ _DC = (0, 0, -1, 1, -1, 1, -1, 1)
 
 
 @njit(cache=True)
-def _scan_straight(state, y, off, lat, goal):
-    """Jump from flat index y along the straight offset ``off``.
+def _scan_up(bits, line, pos, goal_line, goal_pos):
+    """Jump along one line of the bit grid towards larger positions, 64 cells a step.
 
-    ``lat`` is the offset of a side neighbour (either sign). Returns the first
-    jump point (the goal or a cell with a forced neighbour), or -1 at a blocked
-    cell. state: 3 = blocked, anything else free.
+    ``bits[line]`` holds the blocked cells of the line scanned (a row for an
+    east scan, a column for a south scan), ``bits[line - 1]`` and
+    ``bits[line + 1]`` those of its two sides. From position ``pos`` it looks
+    at pos + 1, pos + 2, ... for the first cell y that is blocked (returns -1),
+    is the goal, or has a forced neighbour: a side cell free at y but blocked at
+    y - 1. Returns y (a position on the line), exactly as the cell-by-cell scan
+    of the module docstring does.
     """
-    # Blocked flags of the two side cells of the previous cell (first: of y).
-    side_a = state[np.uint64(y + lat)] == 3
-    side_b = state[np.uint64(y - lat)] == 3
+    one = np.uint64(1)
+    top = np.uint64(63)
+    la = line - 1
+    lb = line + 1
+    y = pos + 1
+    w = y >> 6
+    # Everything below y in the first word is ignored.
+    first = ~((one << np.uint64(y & 63)) - one)
+    goal_w = -1
+    goal_bit = np.uint64(0)
+    if goal_line == line and goal_pos > pos:
+        goal_w = goal_pos >> 6
+        goal_bit = one << np.uint64(goal_pos & 63)
     while True:
-        y += off
-        if state[np.uint64(y)] == 3:
-            return -1
-        if y == goal:
-            return y
-        now_a = state[np.uint64(y + lat)] == 3
-        now_b = state[np.uint64(y - lat)] == 3
-        # Forced neighbour: a side cell free here but blocked one step back.
-        if (side_a and not now_a) or (side_b and not now_b):
-            return y
-        side_a = now_a
-        side_b = now_b
+        a = bits[la, w]
+        b = bits[lb, w]
+        mid = bits[line, w]
+        if w > 0:
+            a_prev = (a << one) | (bits[la, w - 1] >> top)
+            b_prev = (b << one) | (bits[lb, w - 1] >> top)
+        else:
+            a_prev = a << one
+            b_prev = b << one
+        m = mid | (a_prev & ~a) | (b_prev & ~b)
+        if w == goal_w:
+            m |= goal_bit
+        m &= first
+        if m != 0:
+            t = np.int64(trailing_zeros(m))
+            if (mid >> np.uint64(t)) & one:
+                return -1
+            return (w << 6) + t
+        first = ~np.uint64(0)
+        w += 1
 
 
 @njit(cache=True)
-def _scan_diagonal(state, y, off_r, off_c, goal):
-    """Jump from flat index y diagonally (row offset ``off_r``, column ``off_c``).
-
-    Returns the first jump point (the goal or a cell from which a straight scan
-    along ``off_r`` or ``off_c`` finds one), or -1 when the next diagonal step is
-    illegal.
-    """
+def _scan_down(bits, line, pos, goal_line, goal_pos):
+    """As :func:`_scan_up`, towards smaller positions (west or north): forced where a
+    side cell is free at y but blocked at y + 1."""
+    one = np.uint64(1)
+    top = np.uint64(63)
+    la = line - 1
+    lb = line + 1
+    y = pos - 1
+    w = y >> 6
+    # Everything above y in the first word is ignored (2 << 63 wraps to 0: all ones).
+    first = (np.uint64(2) << np.uint64(y & 63)) - one
+    goal_w = -1
+    goal_bit = np.uint64(0)
+    if goal_line == line and goal_pos < pos:
+        goal_w = goal_pos >> 6
+        goal_bit = one << np.uint64(goal_pos & 63)
     while True:
-        if state[np.uint64(y + off_r)] == 3 or state[np.uint64(y + off_c)] == 3:
+        a = bits[la, w]
+        b = bits[lb, w]
+        mid = bits[line, w]
+        a_next = (a >> one) | (bits[la, w + 1] << top)
+        b_next = (b >> one) | (bits[lb, w + 1] << top)
+        m = mid | (a_next & ~a) | (b_next & ~b)
+        if w == goal_w:
+            m |= goal_bit
+        m &= first
+        if m != 0:
+            t = 63 - np.int64(leading_zeros(m))
+            if (mid >> np.uint64(t)) & one:
+                return -1
+            return (w << 6) + t
+        first = ~np.uint64(0)
+        w -= 1
+
+
+@njit(cache=True)
+def _scan_straight(row_bits, col_bits, Wp, pr, pc, dr, dc, goal_pr, goal_pc):
+    """Jump from padded cell (pr, pc) in the straight direction (dr, dc); flat index of the jump point or -1."""
+    if dr == 0:
+        if dc > 0:
+            x = _scan_up(row_bits, pr, pc, goal_pr, goal_pc)
+        else:
+            x = _scan_down(row_bits, pr, pc, goal_pr, goal_pc)
+        return -1 if x < 0 else pr * Wp + x
+    if dr > 0:
+        x = _scan_up(col_bits, pc, pr, goal_pc, goal_pr)
+    else:
+        x = _scan_down(col_bits, pc, pr, goal_pc, goal_pr)
+    return -1 if x < 0 else x * Wp + pc
+
+
+@njit(cache=True)
+def _scan_diagonal(mark, row_bits, col_bits, Wp, pr, pc, dr, dc, goal_pr, goal_pc):
+    """Jump from padded cell (pr, pc) diagonally along (dr, dc).
+
+    Returns the flat index of the first jump point (the goal or a cell from
+    which a straight scan along (dr, 0) or along (0, dc) finds one), or -1 when
+    the next diagonal step is illegal (``mark[0]``, a ring cell, is the blocked
+    mark).
+    """
+    blocked = mark[0]
+    off_r = dr * Wp
+    y = pr * Wp + pc
+    while True:
+        if mark[np.uint64(y + off_r)] == blocked or mark[np.uint64(y + dc)] == blocked:
             return -1
-        y += off_r + off_c
-        if state[np.uint64(y)] == 3:
+        y += off_r + dc
+        pr += dr
+        pc += dc
+        if mark[np.uint64(y)] == blocked:
             return -1
-        if y == goal:
+        if pr == goal_pr and pc == goal_pc:
             return y
-        if _scan_straight(state, y, off_r, off_c, goal) >= 0:
+        if dr > 0:
+            x = _scan_up(col_bits, pc, pr, goal_pc, goal_pr)
+        else:
+            x = _scan_down(col_bits, pc, pr, goal_pc, goal_pr)
+        if x >= 0:
             return y
-        if _scan_straight(state, y, off_c, off_r, goal) >= 0:
+        if dc > 0:
+            x = _scan_up(row_bits, pr, pc, goal_pr, goal_pc)
+        else:
+            x = _scan_down(row_bits, pr, pc, goal_pr, goal_pc)
+        if x >= 0:
             return y
 
 
 @njit(cache=True)
-def _fill_state(grid, state):
-    """state := 0 (unseen) on free cells, 3 on blocked ones and the padding ring.
+def _jps(mark, row_bits, col_bits, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, D,
+         exit_early):
+    """Jump Point Search on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
 
-    The same loop as at the top of ``parking.astar._astar``. It is a separate
-    function here because inlined into ``_jps`` LLVM compiled it to a scalar
-    loop with a branch per cell, about 0.3 ms instead of 0.02 ms on the 512 x 512
-    lot (numba 0.68; re-measure after editing).
+    8-connected, no corner cutting. ``mark``, g, parent, heap and the return
+    value as in ``parking.astar._astar``; ``row_bits``/``col_bits`` are the
+    context's bit grids. The path lists every cell start to goal inclusive and
+    ``expanded`` counts closed jump points. On return the closed jump points
+    carry the mark ``search + 1``.
+
+    ``exit_early`` (for consistent heuristics): when the goal is generated with
+    g no larger than the f of the node being expanded, it would be the next node
+    popped (every other entry has f >= that f, and among equal f the goal's h = 0
+    comes first) with this parent (no later successor can lower its g), so the
+    search stops there without scanning the remaining directions. The result,
+    including ``expanded`` and the closed marks, is that of the full search.
     """
-    H, W = grid.shape
-    Wp = W + 2
-    n_pad = (H + 2) * Wp
-    for q in range(Wp):
-        state[q] = 3
-        state[n_pad - Wp + q] = 3
-    for r in range(H):
-        base = (r + 1) * Wp
-        state[base] = 3
-        state[base + Wp - 1] = 3
-        for c in range(W):
-            state[base + 1 + c] = 3 if grid[r, c] != 0 else 0
-
-
-@njit(cache=True)
-def _jps(grid, start_r, start_c, goal_r, goal_c, h_code, D, g, parent, state):
-    """Jump Point Search on a C-contiguous uint8 grid (nonzero = blocked).
-
-    8-connected, no corner cutting. Work arrays and return value as in
-    ``parking.astar._astar``: (path (N, 2) int64, cost, expanded, found), where
-    the path lists every cell start to goal inclusive and ``expanded`` counts
-    closed jump points. On return ``state`` holds 2 at the closed jump points.
-    """
-    H, W = grid.shape
-    Wp = W + 2
     D2 = math.sqrt(2.0) * D
     zero = np.uint64(0)
     one = np.uint64(1)
     low32 = np.int64(0xFFFFFFFF)
+    blocked = mark[0]  # the padding ring's first cell is always blocked
+    is_open = search
+    is_closed = search + 1
 
     dir_dr = np.array(_DR, dtype=np.int64)
     dir_dc = np.array(_DC, dtype=np.int64)
     # dir_index[dr + 1, dc + 1] = index k of direction (dr, dc) in _DR/_DC.
     dir_index = np.array([[4, 0, 5], [2, -1, 3], [6, 1, 7]], dtype=np.int64)
 
-    _fill_state(grid, state)
-
     f_buf = np.empty(1, dtype=np.float64)
     f_bits = f_buf.view(np.int64)
     h_buf = np.empty(1, dtype=np.float32)
     h_bits = h_buf.view(np.int32)
 
-    heap = np.empty((1024, 2), dtype=np.int64)
     size = zero
-
+    goal_pr = goal_r + 1
+    goal_pc = goal_c + 1
     start = (start_r + 1) * Wp + start_c + 1
-    goal = (goal_r + 1) * Wp + goal_c + 1
+    goal = goal_pr * Wp + goal_pc
     g[start] = 0.0
     parent[start] = -1
-    state[start] = 1
+    mark[start] = is_open
     h0 = _h(h_code, start_r, start_c, goal_r, goal_c, D, D2)
     f_buf[0] = h0
     h_buf[0] = h0
@@ -214,12 +305,12 @@ def _jps(grid, start_r, start_c, goal_r, goal_c, h_code, D, g, parent, state):
     expanded = 0
     found = False
     while size > zero:
-        _, k1 = _heap_pop(heap, size)
+        k0, k1 = _heap_pop(heap, size)
         size -= one
         node = k1 & low32
-        if state[np.uint64(node)] == 2:  # outdated entry (lazy deletion)
+        if mark[np.uint64(node)] == is_closed:  # outdated entry (lazy deletion)
             continue
-        state[np.uint64(node)] = 2
+        mark[np.uint64(node)] = is_closed
         expanded += 1
         if node == goal:
             found = True
@@ -228,6 +319,8 @@ def _jps(grid, start_r, start_c, goal_r, goal_c, h_code, D, g, parent, state):
         r = node // Wp - 1
         c = node - (r + 1) * Wp - 1
         g_node = g[node]
+        f_bits[0] = k0
+        f_node = f_buf[0]
 
         # Directions to scan, as a bit mask over the 8 directions.
         par = parent[node]
@@ -255,8 +348,8 @@ def _jps(grid, start_r, start_c, goal_r, goal_c, h_code, D, g, parent, state):
                         s_off = s * Wp
                     else:
                         s_off = s
-                    if state[np.uint64(node + s_off)] != 3 and (
-                        state[np.uint64(node + back + s_off)] == 3
+                    if mark[np.uint64(node + s_off)] != blocked and (
+                        mark[np.uint64(node + back + s_off)] == blocked
                     ):
                         if dr == 0:
                             mask |= (1 << dir_index[s + 1, 1]) | (1 << dir_index[s + 1, dc + 1])
@@ -269,33 +362,38 @@ def _jps(grid, start_r, start_c, goal_r, goal_c, h_code, D, g, parent, state):
             kr = dir_dr[k]
             kc = dir_dc[k]
             if k < 4:
-                off = kr * Wp + kc
-                lat = Wp if kr == 0 else 1
-                jp = _scan_straight(state, node, off, lat, goal)
+                jp = _scan_straight(row_bits, col_bits, Wp, r + 1, c + 1, kr, kc, goal_pr, goal_pc)
             else:
-                jp = _scan_diagonal(state, node, kr * Wp, kc, goal)
+                jp = _scan_diagonal(mark, row_bits, col_bits, Wp, r + 1, c + 1, kr, kc, goal_pr, goal_pc)
             if jp < 0:
                 continue
-            st = state[np.uint64(jp)]
-            if st == 2:
+            st = mark[np.uint64(jp)]
+            if st == is_closed:
                 continue
             jr = jp // Wp - 1
             jc = jp - (jr + 1) * Wp - 1
             steps = max(abs(jr - r), abs(jc - c))
             g_new = g_node + steps * (D if k < 4 else D2)
-            if st == 1 and g_new >= g[jp]:
+            if st == is_open and g_new >= g[jp]:
                 continue
             g[jp] = g_new
             parent[jp] = node
-            state[np.uint64(jp)] = 1
+            mark[np.uint64(jp)] = is_open
+            if exit_early and jp == goal and g_new <= f_node:
+                mark[np.uint64(jp)] = is_closed
+                expanded += 1
+                found = True
+                break
             h_nb = _h(h_code, jr, jc, goal_r, goal_c, D, D2)
             f_buf[0] = g_new + h_nb
             h_buf[0] = h_nb
             heap = _heap_push(heap, size, f_bits[0], (np.int64(h_bits[0]) << 32) | jp)
             size += one
+        if found:
+            break
 
     if not found:
-        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False
+        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False, heap
 
     # Expand the jump-point chain into cells: count, then fill from the goal back.
     n_path = 1
@@ -323,4 +421,4 @@ def _jps(grid, start_r, start_c, goal_r, goal_c, h_code, D, g, parent, state):
             path[j, 0] = r1 + t * sr
             path[j, 1] = c1 + t * sc
         node = par
-    return path, g[goal], expanded, True
+    return path, g[goal], expanded, True, heap

@@ -24,7 +24,7 @@ import numpy as np
 from .astar import plan as plan_cells
 from .config import ManoeuvreConfig, MissionConfig, PlannerConfig
 from .gridmap import GridMap
-from .gridsearch import Plan, path_length
+from .gridsearch import Plan, SearchContext, path_length
 from .manoeuvres import plan_manoeuvre
 from .scene import Lot, Pose, Slot
 from .smoothing import SmoothResult, smooth_report
@@ -94,7 +94,7 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
         raise ValueError(f"config must be a PlannerConfig; got {config!r}")
     start_cell, goal_cell = _cell(grid, "start", start), _cell(grid, "goal", goal)
     t0 = time.perf_counter()
-    result = plan_cells(grid.occupancy, start_cell, goal_cell, heuristic=config.heuristic,
+    result = plan_cells(search_context(grid), start_cell, goal_cell, heuristic=config.heuristic,
                         connectivity=config.connectivity, algorithm=config.algorithm)
     report = None
     if smooth and result.found:
@@ -106,6 +106,21 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
     if report is None:
         return WorldPlan(result, path_m, length_m, pgt_s=pgt_s)
     return WorldPlan(result, path_m, length_m, report, grid.to_world(report.path), pgt_s)
+
+
+def search_context(grid: GridMap) -> SearchContext:
+    """The grid's :class:`~parking.gridsearch.SearchContext`, built on first use and kept with the grid.
+
+    Cached behind :func:`plan_route` because a GridMap cannot change: its
+    occupancy is its own read-only copy, so the context can never be stale, and
+    the mission's several plans on one configuration space (and the benchmark's
+    repeats) pay the grid's set-up once.
+    """
+    ctx = grid.__dict__.get("_search_context")
+    if ctx is None:
+        ctx = SearchContext(grid.occupancy)
+        object.__setattr__(grid, "_search_context", ctx)
+    return ctx
 
 
 def route_goal(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig()) -> Pose:

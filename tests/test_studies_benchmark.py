@@ -180,3 +180,32 @@ def test_lot_queries_go_to_the_route_goal(lot):
         assert q.goal_pose == entry.as_tuple()
         assert q.goal == problem.grid.cell((entry.x_m, entry.y_m))
         assert problem.grid.occupancy[q.goal] == 0
+
+
+def test_sota_table_on_known_numbers():
+    import pandas as pd
+
+    rows = []
+    for alg, us, exp in (("astar", (1000.0, 3000.0), (10, 30)), ("jps", (10.0, 30.0), (1, 3))):
+        for i in range(2):
+            rows.append({"map": "AR0011SR", "row": i, "algorithm": alg, "us": us[i], "expanded": exp[i],
+                         "cost": 1.0, "optimal_length": 1.0, "optimal": True})
+    summary, table = bm.sota_table(pd.DataFrame(rows))
+    s = summary.iloc[0]
+    assert s["rows run"] == 2
+    assert s["ours A* us"] == 2000.0 and s["ours A* expanded"] == 20.0
+    assert s["ours A* ns per expansion"] == pytest.approx(2000.0 * 1e3 / 20.0)
+    assert s["ours / warthog A*"] == pytest.approx(2000.0 / 1500.0)  # warthog A* on AR0011SR: 1,500 us
+    assert s["ours / warthog JPS"] == pytest.approx(20.0 / 10.9)
+    assert table.iloc[0]["ours / warthog A*"] == "1.33x" and table.iloc[0]["ours JPS optimal"] == "2/2"
+
+
+def test_sota_rows_and_the_quoted_figures():
+    assert bm.sota_rows(list(range(20)), 7) == [1, 8, 15]
+    with pytest.raises(ValueError, match="row_step"):
+        bm.sota_rows([1], 0)
+    # The table: ours before / warthog, as it printed the ratios.
+    w = bm.WARTHOG.set_index("map")
+    assert round(w.loc["AR0011SR", "ours before JPS us"] / w.loc["AR0011SR", "warthog JPS us"], 1) == 15.9
+    assert round(w.loc["maze512-4-0", "ours before A* us"] / w.loc["maze512-4-0", "warthog A* us"], 2) == 0.97
+    assert set(w.index) == {p.name[:-4] for p in paths.MOVINGAI.glob("*.map")}

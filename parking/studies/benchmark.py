@@ -941,3 +941,142 @@ def plot_scaling(scaling: pd.DataFrame, obstacle_fraction: float):
     axes[1].set_ylabel("ns per expanded node")
     axes[1].set_title("Ours: time per expanded node")
     return fig
+
+
+# --------------------------------------------------------------------------- grid search at the state of the art
+
+#: warthog (ShortestPathLab, C++, MIT; https://github.com/ShortestPathLab/warthog) as quoted in the project's
+#: issue 14: mean microseconds per query over every scenario row of each map, warthog's own timer, 8-connected
+#: without corner cutting, "measured on this kind of machine" (a shared 2-core x86-64 virtual machine) on
+#: 2026-12-14. warthog is not on the package registries, so it is not run here. "ours before" are the issue's
+#: figures for our planner before the search context (parking.plan on every 7th row, from the second).
+WARTHOG_DATE = "2026-12-14"
+WARTHOG_MACHINE = "this kind of machine (shared 2-core x86-64 virtual machine), warthog's own timer, all rows"
+WARTHOG = pd.DataFrame([
+    ("8room_000", 5807.0, 720.0, 5984.0, 872.0),
+    ("AR0011SR", 1500.0, 10.9, 2155.0, 173.0),
+    ("den602d", 2176.0, 94.0, 2840.0, 276.0),
+    ("maze512-4-0", 15320.0, 519.0, 14877.0, 989.0),
+    ("random512-10-0", 1742.0, 1054.0, 2049.0, 1514.0),
+    ("random512-30-0", 5295.0, 2704.0, 4598.0, 3325.0),
+], columns=["map", "warthog A* us", "warthog JPS us", "ours before A* us", "ours before JPS us"])
+#: The issue's trivial query before the context (neighbouring cells on an empty 512 x 512 grid).
+TRIVIAL_BEFORE_US = {"astar": 129.0, "jps": 493.0}
+
+
+def _median_call_ns(fn, repeats: int):
+    """(result, median ns) of ``repeats`` calls of fn() (no warm-up: the caller warms up)."""
+    times = []
+    result = None
+    for _ in range(repeats):
+        t0 = time.perf_counter_ns()
+        result = fn()
+        times.append(time.perf_counter_ns() - t0)
+    return result, float(statistics.median(times))
+
+
+def sota_rows(scenarios, row_step: int, first_row: int = 1):
+    """The rows of one map the state-of-the-art table runs: every ``row_step``-th from ``first_row``."""
+    if isinstance(row_step, bool) or not isinstance(row_step, int) or row_step < 1:
+        raise ValueError(f"row_step must be an integer >= 1, got {row_step!r}")
+    return list(range(first_row, len(scenarios), row_step))
+
+
+def grid_search_sota(maps, scenarios, row_step: int = 7, repeats: int = 3) -> pd.DataFrame:
+    """Our A* and JPS per Moving AI map beside warthog's quoted times: one row per (map, query).
+
+    Each query runs through the public face, ``parking.plan`` with the map's
+    :class:`~parking.gridsearch.SearchContext` (built once per map, outside the
+    timing), A* and JPS alternately, ``repeats`` calls each; a query's time is
+    the median of its calls. Costs are checked against the optimal lengths.
+    """
+    from ..gridsearch import SearchContext
+
+    rows = []
+    for name, occ in maps.items():
+        ctx = SearchContext(occ)
+        for index in sota_rows(scenarios[name], row_step):
+            sc = scenarios[name][index]
+            for algorithm in ("astar", "jps"):
+                plan(ctx, sc.start, sc.goal, algorithm=algorithm)  # warm: caches, branch predictors
+                p, ns = _median_call_ns(lambda: plan(ctx, sc.start, sc.goal, algorithm=algorithm), repeats)
+                rows.append({"map": name, "row": index, "algorithm": algorithm, "us": ns / 1e3,
+                             "expanded": p.expanded, "cost": p.cost, "optimal_length": sc.optimal_length,
+                             "optimal": within(p.cost, sc.optimal_length)})
+    return pd.DataFrame(rows)
+
+
+def sota_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(numbers, formatted table): mean us per query and expansions per map, beside warthog's quoted figures."""
+    out = []
+    for name, df in queries.groupby("map", sort=True):
+        entry = {"map": name, "rows run": len(df) // 2}
+        quoted = WARTHOG.set_index("map").loc[name] if name in set(WARTHOG["map"]) else None
+        for algorithm, label in (("astar", "A*"), ("jps", "JPS")):
+            d = df[df.algorithm == algorithm]
+            us = float(d.us.mean())
+            entry[f"ours {label} us"] = us
+            entry[f"ours {label} expanded"] = float(d.expanded.mean())
+            entry[f"ours {label} ns per expansion"] = us * 1e3 / float(d.expanded.mean())
+            entry[f"ours {label} optimal"] = f"{int(d.optimal.sum())}/{len(d)}"
+            if quoted is not None:
+                entry[f"ours before {label} us (quoted)"] = float(quoted[f"ours before {label} us"])
+                entry[f"warthog {label} us (quoted)"] = float(quoted[f"warthog {label} us"])
+                entry[f"ours / warthog {label}"] = us / float(quoted[f"warthog {label} us"])
+        out.append(entry)
+    summary = pd.DataFrame(out)
+    table = summary.copy()
+    for col in table.columns:
+        if col.endswith(" us") or col.endswith("(quoted)"):
+            table[col] = table[col].map(lambda v: f"{v:,.1f}" if v < 100 else f"{v:,.0f}")
+        elif col.endswith("expanded") or col.endswith("ns per expansion"):
+            table[col] = table[col].map(lambda v: f"{v:,.0f}")
+        elif col.startswith("ours / warthog"):
+            table[col] = table[col].map(lambda v: f"{v:.2f}x")
+    order = ["map", "rows run"]
+    for label in ("A*", "JPS"):
+        order += [f"warthog {label} us (quoted)", f"ours before {label} us (quoted)", f"ours {label} us",
+                  f"ours / warthog {label}", f"ours {label} expanded", f"ours {label} ns per expansion",
+                  f"ours {label} optimal"]
+    return summary, table[[c for c in order if c in table.columns]]
+
+
+def trivial_queries(repeats: int = 2000, size: int = 512) -> pd.DataFrame:
+    """The fixed cost of a query: neighbouring cells on an empty ``size`` x ``size`` grid.
+
+    Ours through ``parking.plan`` with a SearchContext and with the plain array
+    (whose content plan compares with the grid it saw last, O(cells)), A* and
+    JPS, the goal east of the start and diagonally south-east of it; pyastar2d
+    (4-connected, east) beside them. Median microseconds of ``repeats`` calls.
+    """
+    from ..gridsearch import SearchContext
+
+    occ = np.zeros((size, size), dtype=np.uint8)
+    ctx = SearchContext(occ)
+    weights = pyastar_weights(occ)
+    s = (size // 2, size // 2)
+    rows = []
+    for goal, where in (((s[0], s[1] + 1), "east neighbour"), ((s[0] + 1, s[1] + 1), "south-east neighbour")):
+        for algorithm in ("astar", "jps"):
+            for face, grid in (("SearchContext", ctx), ("plain array", occ)):
+                fn = (lambda grid=grid, algorithm=algorithm, goal=goal: plan(grid, s, goal, algorithm=algorithm))
+                fn()
+                p, ns = _median_call_ns(fn, repeats)
+                rows.append({"query": where, "planner": f"ours {'A*' if algorithm == 'astar' else 'JPS'}",
+                             "face": f"parking.plan({face})", "us": ns / 1e3, "expanded": p.expanded,
+                             "before us (quoted)": TRIVIAL_BEFORE_US[algorithm] if where == "east neighbour"
+                             else math.nan})
+    fn = (lambda: pyastar4(weights, s, (s[0], s[1] + 1)))
+    fn()
+    _, ns = _median_call_ns(fn, repeats)
+    rows.append({"query": "east neighbour", "planner": "pyastar2d (4)", "face": "pyastar2d.astar_path",
+                 "us": ns / 1e3, "expanded": math.nan, "before us (quoted)": math.nan})
+    return pd.DataFrame(rows)
+
+
+def trivial_table(trivial: pd.DataFrame) -> pd.DataFrame:
+    table = trivial.copy()
+    table["us"] = table.us.map(lambda v: f"{v:.1f}")
+    table["expanded"] = table.expanded.map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
+    table["before us (quoted)"] = table["before us (quoted)"].map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
+    return table.rename(columns={"us": "median us"})
