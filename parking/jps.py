@@ -115,7 +115,10 @@ _DR = (-1, 1, 0, 0, -1, -1, 1, 1)
 _DC = (0, 0, -1, 1, -1, 1, -1, 1)
 
 
-@njit(cache=True)
+# inline="always" (numba-level inlining) for the two word scans: left to LLVM, the
+# diagonal jump, which calls them from four places, ran five times slower (numba
+# 0.68, 8room_000). Re-measure after editing.
+@njit(cache=True, inline="always")
 def _scan_up(bits, line, pos, goal_line, goal_pos):
     """Jump along one line of the bit grid towards larger positions, 64 cells a step.
 
@@ -163,7 +166,7 @@ def _scan_up(bits, line, pos, goal_line, goal_pos):
         w += 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scan_down(bits, line, pos, goal_line, goal_pos):
     """As :func:`_scan_up`, towards smaller positions (west or north): forced where a
     side cell is free at y but blocked at y + 1."""
@@ -228,26 +231,20 @@ def _scan_diagonal(mark, row_bits, col_bits, Wp, pr, pc, dr, dc, goal_pr, goal_p
     off_r = dr * Wp
     y = pr * Wp + pc
     while True:
-        if mark[np.uint64(y + off_r)] == blocked or mark[np.uint64(y + dc)] == blocked:
+        if mark[y + off_r] == blocked or mark[y + dc] == blocked:
             return -1
         y += off_r + dc
         pr += dr
         pc += dc
-        if mark[np.uint64(y)] == blocked:
+        if mark[y] == blocked:
             return -1
         if pr == goal_pr and pc == goal_pc:
             return y
-        if dr > 0:
-            x = _scan_up(col_bits, pc, pr, goal_pc, goal_pr)
-        else:
-            x = _scan_down(col_bits, pc, pr, goal_pc, goal_pr)
-        if x >= 0:
+        if (_scan_up(col_bits, pc, pr, goal_pc, goal_pr) if dr > 0
+                else _scan_down(col_bits, pc, pr, goal_pc, goal_pr)) >= 0:
             return y
-        if dc > 0:
-            x = _scan_up(row_bits, pr, pc, goal_pr, goal_pc)
-        else:
-            x = _scan_down(row_bits, pr, pc, goal_pr, goal_pc)
-        if x >= 0:
+        if (_scan_up(row_bits, pr, pc, goal_pr, goal_pc) if dc > 0
+                else _scan_down(row_bits, pr, pc, goal_pr, goal_pc)) >= 0:
             return y
 
 
