@@ -104,7 +104,19 @@ import math
 import numpy as np
 from numba import njit
 
-from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+from numba import config as _numba_config
+
+if _numba_config.DISABLE_JIT:
+    # numba's bit-count intrinsics cannot run as Python; these twins let NUMBA_DISABLE_JIT=1
+    # (the coverage run) execute the same scans.
+    def trailing_zeros(m):
+        m = int(m)
+        return (m & -m).bit_length() - 1
+
+    def leading_zeros(m):
+        return 64 - int(m).bit_length()
+else:
+    from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
 from .gridsearch import _h, _heap_pop, _heap_push
 
@@ -326,8 +338,8 @@ def _jps(mark, row_bits, col_bits, g, parent, heap, search, Wp, start_r, start_c
         else:
             pr = par // Wp - 1
             pc = par - (pr + 1) * Wp - 1
-            dr = (r > pr) - (r < pr)
-            dc = (c > pc) - (c < pc)
+            dr = int(r > pr) - int(r < pr)
+            dc = int(c > pc) - int(c < pc)
             if dr != 0 and dc != 0:
                 # Diagonal: its two components and itself; no forced neighbours.
                 mask = (
@@ -410,8 +422,8 @@ def _jps(mark, row_bits, col_bits, g, parent, heap, search, Wp, start_r, start_c
         c1 = node % Wp - 1
         r0 = par // Wp - 1
         c0 = par % Wp - 1
-        sr = (r0 > r1) - (r0 < r1)
-        sc = (c0 > c1) - (c0 < c1)
+        sr = int(r0 > r1) - int(r0 < r1)
+        sc = int(c0 > c1) - int(c0 < c1)
         steps = max(abs(r1 - r0), abs(c1 - c0))
         for t in range(1, steps + 1):
             j -= 1

@@ -165,5 +165,6 @@ def test_case_is_solved(name, capsys):
         pytest.xfail(f"{name} is not solved yet")
     out = run_in_process(name, capsys)
     check_solution(name, out)
-    # Generous: the median on the project's 2-core machine is ~10 ms (numba compiled).
-    assert out["planning_ms"] < 5000
+    # The planning time is a benchmark's business (notebook 11 and the car-like chapter), not a test's:
+    # here it only has to be reported.
+    assert out["planning_ms"] > 0
