@@ -91,7 +91,9 @@ sphinx:
     nitpick_ignore_regex:
       - [py:class, "(numpy|np|pandas|pd|pymunk|matplotlib|plt|shapely|networkx|dask|distributed|nbformat|PIL|numba|scipy)(\\..*)?"]
       - [py:class, "(ndarray|NDArray|DataFrame|Series|Figure|Axes|ArrayLike)"]
-      - [py:class, "(pathlib|os|collections|typing|concurrent|subprocess|numbers|types)\\..*"]
+      - [py:class, "(pathlib|os|collections|typing|concurrent|subprocess|numbers|types|ast)\\..*"]
+      # The lot file's pydantic schema classes are documented as the schema (data/scenes/lot.schema.json).
+      - [py:class, "parking\\.scene\\.\\w+File"]
       - [py:func, "platform\\..*"]
       # Private helpers, and module constants without a docstring, are not documented.
       - [py:.*, "(.*\\.)?_\\w+"]

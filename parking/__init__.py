@@ -13,11 +13,14 @@ from .config import (
 from .geometry import wrap_angle
 from .gridmap import GridMap
 from .gridsearch import Plan, SearchContext, heuristic_admissible, heuristic_distance, heuristic_names, path_length
+from .hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, plan_hybrid
+from .lotgen import generate_lot
 from .manoeuvres import Manoeuvre, plan_manoeuvre
 from .metrics import Metrics
 from .mission import LotFull, ParkingRun, ScenarioResult, choose_slot, judge, park, run_scenario, table1_pairs
 from .movingai import BenchmarkQuery, read_map, read_scenarios
 from .planner import WorldPlan, cspace, plan_route, route_goal
+from .reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
 from .robot import Robot, footprint_world
 from .route import Drive, Turn
 from .scene import WAYS, Lot, LotError, Pose, Slot, load_lot
@@ -30,7 +33,9 @@ from .smoothing import (
 from .topview import read_image, render_topview, threshold, write_image
 
 __all__ = [
-    "BenchmarkQuery", "ControlConfig", "Drive", "GridMap", "Lot", "LotError", "LotFull", "Manoeuvre", "ManoeuvreConfig", "Metrics",
+    "BenchmarkQuery", "ControlConfig", "Drive", "GridMap", "HybridConfig", "HybridResult", "Lot", "LotError", "LotFull",
+    "Manoeuvre", "ManoeuvreConfig", "Metrics", "Obstacles", "ReedsSheppPath", "Vehicle", "generate_lot", "plan_hybrid",
+    "reeds_shepp", "reeds_shepp_length",
     "MissionConfig", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "PIDGains", "ParkingRun", "Pioneer3DX", "Plan",
     "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "ScenarioResult", "SearchContext",
     "SimConfig", "Slot", "SlotRays", "SmoothResult", "Turn", "WAYS", "World", "WorldPlan",
@@ -41,7 +46,3 @@ __all__ = [
     "smoothing_weight_limit", "table1_pairs", "threshold", "wrap_angle", "write_image",
 ]
 __version__ = "0.1.0"
-
-from .lotgen import generate_lot  # noqa: E402  (the lot generator, issue 11)
-
-__all__ += ["generate_lot"]

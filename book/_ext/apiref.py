@@ -91,7 +91,21 @@ def _missing(app, env, node, contnode):
     return None
 
 
+def _skip_schema(app, what, name, obj, skip, options):
+    """The lot file's pydantic schema classes are documented as the schema itself
+    (data/scenes/lot.schema.json, described in the lot chapter), not member by member:
+    their annotated types would only list pydantic's internals."""
+    try:
+        from pydantic import BaseModel
+    except ImportError:  # pragma: no cover - pydantic is pinned
+        return None
+    if isinstance(obj, type) and issubclass(obj, BaseModel):
+        return True
+    return None
+
+
 def setup(app):
+    app.connect("autodoc-skip-member", _skip_schema)
     app.connect("autodoc-process-docstring", _plain_fields)
     app.connect("missing-reference", _missing)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
