@@ -472,35 +472,78 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _isolated_worker(tmp_path, address):
+    """A Dask worker that cannot see this checkout: in its own mount namespace, a tmpfs lies over the
+    project directory. The virtual environment (which lives inside the checkout) is bound back in,
+    and the worker imports ``parking`` from an installed copy outside the checkout, not from the
+    checkout's editable install. Falls back to None where the machine refuses namespaces."""
+    import shutil
+
+    if shutil.which("unshare") is None or subprocess.run(
+            ["unshare", "--mount", "--propagation", "private", "true"], capture_output=True).returncode != 0:
+        return None
+    site = tmp_path / "site"
+    shutil.copytree(paths.ROOT / "parking", site / "parking", ignore=shutil.ignore_patterns("__pycache__"))
+    hold, work = tmp_path / "venv", tmp_path / "worker"
+    hold.mkdir()
+    work.mkdir()
+    venv = Path(sys.prefix)
+    root = paths.ROOT
+    script = (f"set -e; mount --bind {venv} {hold}; mount -t tmpfs tmpfs {root}; "
+              f"mkdir -p {venv}; mount --bind {hold} {venv}; cd {work}; "
+              f"exec env PYTHONPATH={site} {venv}/bin/python -m distributed.cli.dask_worker {address} "
+              f"--nthreads 1 --no-dashboard --local-directory {work / 'dask'}")
+    if not str(venv).startswith(str(root)):
+        script = script.replace(f"mount --bind {venv} {hold}; ", "").replace(
+            f"mkdir -p {venv}; mount --bind {hold} {venv}; ", "")
+    return subprocess.Popen(["unshare", "--mount", "--propagation", "private", "sh", "-c", script],
+                            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), work
+
+
 def test_trials_on_dask_need_no_shared_file_system(tmp_path):
-    """The workers get the lot itself and send rows back: the lot file is deleted before the trials run, the
-    results directory is relative to this process's directory, and the worker's own directory stays empty."""
+    """Trials fan out to a worker that cannot see the project's files (a tmpfs over the checkout, in
+    its own mount namespace, with the package installed apart from the checkout): it gets the lot
+    itself and sends rows back, writes nothing, and the rows equal a local run's."""
     from distributed import Client
 
     from parking.studies import robustness as rb
 
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    worker_dir = tmp_path / "worker"
-    worker_dir.mkdir()
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", str(port), "--no-dashboard"], start_new_session=True,
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    try:
+    isolated = _isolated_worker(tmp_path, address)
+    if isolated is None:  # the strongest isolation left: another directory, and the lot file deleted
+        worker_dir = tmp_path / "worker"
+        worker_dir.mkdir()
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
                                        "1", "--no-dashboard", "--local-directory", str(worker_dir / "dask")],
                                       cwd=worker_dir, start_new_session=True,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    else:
+        proc, worker_dir = isolated
+        procs.append(proc)
+    try:
         lot_file = tmp_path / "copy_lot.toml"
         lot_file.write_text((paths.SCENES / "paper_lot.toml").read_text())
         lot = parking.load_lot(lot_file)
         lot_file.unlink()
         specs = rb.make_trials(lot, 2, seed=3)
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + 120
         with Client(address, timeout="60s") as client:
             while not client.scheduler_info()["workers"]:
                 assert time.monotonic() < deadline, "no Dask worker came up"
                 time.sleep(0.5)
+            if isolated is not None:
+                seen = client.run(lambda root=str(paths.ROOT): (
+                    os.path.exists(os.path.join(root, "parking", "__init__.py")),
+                    os.path.exists(os.path.join(root, "data", "scenes", "paper_lot.toml")),
+                    __import__("parking").__file__))
+                (checkout_code, checkout_data, imported), = seen.values()
+                # The worker sees neither the checkout's code nor its data, and runs the installed copy.
+                assert not checkout_code and not checkout_data
+                assert imported.startswith(str(tmp_path / "site"))
             here = os.getcwd()
             os.chdir(tmp_path)
             try:
