@@ -46,6 +46,7 @@ sphinx:
     strip_thebe: _ext
     bibstyle: _ext
     apiref: _ext
+    codesize: _ext
   config:
     intersphinx_mapping: {}
     # Relative to _static, hence the '..': the file is at the site root.
