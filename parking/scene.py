@@ -288,7 +288,7 @@ class SlotFile(_Schema):
 
 
 class LotFile(_Schema):
-    """A parking lot file (``data/scenes/*.toml``). All lengths are metres in the scene frame
+    """A parking lot file, one of the TOML files in data/scenes. All lengths are metres in the scene frame
     (x east, y north); headings are radians, counter-clockwise from east."""
 
     model_config = ConfigDict(title="parking lot", json_schema_extra={
