@@ -36,3 +36,7 @@ runs:
   # The simulation's speed: the loop before and after its speed-up, in turns (about a minute).
   - notebook: 12_simspeed.ipynb
     parameters: {before_commit: f5bac73, rounds: 3}
+  # Other lots (issue 11): 100 generated lots, one (slot, way) pair each per clearance, about a
+  # minute; the book's full count is -p full True (every slot of every lot in every way).
+  - notebook: 10_other_lots.ipynb
+    parameters: {n_lots: 100, pairs_per_lot: 1}
