@@ -70,15 +70,39 @@ def test_claims_on_a_hand_made_table(lot):
     assert (c.paper[CLAIM_TD], c.ours[CLAIM_TD]) == (True, False)
     assert c.ours_detail[CLAIM_TD] == "not at slot(s) 1, 2"
     assert (c.paper[CLAIM_RISING], c.ours[CLAIM_RISING]) == (True, False)
-    assert c.ours_detail[CLAIM_RISING] == "not in backward 1-4; forward 1-4"
+    assert c.ours_detail[CLAIM_RISING] == "not in backward 1-4 (at 1 → 2); forward 1-4 (at 1 → 2)"
+    assert "not a claim of Section 4" in c.claim[CLAIM_RISING]
     assert (c.paper[CLAIM_CONTACT], c.ours[CLAIM_CONTACT]) == (True, False)
-    assert c.ours_detail[CLAIM_CONTACT] == "1 contacts in 6 parkings"
-    assert (c.paper[CLAIM_SAME], c.ours[CLAIM_SAME]) == (False, True)
-    assert c.claim[CLAIM_SAME].endswith("(within 1%)")
+    assert c.ours_detail[CLAIM_CONTACT] == "1 contacts with walls or cars in 6 parkings"
+    # Section 3.3 states it and Section 4 reconciles it with the shorter backward TDs: quoted, it holds in the paper.
+    assert (c.paper[CLAIM_SAME], c.ours[CLAIM_SAME]) == (True, True)
+    assert "(within 1%)" in c.claim[CLAIM_SAME] and "In the end, the traveled distance is the same" in c.claim[CLAIM_SAME]
     assert c.ours_detail[CLAIM_SAME] == "every slot (F_D)"
     assert (c.paper[CLAIM_PGT], c.ours[CLAIM_PGT]) == (False, False)
     assert c.paper_detail[CLAIM_PGT] == "not at slot(s) 2 (PGT)"
     assert c.ours_detail[CLAIM_PGT] == "not at slot(s) 1, 2 (nodes expanded)"
+
+
+def test_kind_runs_are_the_papers_grouping(lot):
+    # Section 3.2: 1-4 and 11-14 perpendicular, 5-10 parallel.
+    assert table1.kind_runs(lot) == [[1, 2, 3, 4], [5, 6, 7, 8, 9, 10], [11, 12, 13, 14]]
+
+
+def test_rising_fails_in_the_papers_numbers_at_7_to_8(lot):
+    # The paper's parallel TDs 528, 904, 1333, 1241, 1779, 2143: slot 8's is below slot 7's.
+    paper = table1.load_paper_table1()
+    t = paper.rename(columns={"td_cm": "paper_td_cm", "tt_min": "paper_tt_min", "pgt_min": "paper_pgt_min"})
+    t = t.assign(f_d=t.paper_td_cm, tt_min=t.paper_tt_min, contacts=0, expanded=1)
+    c = table1.claims(t, lot, td_column="f_d")
+    assert not c.paper[CLAIM_RISING] and c.paper_detail[CLAIM_RISING] == "not in parallel 5-10 (at 7 → 8)"
+
+
+def test_contact_claim_names_the_line_crossings(lot):
+    t = _hand_table().assign(contacts=0, line_crossings=[0, 0, 0, 0, 2, 1])
+    c = table1.claims(t, lot, td_column="f_d")
+    assert c.ours[CLAIM_CONTACT]
+    assert c.ours_detail[CLAIM_CONTACT] == ("0 contacts with walls or cars in 6 parkings; but 2 of them (parallel) "
+                                            "drive over a painted line, which the paper's Section 3.1 makes an obstacle")
 
 
 def test_claims_compare_strictly_without_a_tie(lot):

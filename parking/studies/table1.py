@@ -37,6 +37,9 @@ COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "f_d", "td_cm", "td_manhatta
                       "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
 #: How the claims name each of our readings of TD.
 TD_NAMES = {"f_d": "F_D", "td_cm": "TD", "td_manhattan_cm": "Manhattan TD"}
+#: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
+RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
+                  "is the same but the traveled distance on a path is different")
 
 
 def load_paper_table1(path=paths.PAPER_TABLE1) -> pd.DataFrame:
@@ -109,9 +112,21 @@ def groups(lot: Lot) -> list[list[int]]:
     return sorted((sorted(v) for v in keyed.values()), key=lambda g: g[0])
 
 
-def _rising(values) -> bool:
-    values = list(values)
-    return all(b > a for a, b in zip(values, values[1:]))
+def kind_runs(lot: Lot) -> list[list[int]]:
+    """Runs of consecutive slot numbers of one kind: the paper's grouping, 1-4, 5-10, 11-14 (Section 3.2)."""
+    runs: list[list[int]] = []
+    for s in sorted(lot.slots, key=lambda s: s.number):
+        if runs and lot.slot(runs[-1][-1]).kind == s.kind and runs[-1][-1] == s.number - 1:
+            runs[-1].append(s.number)
+        else:
+            runs.append([s.number])
+    return runs
+
+
+def _falls(slots, values) -> list[str]:
+    """Where ``values`` (in slot order) fail to rise: "7 → 8" for each step that does not go up."""
+    slots, values = list(slots), list(values)
+    return [f"{a} → {b}" for a, b, u, v in zip(slots, slots[1:], values, values[1:]) if not v > u]
 
 
 def comparison(table: pd.DataFrame) -> pd.DataFrame:
@@ -159,16 +174,21 @@ def tie(table: pd.DataFrame, tolerance: float, columns=("f_d", "tt_min")) -> pd.
     return tied
 
 
-def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_tolerance: float = 0.0) -> pd.DataFrame:
+def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_tolerance: float = 0.0,
+           same_column: str | None = None) -> pd.DataFrame:
     """Each claim the paper makes about Table 1, checked on ours and on the paper's numbers.
 
     ``table`` is :func:`table1`'s output (our columns and the paper's);
     ``td_column`` is the reading of TD compared with the paper's. Section 4's
-    four claims (forward quicker, backward shorter, TD rising within a group,
-    no collision) compare strictly, after our forward and backward values of a
+    claims (forward quicker, backward shorter, no collision) and a rise of TD
+    with the slot number, which the project once read into it but Section 4 does
+    not state (checked on runs of one kind of slot, the paper's grouping:
+    1-4, 5-10, 11-14), compare strictly, after our forward and backward values of a
     slot closer than ``tie_tolerance`` (relative) are set equal (:func:`tie`).
     Two more rows check Section 3.3's F_D,forward ≅ F_D,backward ("about":
-    within ``tie_tolerance``) and Section 4's "backward paths take less time to
+    within ``tie_tolerance``, on ``same_column``, default ``td_column``; the
+    paper reconciles it with its shorter backward TDs in Section 4, quoted in
+    the claim) and Section 4's "backward paths take less time to
     generate"; forward and backward parking of a slot plan the same path here,
     so for ours that compares the planner's work (nodes expanded), which,
     unlike the wall clock, does not vary from run to run.
@@ -192,28 +212,36 @@ def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_toleranc
     add("backward parking travels less than forward at every perpendicular slot",
         (b < f).all(), (pb < pf).all(), _where(b < f), _where(pb < pf))
     ours_bad, paper_bad = [], []
-    for group in groups(lot):
+    for group in kind_runs(lot):
         for way in sorted(set(table.way)):
             sub = table[(table.way == way) & table.slot.isin(group)].sort_values("slot")
             if len(sub) < 2:
                 continue
-            if not _rising(sub[td_column]):
-                ours_bad.append(f"{way} {group[0]}-{group[-1]}")
-            if not _rising(sub["paper_td_cm"]):
-                paper_bad.append(f"{way} {group[0]}-{group[-1]}")
-    add("TD rises with the slot number within each group", not ours_bad, not paper_bad,
+            for bad, column in ((ours_bad, td_column), (paper_bad, "paper_td_cm")):
+                falls = _falls(sub.slot, sub[column])
+                if falls:
+                    bad.append(f"{way} {group[0]}-{group[-1]} (at {', '.join(falls)})")
+    add("TD rises with the slot number within each run of slots of one kind (1-4, 5-10, 11-14); "
+        "not a claim of Section 4, which does not state it", not ours_bad, not paper_bad,
         "every group" if not ours_bad else "not in " + "; ".join(ours_bad),
         "every group" if not paper_bad else "not in " + "; ".join(paper_bad))
     contacts = int(table["contacts"].fillna(0).sum()) if "contacts" in table else -1
-    add("no collision in any parking", contacts == 0, True, f"{contacts} contacts in {len(table)} parkings",
+    crossing = int((table["line_crossings"].fillna(0) > 0).sum()) if "line_crossings" in table else -1
+    kinds = ", ".join(sorted(set(table.loc[table["line_crossings"].fillna(0) > 0, "way"]))) \
+        if "line_crossings" in table else ""
+    lines = (f"; but {crossing} of them ({kinds}) drive over a painted line, which the paper's Section 3.1 "
+             f"makes an obstacle" if crossing > 0 else "; none drives over a painted line" if crossing == 0 else "")
+    add("no collision in any parking (walls and parked cars; painted lines: see detail)", contacts == 0, True,
+        f"{contacts} contacts with walls or cars in {len(table)} parkings{lines}",
         "stated (Abstract, Conclusion)")
 
-    f, b = _pairs(original, td_column)
-    pf, pb = _pairs(original, "paper_td_cm")
-    same, paper_same = _same(f, b, tie_tolerance), _same(pf, pb, tie_tolerance)
-    add(f"forward and backward parking of a slot travel about the same distance (within {tie_tolerance:.0%})",
-        same.all(), paper_same.all(), _where(same) + f" ({TD_NAMES.get(td_column, td_column)})",
-        _where(paper_same) + " (TD)")
+    same_column = same_column or td_column
+    f, b = _pairs(original, same_column)
+    same = _same(f, b, tie_tolerance)
+    add(f"forward and backward parking of a slot travel about the same distance (within {tie_tolerance:.0%}): "
+        f"Section 3.3's F_D,forward ≅ F_D,backward, reconciled in Section 4 with its shorter backward TDs: "
+        f"\"{RECONCILIATION}\"", same.all(), True, _where(same) + f" ({TD_NAMES.get(same_column, same_column)})",
+        "stated; the TD column is the distance on the path, which Section 4 says differs")
     f, b = _pairs(original, "expanded")
     pf, pb = _pairs(original, "paper_pgt_min")
     add("backward paths take less time to generate than forward ones at every perpendicular slot",
