@@ -1,9 +1,13 @@
 """Metrics of a parking run (Section 3.3 and Table 1 of the paper).
 
-* TD, travelled distance. Three readings, because the paper's is ambiguous:
+* TD, travelled distance. Four readings, because the paper's is ambiguous:
   the length of the path the robot drove (``td_cm``), the same path measured
   with the Manhattan metric (``td_manhattan_cm``, "TD ... measured using
-  Manhattan distance"), and Eq. 10 taken literally (``f_d``).
+  Manhattan distance"), Eq. 10 taken literally on the driven path (``f_d``),
+  and Eq. 10 on the planned, smoothed path the robot was given (``f_d_path``),
+  the "static index ... of the optimal path" and "distance on a path" of
+  Sections 3.3 and 4, which Table 1's TD is compared with
+  (:mod:`parking.studies.table1`).
 * Eq. 10, F_D = sum over k of D_k, with D_k the distance of the k-th position
   from the start. The positions are taken one grid cell apart along the
   driven path, the steps of the A* path the paper evaluates it on; F_D is in
@@ -46,6 +50,7 @@ class Metrics:
     final_heading_error_deg: float
     contacts: int                # touches of a wall or a parked car
     line_crossings: int
+    f_d_path: float = math.nan   # Eq. 10 on the planned, smoothed path (m); NaN when there was none
 
 
 def path_length_m(xy: np.ndarray) -> float:
@@ -83,14 +88,22 @@ def eq10_eq11(t_s: np.ndarray, xy: np.ndarray, step_m: float = PAPER_M_PER_PX) -
     return float(d_k.sum()), float((d_k / v_k).sum())
 
 
+def eq10_path(xy: np.ndarray, step_m: float = PAPER_M_PER_PX) -> float:
+    """F_D (m) of Eq. 10 over positions ``step_m`` apart along a path (a polyline, no times needed)."""
+    xy = np.asarray(xy, dtype=float)
+    return eq10_eq11(np.arange(len(xy), dtype=float), xy, step_m)[0]
+
+
 def heading_error_deg(theta_rad: float, target_rad: float) -> float:
     return abs(math.degrees(wrap_angle(theta_rad - target_rad)))
 
 
 def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, braking_j: float,
-            contacts: int, line_crossings: int, step_m: float = PAPER_M_PER_PX) -> Metrics:
+            contacts: int, line_crossings: int, step_m: float = PAPER_M_PER_PX, path_xy=None) -> Metrics:
     """The metrics of one run from its trajectory and what the world counted.
 
+    ``path_xy`` is the planned, smoothed path the robot was given (its first
+    segment); ``f_d_path`` is Eq. 10 on it (NaN without one).
     ``step_m`` is Eq. 10-11's step, the grid cell of the lot's camera (the
     mission passes ``lot.camera.m_per_px``; the default is the paper's Eq. 8 scale).
     """
@@ -111,6 +124,7 @@ def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, bra
         final_heading_error_deg=heading_error_deg(last.theta_rad, target.heading_rad),
         contacts=contacts,
         line_crossings=line_crossings,
+        f_d_path=eq10_path(path_xy, step_m) if path_xy is not None else math.nan,
     )
 
 

@@ -247,7 +247,7 @@ def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: Mission
     contacts = list(world.log.contacts[contacts_before:])
     m = metrics_.compute(trajectory, target, route.pgt_s, robot.wheels.energy_j - energy_before,
                          robot.wheels.braking_j - braking_before, len(contacts),
-                         world.log.line_crossings - crossings_before, step_m=lot.camera.m_per_px)
+                         world.log.line_crossings - crossings_before, step_m=lot.camera.m_per_px, path_xy=path)
     failures = judge(slot, robot.pose, m, leg, follower, contacts, config)
     return ParkingRun(slot.number, manoeuvre.way, not failures, "; ".join(failures), m, trajectory, route,
                       manoeuvre, contacts, tuple(sorted(world.log.lines_crossed)), world.occupied, seed,

@@ -180,3 +180,11 @@ def test_compute_on_a_hand_made_trajectory():
 
 def test_trajectory_columns():
     assert TRAJECTORY_COLUMNS == ("t_s", "x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s", "error_to_goal_m", "segment")
+
+
+def test_eq10_on_a_planned_path_by_hand():
+    from parking.metrics import eq10_path
+    # An L: 1 m east, 1 m north; positions 0.5 m apart at (0.5, 0), (1, 0), (1, 0.5), (1, 1).
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    assert eq10_path(xy, step_m=0.5) == pytest.approx(0.5 + 1.0 + math.sqrt(1.25) + math.sqrt(2.0))
+    assert eq10_path(xy[:1], step_m=0.5) == 0.0

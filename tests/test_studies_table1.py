@@ -77,7 +77,7 @@ def test_claims_on_a_hand_made_table(lot):
     # Section 3.3 states it and Section 4 reconciles it with the shorter backward TDs: quoted, it holds in the paper.
     assert (c.paper[CLAIM_SAME], c.ours[CLAIM_SAME]) == (True, True)
     assert "(within 1%)" in c.claim[CLAIM_SAME] and "In the end, the traveled distance is the same" in c.claim[CLAIM_SAME]
-    assert c.ours_detail[CLAIM_SAME] == "every slot (F_D)"
+    assert c.ours_detail[CLAIM_SAME] == "every slot (F_D driven)"
     assert (c.paper[CLAIM_PGT], c.ours[CLAIM_PGT]) == (False, False)
     assert c.paper_detail[CLAIM_PGT] == "not at slot(s) 2 (PGT)"
     assert c.ours_detail[CLAIM_PGT] == "not at slot(s) 1, 2 (nodes expanded)"
@@ -132,6 +132,7 @@ def test_rank_correlations_match_scipy():
     n = 12
     paper_td = rng.integers(100, 2000, n).astype(float)
     t = pd.DataFrame(dict(td_cm=paper_td + rng.normal(0, 300, n), td_manhattan_cm=rng.normal(size=n),
+                          driven_cm=rng.normal(size=n),
                           f_d=np.round(paper_td / 500), f_t=rng.normal(size=n),      # f_d: ties
                           tt_min=rng.normal(size=n), pgt_ms=rng.normal(size=n), paper_td_cm=paper_td,
                           paper_tt_min=rng.normal(size=n), paper_pgt_min=rng.normal(size=n)))
@@ -146,39 +147,44 @@ def test_rank_correlations_match_scipy():
 
 
 def test_comparison_ratio_by_hand():
-    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d=1, td_cm=1, td_manhattan_cm=1, paper_tt_min=1,
-                           tt_min=1, paper_pgt_min=1.0, pgt_ms=60.0, energy_j=1, contacts=0, extra=5)])
+    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d=1, td_cm=1, driven_cm=1, td_manhattan_cm=1,
+                           paper_tt_min=1, tt_min=1, paper_pgt_min=1.0, pgt_ms=60.0, energy_j=1, contacts=0, extra=5)])
     shown = table1.comparison(t)
-    assert list(shown.columns) == list(table1.COMPARISON_COLUMNS[:10]) + ["pgt_ratio", "energy_j", "contacts"]
+    assert list(shown.columns) == list(table1.COMPARISON_COLUMNS[:11]) + ["pgt_ratio", "energy_j", "contacts"]
     assert shown.pgt_ratio[0] == pytest.approx(1000.0)          # one minute over 60 ms
 
 
 def test_summary_by_hand():
-    t = _hand_table().assign(success=[True] * 5 + [False], td_cm=1.0, pgt_ms=[100.0] * 6)
-    ranks = pd.DataFrame(dict(ours=["f_d", "td_cm"], spearman_rho=[0.51234, -0.2]))
+    t = _hand_table().assign(success=[True] * 5 + [False], td_cm=[100.0, 150.0, 100.0, 100.0, 50.0, 50.0],
+                             pgt_ms=[100.0] * 6)
+    ranks = pd.DataFrame(dict(ours=["td_cm", "f_d", "driven_cm"], spearman_rho=[0.51234, -0.2, 0.3]))
     s = table1.summary(t, ranks).set_index("measure").value
     assert s["parkings"] == 6 and s["succeeded"] == 5 and s["contacts with walls or cars"] == 1
-    assert s["Spearman rho, F_D (Eq. 10) vs paper TD"] == 0.512
+    assert s["Spearman rho, TD (Eq. 10, planned path) vs paper TD"] == 0.512
+    # paper TD / ours: 2, 2, 4, 5, 2, 3 -> median 2.5
+    assert s["median paper TD (as printed) / our TD (m)"] == 2.5
     assert s["sum of our PGT (s)"] == 0.6
     assert s["sum of paper PGT + TT (min)"] == pytest.approx(1 + 1 + 1.2 + 3 + 0.5 + 2 + 0.6 + 2.5 + 1.5 + .5 + 1.6 + .6)
     assert s["sum of our TT, simulated (min)"] == 1.8
 
 
 def test_largest_step_within_groups_by_hand(lot):
-    t = _hand_table()
+    t = _hand_table().rename(columns={"f_d": "td_cm"})
     # forward 1 -> 2: 90 - 100 = -10; parallel 5 -> 6: +10; backward rows ignored.
     assert table1.largest_step_within_groups(t, lot) == 10.0
 
 
 def test_forward_backward_by_hand():
     t = _hand_table()
+    t = t.assign(td_cm=t.f_d, driven_cm=[190.0, 170.0, 200.0, 180.0, 100.0, 110.0])
     turned = pd.DataFrame(dict(slot=[1, 1, 2, 2], way=["forward", "backward"] * 2, turn_deg=[90, 91, 40, 140],
                                drive_in_m=1.0))
     fb = table1.forward_backward(t, turned).set_index("slot")
     assert list(fb.index) == [1, 2]
     assert fb.loc[2, "turn_backward_deg"] == 140 and fb.loc[1, "turn_forward_deg"] == 90
     assert fb.loc[1, "paper_tt_backward_min"] == 1.0 and fb.loc[2, "tt_forward_min"] == 0.20
-    assert fb.loc[1, "f_d_difference_pct"] == pytest.approx(-0.4)      # 99.6 against 100
+    assert fb.loc[1, "td_backward"] == 99.6 and fb.loc[2, "driven_forward_cm"] == 180.0
+    assert fb.loc[1, "driven_difference_pct"] == pytest.approx(-5.0)   # 190 against 200
 
 
 @pytest.fixture(scope="module")
@@ -187,6 +193,27 @@ def slot1(lot):
     records = []
     table = table1.table1(lot, slots=[1], records=records)
     return table, records
+
+
+def test_td_is_eq10_on_the_planned_path_and_driven_cm_the_driven_length(slot1):
+    table, records = slot1
+    step = 0.01075269
+    for (_, row), r in zip(table.iterrows(), sorted(records, key=lambda r: table1.WAY_ORDER[r.way])):
+        path = r.run.plan.smoothed_m
+        # An obvious twin of Eq. 10: walk the polyline in steps of one cell and add up the distances from its start.
+        seg = np.diff(path, axis=0)
+        s = np.r_[0, np.cumsum(np.hypot(*seg.T))]
+        ks = np.arange(step, s[-1] + 1e-12, step)
+        pts = np.column_stack([np.interp(ks, s, path[:, 0]), np.interp(ks, s, path[:, 1])])
+        start = r.run.trajectory[["x_m", "y_m"]].to_numpy()[0]
+        assert row.td_cm == pytest.approx(np.hypot(*(pts - start).T).sum(), rel=2e-3)
+        xy = r.run.trajectory[["x_m", "y_m"]].to_numpy()
+        assert row.driven_cm == pytest.approx(100 * np.hypot(*np.diff(xy, axis=0).T).sum())
+
+
+def test_unknown_td_reading_is_named(lot):
+    with pytest.raises(ValueError, match="unknown TD reading 'cm'"):
+        table1.table1(lot, slots=[1], td_reading="cm")
 
 
 def test_table1_of_slot_1_beside_the_paper(slot1):

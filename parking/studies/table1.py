@@ -33,10 +33,25 @@ OCCUPANCIES = ("filling", "others", "empty")
 #: The paper's order of rows: backward, forward, parallel.
 WAY_ORDER = {"backward": 0, "forward": 1, "parallel": 2}
 #: The columns of the book's table, ours beside the paper's (``pgt_ratio`` goes after ``pgt_ms``).
-COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "f_d", "td_cm", "td_manhattan_cm", "paper_tt_min", "tt_min",
-                      "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
+COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "td_cm", "f_d", "driven_cm", "td_manhattan_cm", "paper_tt_min",
+                      "tt_min", "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
 #: How the claims name each of our readings of TD.
-TD_NAMES = {"f_d": "F_D", "td_cm": "TD", "td_manhattan_cm": "Manhattan TD"}
+TD_NAMES = {"f_d": "F_D driven", "f_d_path": "F_D", "td_cm": "TD", "driven_cm": "distance driven",
+            "td_manhattan_cm": "Manhattan TD"}
+#: The readings of the paper's TD that :func:`table1` can put in its ``td_cm`` column, and the Metrics field
+#: each comes from. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
+#: "static index ... of the optimal path" and "distance on a path" of Sections 3.3 and 4. "driven": Eq. 10 on
+#: the trajectory the robot drove, manoeuvre included (this project's reading before issue 12).
+#: "driven_length": the length of the driven trajectory, in cm.
+TD_READINGS = {"path": "f_d_path", "driven": "f_d", "driven_length": "driven_cm"}
+#: How the paper's unit label "TD (cm)" is read: its numbers are compared as they stand with F_D, a sum of
+#: distances in metres (Eq. 10 over one-cell steps); the label is taken as a slip (book: Reproduction notes).
+TD_UNIT_READING = "label_slip"
+#: The unit of each of our columns (the book's table caption and the Reproduction notes say the same).
+UNITS = {"td_cm": "m (Eq. 10: a sum of distances; named after the paper's column, see TD_UNIT_READING)",
+         "f_d": "m (Eq. 10 sum)", "f_d_path": "m (Eq. 10 sum)", "driven_cm": "cm", "td_manhattan_cm": "cm",
+         "tt_min": "min (simulated)", "pgt_ms": "ms (wall clock)", "f_t": "s (Eq. 11 sum)", "energy_j": "J",
+         "paper_td_cm": "as printed, labelled cm", "paper_tt_min": "min", "paper_pgt_min": "min"}
 #: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
 RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
                   "is the same but the traveled distance on a path is different")
@@ -92,16 +107,36 @@ def beside_paper(ours: pd.DataFrame) -> pd.DataFrame:
     return table.sort_values(["_order", "slot"], kind="stable").drop(columns="_order").reset_index(drop=True)
 
 
+def td_columns(frame: pd.DataFrame, td_reading: str = "path") -> pd.DataFrame:
+    """A records frame with ``driven_cm`` (the driven length) and ``td_cm`` set to the reading of TD compared.
+
+    A records frame's ``td_cm`` is :class:`~parking.metrics.Metrics`' driven
+    length; here it moves to ``driven_cm`` and ``td_cm`` becomes the reading
+    ``td_reading`` names in :data:`TD_READINGS` (default: Eq. 10 on the planned path).
+    """
+    if td_reading not in TD_READINGS:
+        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
+    out = frame.copy()
+    out["driven_cm"] = out["td_cm"] if "td_cm" in out else math.nan
+    source = TD_READINGS[td_reading]
+    out["td_cm"] = out[source] if source in out else math.nan
+    return out
+
+
 def table1(lot: Lot, config: MissionConfig = MissionConfig(), occupancy: str = "filling", slots=None,
-           seed: int = 0, records: list | None = None) -> pd.DataFrame:
+           seed: int = 0, records: list | None = None, td_reading: str = "path") -> pd.DataFrame:
     """Our Table 1 beside the paper's: one row per (slot, way) pair, in the paper's order.
 
-    Pass ``records`` (a list) to also receive the records, with their runs.
+    ``td_cm`` is the reading of TD ``td_reading`` names (:data:`TD_READINGS`;
+    default Eq. 10 on the planned, smoothed path), ``driven_cm`` the length
+    driven. Pass ``records`` (a list) to also receive the records, with their runs.
     """
+    if td_reading not in TD_READINGS:
+        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
     found = table1_records(lot, config, occupancy, slots, seed)
     if records is not None:
         records.extend(found)
-    return beside_paper(to_frame(found))
+    return beside_paper(td_columns(to_frame(found), td_reading))
 
 
 def groups(lot: Lot) -> list[list[int]]:
@@ -251,8 +286,9 @@ def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_toleranc
 
 def rank_correlations(table: pd.DataFrame) -> pd.DataFrame:
     """Spearman rank correlation of each of our measures with the paper's column it compares with."""
-    pairs = [("td_cm", "paper_td_cm"), ("td_manhattan_cm", "paper_td_cm"), ("f_d", "paper_td_cm"),
-             ("tt_min", "paper_tt_min"), ("f_t", "paper_tt_min"), ("pgt_ms", "paper_pgt_min")]
+    pairs = [("td_cm", "paper_td_cm"), ("f_d", "paper_td_cm"), ("driven_cm", "paper_td_cm"),
+             ("td_manhattan_cm", "paper_td_cm"), ("tt_min", "paper_tt_min"), ("f_t", "paper_tt_min"),
+             ("pgt_ms", "paper_pgt_min")]
     rows = []
     for ours, theirs in pairs:
         sub = table[[ours, theirs]].dropna()
@@ -268,10 +304,11 @@ def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
         dict(measure="parkings", value=len(table)),
         dict(measure="succeeded", value=int(table.success.sum())),
         dict(measure="contacts with walls or cars", value=int(table.contacts.fillna(0).sum())),
-        dict(measure="Spearman rho, F_D (Eq. 10) vs paper TD", value=round(float(rho["f_d"]), 3)),
-        dict(measure="Spearman rho, driven TD vs paper TD", value=round(float(rho["td_cm"]), 3)),
-        dict(measure="median paper TD (cm) / our F_D (m)",
-             value=round(float((table.paper_td_cm / table.f_d).median()), 3)),
+        dict(measure="Spearman rho, TD (Eq. 10, planned path) vs paper TD", value=round(float(rho["td_cm"]), 3)),
+        dict(measure="Spearman rho, F_D driven (Eq. 10) vs paper TD", value=round(float(rho["f_d"]), 3)),
+        dict(measure="Spearman rho, distance driven vs paper TD", value=round(float(rho["driven_cm"]), 3)),
+        dict(measure="median paper TD (as printed) / our TD (m)",
+             value=round(float((table.paper_td_cm / table.td_cm).median()), 3)),
         dict(measure="sum of paper PGT + TT (min)",
              value=round(float((table.paper_pgt_min + table.paper_tt_min).sum()), 1)),
         dict(measure="sum of our PGT (s)", value=round(float(table.pgt_ms.sum()) / 1e3, 3)),
@@ -279,7 +316,7 @@ def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
     ])
 
 
-def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "f_d") -> float:
+def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "td_cm") -> float:
     """The largest rise of ``column`` from one slot to the next within a group, forward or parallel rows."""
     values = table[table.way != "backward"].set_index("slot")[column]
     steps = [values.reindex(g).diff().max() for g in groups(lot)]
@@ -315,7 +352,7 @@ def turns(records) -> pd.DataFrame:
 
 
 def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
-    """The perpendicular slots, forward against backward: TT, the turn on the spot, TD and F_D.
+    """The perpendicular slots, forward against backward: TT, the turn on the spot, TD and the distance driven.
 
     ``table`` is :func:`table1`'s output, ``turned`` :func:`turns`' of its records.
     """
@@ -329,6 +366,7 @@ def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
         "turn_forward_deg": angle.forward.values, "turn_backward_deg": angle.backward.values,
         "paper_td_forward_cm": pairs.paper_td_cm.forward.values,
         "paper_td_backward_cm": pairs.paper_td_cm.backward.values,
-        "f_d_forward": pairs.f_d.forward.values, "f_d_backward": pairs.f_d.backward.values,
-        "f_d_difference_pct": (100 * (pairs.f_d.backward / pairs.f_d.forward - 1)).values,
+        "td_forward": pairs.td_cm.forward.values, "td_backward": pairs.td_cm.backward.values,
+        "driven_forward_cm": pairs.driven_cm.forward.values, "driven_backward_cm": pairs.driven_cm.backward.values,
+        "driven_difference_pct": (100 * (pairs.driven_cm.backward / pairs.driven_cm.forward - 1)).values,
     })
