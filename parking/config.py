@@ -190,6 +190,10 @@ class ControlConfig:
         _parts(self, {"heading": PIDGains, "speed": PIDGains})
 
 
+#: Where a forward parking's planned path ends (ManoeuvreConfig.forward_path).
+FORWARD_PATHS = ("into_slot", "to_mouth")
+
+
 @dataclass(frozen=True)
 class ManoeuvreConfig:
     """How the robot gets from the end of the planned path into the slot.
@@ -209,10 +213,17 @@ class ManoeuvreConfig:
     parallel_arc_radius_m: float = _p(0.5, "m")
     parallel_offset_m: float = _p(0.34, "m")
     parallel_settle_m: float = _p(0.1, "m")
+    # Where the planned path of a forward parking ends (turning on the spot only): "into_slot" (the
+    # paper's reading, Section 4: the path runs "to the closest available slot", between its lines;
+    # the planner enters the slot and the robot drives one continuous path to the slot's centre) or
+    # "to_mouth" (this project's reading before issue 12: the path stops in front of the slot, the
+    # robot turns on the spot and drives straight in, as for backward parking).
+    forward_path: str = _p("into_slot", "–", "Section 4 and Section 3.1 (issue 12)")
 
     def __post_init__(self):
         _check(self, positive=("parallel_arc_radius_m",),
                non_negative=("min_turn_radius_m", "lead_in_m", "parallel_offset_m", "parallel_settle_m"))
+        _choice(self, "forward_path", FORWARD_PATHS)
 
 
 @dataclass(frozen=True)

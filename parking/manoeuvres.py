@@ -7,11 +7,17 @@ of" the slot. A :class:`Manoeuvre` says where the planned path must end (its
 from there to the slot's target pose.
 
 With ``min_turn_radius_m = 0`` (the default, the Pioneer turning on the spot
-as in the paper's VREP scene) the path ends in front of the slot, on its
-centre line, and
+as in the paper's VREP scene)
 
-* forward: turn to face the slot, drive straight in, square up;
-* backward: turn to face away from it, reverse straight in, square up;
+* forward (``ManoeuvreConfig.forward_path = "into_slot"``, the default): the
+  planned path ends at the slot's centre, between its lines, as Section 4 has
+  it ("to the closest available slot"); the robot drives it in one go and only
+  squares up. With ``"to_mouth"`` (the earlier reading) it ends in front of the
+  slot, as below, and the robot turns to face the slot, drives straight in,
+  squares up;
+* backward: the path ends in front of the slot, on its centre line ("the
+  generated path for backward parking has to be in front of a parking lot");
+  turn to face away from it, reverse straight in, square up;
 * parallel: stop beyond the slot, close to it, and reverse along an S of two
   equal circular arcs that ends just behind the slot's centre, heading along
   the kerb; pull forward to the centre; square up.
@@ -100,6 +106,10 @@ def plan_manoeuvre(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConf
 
     if way in ("forward", "backward"):
         sign = 1 if way == "forward" else -1
+        if radius == 0 and way == "forward" and config.forward_path == "into_slot":
+            # The planned path itself runs into the slot, to its centre; only squaring up is left.
+            return Manoeuvre(slot.number, way, Pose(*centre, into_heading),
+                             (Turn(target.heading_rad, "square up"),), target)
         if radius == 0:
             heading = into_heading if way == "forward" else wrap_angle(into_heading + math.pi)
             segments = (Turn(heading, "turn to the slot"), Drive(np.vstack([approach, centre]), sign, name=f"{way} in"),

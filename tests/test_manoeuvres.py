@@ -52,6 +52,11 @@ def disc_hits_rect(cx, cy, r, rect):
     return math.hypot(dx, dy) < r
 
 
+def mouth(radius):
+    """The geometric tests below are of manoeuvres that start in the aisle: the forward path to the mouth."""
+    return ManoeuvreConfig(min_turn_radius_m=radius, forward_path="to_mouth")
+
+
 def drives(m):
     return [s for s in m.segments if isinstance(s, Drive)]
 
@@ -66,7 +71,7 @@ def test_table1_has_the_paper_22_pairs():
 @pytest.mark.parametrize("number, way", PAIRS)
 def test_manoeuvre_ends_at_the_target_pose(number, way, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(slot, way, mouth(radius))
     assert (m.slot, m.way) == (number, way)
     x0, y0, x1, y1 = box(slot.polygon_m)
     centre = ((x0 + x1) / 2, (y0 + y1) / 2)
@@ -79,7 +84,7 @@ def test_manoeuvre_ends_at_the_target_pose(number, way, radius):
 @pytest.mark.parametrize("radius", RADII)
 @pytest.mark.parametrize("number, way", PAIRS)
 def test_segments_join_up_from_the_entry(number, way, radius):
-    m = plan_manoeuvre(LOT.slot(number), way, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(LOT.slot(number), way, mouth(radius))
     ds = drives(m)
     assert tuple(ds[0].points[0]) == pytest.approx((m.entry.x_m, m.entry.y_m), abs=1e-9)
     for a, b in zip(ds[:-1], ds[1:]):
@@ -98,7 +103,7 @@ def test_segments_join_up_from_the_entry(number, way, radius):
 @pytest.mark.parametrize("number, way", PAIRS)
 def test_car_like_manoeuvres_respect_the_minimum_radius(number, way):
     radius = 0.5
-    m = plan_manoeuvre(LOT.slot(number), way, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(LOT.slot(number), way, mouth(radius))
     smallest = math.inf
     for d in drives(m):
         p = d.points
@@ -117,7 +122,7 @@ def test_car_like_manoeuvres_respect_the_minimum_radius(number, way):
 @pytest.mark.parametrize("number, way", PAIRS)
 def test_entry_is_in_the_aisle_in_front_of_the_slot(number, way, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(slot, way, mouth(radius))
     n = np.array(OUT[slot.opening])
     e = np.array([m.entry.x_m, m.entry.y_m])
     out_of_mouth = float((e - mouth_centre(slot)) @ n)
@@ -139,19 +144,19 @@ def test_entry_is_in_the_aisle_in_front_of_the_slot(number, way, radius):
 def test_perpendicular_entry_without_radius_is_the_approach(number):
     slot = LOT.slot(number)
     for way in ("forward", "backward"):
-        m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=0.0))
+        m = plan_manoeuvre(slot, way, mouth(0.0))
         assert m.entry == slot.approach
     # The approach point: on the slot's axis, 0.635 m out from the mouth (the aisle's centre line).
     a = np.array([slot.approach.x_m, slot.approach.y_m])
-    mouth = np.array(mouth_centre(slot))
-    assert a == pytest.approx(mouth + 0.635 * np.array(OUT[slot.opening]), abs=1e-12)
+    centre_of_mouth = np.array(mouth_centre(slot))
+    assert a == pytest.approx(centre_of_mouth + 0.635 * np.array(OUT[slot.opening]), abs=1e-12)
 
 
 @pytest.mark.parametrize("radius", RADII)
 @pytest.mark.parametrize("number, way", [p for p in PAIRS if p[1] != "parallel"])
 def test_forward_faces_into_the_slot_backward_faces_out(number, way, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, way, ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(slot, way, mouth(radius))
     out = np.array(OUT[slot.opening])
     want = -out if way == "forward" else out
     assert unit(m.target.heading_rad) == pytest.approx(want, abs=1e-12)
@@ -172,7 +177,7 @@ def test_forward_faces_into_the_slot_backward_faces_out(number, way, radius):
 @pytest.mark.parametrize("number", range(5, 11))
 def test_parallel_reverses_in_and_ends_along_the_kerb(number, radius):
     slot = LOT.slot(number)
-    m = plan_manoeuvre(slot, "parallel", ManoeuvreConfig(min_turn_radius_m=radius))
+    m = plan_manoeuvre(slot, "parallel", mouth(radius))
     along = np.array(OUT[slot.travel])
     assert unit(m.target.heading_rad) == pytest.approx(along, abs=1e-12)
     reverse_in, pull_forward = drives(m)
@@ -213,7 +218,7 @@ def test_unknown_style_raises(way):
 @pytest.mark.parametrize("radius", [-0.1, math.nan, math.inf])
 def test_bad_radius_raises(radius):
     with pytest.raises(ValueError, match="min_turn_radius_m"):
-        plan_manoeuvre(LOT.slot(2), "forward", ManoeuvreConfig(min_turn_radius_m=radius))
+        plan_manoeuvre(LOT.slot(2), "forward", mouth(radius))
 
 
 def test_radius_deeper_than_the_slot_raises():
@@ -221,3 +226,22 @@ def test_radius_deeper_than_the_slot_raises():
     plan_manoeuvre(LOT.slot(2), "forward", ManoeuvreConfig(min_turn_radius_m=1.0))
     with pytest.raises(ValueError, match="1.010"):
         plan_manoeuvre(LOT.slot(2), "forward", ManoeuvreConfig(min_turn_radius_m=1.02))
+
+
+@pytest.mark.parametrize("number", [n for n, s in PAIRS if s == "forward"])
+def test_forward_into_the_slot_ends_the_path_at_the_centre(number):
+    # The default forward path runs into the slot (Section 4): its goal is the slot's centre, facing in through
+    # the mouth; what is left of the manoeuvre is squaring up on the spot.
+    slot = LOT.slot(number)
+    m = plan_manoeuvre(slot, "forward")
+    x0, y0, x1, y1 = box(slot.polygon_m)
+    assert (m.entry.x_m, m.entry.y_m) == pytest.approx(((x0 + x1) / 2, (y0 + y1) / 2), abs=1e-12)
+    assert unit(m.entry.heading_rad) @ np.array(OUT[slot.opening]) == pytest.approx(-1.0)
+    assert [type(s) for s in m.segments] == [Turn] and m.segments[0].heading_rad == m.target.heading_rad
+    # Backward parking is unchanged: its path ends in front of the slot.
+    assert plan_manoeuvre(slot, "backward").entry == plan_manoeuvre(slot, "backward", mouth(0.0)).entry
+    # A car-like radius ignores forward_path.
+    car, car_mouth = plan_manoeuvre(slot, "forward", ManoeuvreConfig(min_turn_radius_m=0.5)), \
+        plan_manoeuvre(slot, "forward", mouth(0.5))
+    assert car.entry == car_mouth.entry and [d.points.tolist() for d in drives(car)] == \
+        [d.points.tolist() for d in drives(car_mouth)]

@@ -225,12 +225,16 @@ def test_table1_of_slot_1_beside_the_paper(slot1):
     assert all(o == [] for o in table.occupied)
 
 
-def test_turn_on_spot_at_slot_1_is_a_quarter_turn(slot1):
+def test_turn_on_spot_at_slot_1_backward_is_a_quarter_turn(slot1):
     _, records = slot1
     turned = table1.turns(records).set_index("way")
-    # The path runs straight along the north aisle; the slot opens across it.
-    assert turned.turn_deg.to_numpy() == pytest.approx([90, 90], abs=2)
+    # Backward: the path runs straight along the north aisle to the slot's mouth; the slot opens across it.
+    assert turned.loc["backward", "turn_deg"] == pytest.approx(90, abs=2)
+    # Forward: the path runs into the slot; there is no turn on the spot and no separate drive in.
+    assert math.isnan(turned.loc["forward", "turn_deg"]) and math.isnan(turned.loc["forward", "drive_in_m"])
     for r in records:
+        if r.way == "forward":
+            continue
         entry, target = r.run.manoeuvre.entry, r.run.manoeuvre.target
         straight = math.hypot(target.x_m - entry.x_m, target.y_m - entry.y_m)
         assert turned.loc[r.way, "drive_in_m"] == pytest.approx(straight, abs=0.06)
@@ -255,3 +259,24 @@ def test_a_failing_run_gives_an_error_row_and_the_sweep_carries_on(lot, monkeypa
 def test_park_record_of_an_occupied_target_is_an_error(lot):
     record = table1.park_record(lot, 3, "forward", occupied=[3])
     assert record.error.startswith("ValueError") and "occupied" in record.error and record.run is None
+
+
+def test_forward_path_into_the_slot_ends_at_its_centre(slot1, lot):
+    _, records = slot1
+    forward = next(r for r in records if r.way == "forward")
+    target = lot.slot(1).poses["forward"]
+    end = forward.run.plan.smoothed_m[-1]
+    # The planned path ends within a cell of the slot's centre, between its lines (Section 4), not at the mouth.
+    assert math.hypot(end[0] - target.x_m, end[1] - target.y_m) < 0.011
+    assert [type(s).__name__ for s in forward.run.manoeuvre.segments] == ["Turn"]      # only squaring up
+
+
+def test_to_mouth_keeps_the_earlier_reading(lot):
+    import parking
+    config = parking.MissionConfig(manoeuvre=parking.ManoeuvreConfig(forward_path="to_mouth"))
+    records = []
+    table = table1.table1(lot, config, slots=[1], records=records).set_index("way")
+    # Both ways plan the same path to the mouth: the same planned-path TD.
+    assert table.loc["forward", "td_cm"] == pytest.approx(table.loc["backward", "td_cm"])
+    with pytest.raises(ValueError, match="forward_path"):
+        parking.ManoeuvreConfig(forward_path="inside")

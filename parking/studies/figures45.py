@@ -16,9 +16,11 @@ from __future__ import annotations
 import pandas as pd
 
 from ..config import MissionConfig
+from ..route import Drive
 from ..scene import Lot
 from .records import RunRecord
 from .scenarios import scenario_record
+from .table1 import load_paper_table1
 
 #: The paper's Figures 4 and 5: which slots are free (scenarios 1 and 2).
 PAPER_FIGURES = {"figure4": [1, 5, 10], "figure5": [11, 12, 13]}
@@ -46,21 +48,48 @@ def segment_ends(run) -> pd.Series:
     return run.trajectory.groupby("segment").t_s.max()
 
 
-def summary(records: dict[str, RunRecord]) -> pd.DataFrame:
-    """One row per figure: the slot chosen, success, travel time, and when and how the position error falls.
+def longest_pause_s(run, speed_m_s: float = 0.01, near_m: float = 0.05) -> float:
+    """The longest stretch (s) in which the robot stands (|v| < ``speed_m_s``) before it is within ``near_m``.
 
-    ``largest_rise_m`` is the largest rise of the error above its lowest value
-    so far (0 when it never grows); ``time_to_5cm_s`` when it first falls to 5 cm.
+    A stop at the slot's mouth (to turn on the spot) shows as such a stretch,
+    a flat step in the error curve; a path driven into the slot in one go has none.
     """
+    traj = run.trajectory
+    standing = ((traj.v_m_s.abs() < speed_m_s) & (traj.error_to_goal_m > near_m)).to_numpy()
+    t = traj.t_s.to_numpy()
+    longest, start = 0.0, None
+    for k, still in enumerate(standing):
+        if still and start is None:
+            start = t[k]
+        if start is not None and (not still or k == len(t) - 1):
+            longest, start = max(longest, t[k] - start), None
+    return float(longest)
+
+
+def summary(records: dict[str, RunRecord]) -> pd.DataFrame:
+    """One row per figure: the slot chosen, success, travel time beside the paper's, and how the error falls.
+
+    ``path_end_s`` is when the planned path ends, ``in_slot_s`` when the last
+    drive of the route ends (for a forward path into the slot, the two are the
+    same); ``longest_pause_s`` (:func:`longest_pause_s`) the longest stand
+    before the robot is in the slot; ``largest_rise_m`` the largest rise of the
+    error above its lowest value so far (0 when it never grows);
+    ``time_to_5cm_s`` when it first falls to 5 cm. ``paper_tt_min`` is Table 1's
+    TT of the same (slot, forward) row.
+    """
+    paper = load_paper_table1().set_index(["slot", "way"]).tt_min
     rows = []
     for name, record in records.items():
         run = record.run
         traj = run.trajectory
         error = traj.error_to_goal_m
         ends = segment_ends(run)
+        drives = [0] + [k + 1 for k, seg in enumerate(run.manoeuvre.segments) if isinstance(seg, Drive)]
         rows.append(dict(figure=name, free=list(record.labels["free"]), slot=record.slot, way=record.way,
-                         success=run.success, tt_s=run.sim_time_s, start_error_m=float(error.iloc[0]),
-                         path_end_s=float(ends.loc[0]), turned_s=float(ends.loc[1]), in_slot_s=float(ends.loc[2]),
+                         success=run.success, tt_s=run.sim_time_s, tt_min=run.metrics.tt_min,
+                         paper_tt_min=float(paper.get((record.slot, record.way), float("nan"))),
+                         start_error_m=float(error.iloc[0]), path_end_s=float(ends.loc[0]),
+                         in_slot_s=float(ends.loc[max(drives)]), longest_pause_s=longest_pause_s(run),
                          largest_rise_m=float((error - error.cummin()).max()),
                          time_to_5cm_s=float(traj.t_s[error <= 0.05].min()),
                          final_error_m=run.metrics.final_position_error_m))
@@ -74,15 +103,14 @@ def _span(values) -> float:
 def shape(run) -> dict:
     """What the book says of a figure's curves, measured (m): how far each coordinate moves in each part.
 
-    ``path_y_span_m``/``drive_in_x_span_m``: how much y changes along the
-    planned path and x on the drive into the slot; ``turn_error_span_m``: how
-    much the error changes during the turn on the spot; ``x_beyond_target_m``:
-    how far x goes past the target's x; ``final_x_offset_m``: where x ends
-    from it.
+    ``path_y_span_m``: how much y changes along the planned path before it
+    turns into the slot (the part more than ``half a slot`` from the target's
+    x); ``x_beyond_target_m``: how far x goes past the target's x;
+    ``final_x_offset_m``: where x ends from it.
     """
     traj = run.trajectory
-    path, turn, drive_in = (traj[traj.segment == k] for k in (0, 1, 2))
+    path = traj[traj.segment == 0]
     goal_x = run.manoeuvre.target.x_m
-    return dict(path_y_span_m=_span(path.y_m), drive_in_x_span_m=_span(drive_in.x_m),
-                turn_error_span_m=_span(turn.error_to_goal_m), x_beyond_target_m=float(traj.x_m.max() - goal_x),
+    along = path[(path.x_m - goal_x).abs() > 0.3]
+    return dict(path_y_span_m=_span(along.y_m), x_beyond_target_m=float(traj.x_m.max() - goal_x),
                 final_x_offset_m=float(abs(traj.x_m.iloc[-1] - goal_x)))

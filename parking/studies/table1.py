@@ -25,7 +25,7 @@ from .. import paths
 from ..config import MissionConfig
 from ..geometry import wrap_angle
 from ..mission import park, table1_pairs
-from ..route import Turn
+from ..route import Drive, Turn
 from ..scene import Lot
 from .records import RunRecord, to_frame
 
@@ -331,8 +331,9 @@ def turn_on_spot(run) -> tuple[float, float]:
     for a manoeuvre that does not start with a turn on the spot (a car-like
     robot, a parallel slot).
     """
-    turn = run.manoeuvre.segments[0]
-    if not isinstance(turn, Turn):
+    segments = run.manoeuvre.segments
+    turn = segments[0]
+    if not isinstance(turn, Turn) or len(segments) < 2 or not isinstance(segments[1], Drive):
         return math.nan, math.nan
     traj = run.trajectory
     heading = traj[traj.segment == 1].theta_rad.iloc[0]
