@@ -19,7 +19,7 @@ a given slot; :func:`run_scenario` does all of them.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -218,6 +218,14 @@ def judge(slot: Slot, final_pose, metrics: metrics_.Metrics, leg: Leg, follower:
     return failures
 
 
+def _blocked(grid, pose: Pose) -> bool:
+    """Whether ``pose`` lies on an obstacle cell of ``grid`` (False when it is off the grid)."""
+    try:
+        return bool(grid.occupancy[grid.cell((pose.x_m, pose.y_m))])
+    except ValueError:
+        return False
+
+
 def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: MissionConfig) -> ParkingRun:
     warm_kernels()
     lot, robot = world.lot, world.robot
@@ -225,6 +233,10 @@ def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: Mission
     start = robot.pose
     contacts_before, crossings_before = len(world.log.contacts), world.log.line_crossings
     energy_before, braking_before = robot.wheels.energy_j, robot.wheels.braking_j
+    if _blocked(grid, manoeuvre.entry) and manoeuvre.way == "forward" and config.manoeuvre.forward_path == "into_slot":
+        # The camera sees something in the slot the rays called free: the path cannot end inside it. Plan to
+        # the slot's mouth instead (the earlier reading), so that the sonar finds what stands there, as before.
+        manoeuvre = plan_manoeuvre(slot, "forward", replace(config.manoeuvre, forward_path="to_mouth"))
     route = plan_route(grid, start, manoeuvre.entry.as_tuple(), config.planner)
     target = manoeuvre.target
     if not route.found:

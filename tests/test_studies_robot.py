@@ -11,12 +11,15 @@ from parking.route import Turn
 from parking.studies import robot
 
 DEFAULT = parking.MissionConfig()
+# The step response of the heading loop is the forward parking's turn on the spot at the slot's mouth: the
+# earlier reading of where the forward path ends (the default path now runs into the slot, with no such turn).
+MOUTH = parking.MissionConfig(manoeuvre=parking.ManoeuvreConfig(forward_path="to_mouth"))
 
 
 @pytest.fixture(scope="module")
 def slot1(lot):
     """Slot 1, forward, every other slot occupied, at the default configuration."""
-    return robot.parkings(lot, pairs=[(1, "forward")]).records[0]
+    return robot.parkings(lot, pairs=[(1, "forward")], config=MOUTH).records[0]
 
 
 def test_turn_settles_on_the_commanded_heading(slot1):
@@ -93,7 +96,7 @@ def test_car_like_radius(lot):
 
 
 def test_tuning_marks_default_and_best(lot):
-    sweep = robot.tuning(lot, [(1, "forward")], [4.0], [0.0, 0.15])
+    sweep = robot.tuning(lot, [(1, "forward")], [4.0], [0.0, 0.15], config=MOUTH)
     s = sweep.summary
     assert list(s["default"]) == [False, True]
     assert s["best tracking"].sum() == 1

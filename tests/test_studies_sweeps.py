@@ -69,9 +69,12 @@ def test_weight_smooth_zero_returns_the_input_path(lot):
     assert record.labels == {"weight_smooth": 0.0, "weight_data": 0.3}
     assert record.measured["smoothed_length_cm"] == pytest.approx(record.path_length_cm)
     assert record.measured["pinned_share"] == 0 and record.measured["smoother_converged"]
-    # The path to slot 1 runs straight along the aisle: no curvature, and its clearance from the camera's
-    # obstacles is at least the inflation radius less one cell.
-    assert record.measured["max_curvature_per_m"] == pytest.approx(0.0, abs=1e-9)
+    # The raw path to slot 1's centre (the forward path runs into the slot) is made of grid steps: its
+    # sharpest turn is 45 degrees between a straight step and a diagonal one, over their mean length
+    # (1 + sqrt 2) / 2 cells; its clearance from the camera's obstacles is at least the inflation radius
+    # less one cell.
+    cell = parking.gridmap.PAPER_M_PER_PX
+    assert record.measured["max_curvature_per_m"] == pytest.approx((math.pi / 4) / ((1 + math.sqrt(2)) / 2 * cell))
     assert record.measured["min_clearance_cm"] >= 29.7 - 100 * parking.gridmap.PAPER_M_PER_PX
 
 

@@ -280,3 +280,8 @@ def test_to_mouth_keeps_the_earlier_reading(lot):
     assert table.loc["forward", "td_cm"] == pytest.approx(table.loc["backward", "td_cm"])
     with pytest.raises(ValueError, match="forward_path"):
         parking.ManoeuvreConfig(forward_path="inside")
+
+
+def test_forward_quicker_counts_by_hand():
+    # Hand table: forward 0.25 < backward 0.30 at slot 1; 0.20 == 0.20 at slot 2 is not quicker.
+    assert table1.forward_quicker(_hand_table()) == 1

@@ -22,7 +22,7 @@ expansions); their start and goal cells are those of :func:`query`, the cells
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -30,7 +30,7 @@ import pandas as pd
 
 from .. import smoothing as smoothing_
 from .. import heuristic_admissible, heuristic_names, plan
-from ..config import MissionConfig, PlannerConfig
+from ..config import ManoeuvreConfig, MissionConfig, PlannerConfig
 from ..gridmap import GridMap
 from .. import read_map, read_scenarios
 from ..planner import cspace, plan_route, route_goal
@@ -130,13 +130,17 @@ def _compare(grid_array, queries, source) -> list[dict]:
 def manhattan8(q: Query, map_paths=(), rows_per_map: int = 100) -> pd.DataFrame:
     """Manhattan against octile on 8-connectivity (Eq. 3 is inadmissible there): every slot, and Moving AI rows.
 
-    The lot's queries go from the entrance to each slot's route goal (its first way of parking).
+    The lot's queries go from the entrance to the goal in front of each slot (its first way of parking,
+    ``forward_path = "to_mouth"``: the other slots hold cars on the query's grid).
     """
     if int(rows_per_map) < 1:
         raise ValueError(f"rows_per_map must be at least 1; got {rows_per_map!r}")
     numbers = [s.number for s in q.lot.slots]
-    records = _compare(q.cspace.occupancy, [(q.start, q.goal_cell(n)) for n in numbers],
-                       f"paper lot ({len(numbers)} slots)")
+    # Every other slot holds a car on this query's grid, so a forward goal inside a slot (forward_path
+    # "into_slot") lies on an obstacle: plan to the goal in front of each slot instead.
+    mouth = replace(q.manoeuvre or ManoeuvreConfig(), forward_path="to_mouth")
+    goals = [q.cspace.cell(route_goal(q.lot.slot(n), way_of(q.lot, n), mouth).as_tuple()[:2]) for n in numbers]
+    records = _compare(q.cspace.occupancy, [(q.start, g) for g in goals], f"paper lot ({len(numbers)} slots)")
     for map_path in sorted(map_paths):
         grid = read_map(map_path)
         scen = read_scenarios(map_path.with_name(map_path.name + ".scen"))

@@ -183,6 +183,12 @@ def _pairs(table: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]:
     return f.loc[common], b.loc[common]
 
 
+def forward_quicker(table: pd.DataFrame) -> int:
+    """At how many perpendicular slots our forward parking takes less time than the backward one."""
+    f, b = _pairs(table, "tt_min")
+    return int((f < b).sum())
+
+
 def _where(ok: pd.Series) -> str:
     bad = [int(n) for n, good in ok.items() if not good]
     return "every slot" if not bad else "not at slot(s) " + ", ".join(map(str, bad))
