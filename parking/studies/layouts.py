@@ -17,7 +17,8 @@ across). What it leaves open is the rest of the geometry. This module
   rank correlation with the paper's, ties broken by the median ratio closest
   to 1); robot, controller and planner parameters are not touched;
 * :func:`held_out`: Spearman's rank correlation of the rows the fit did not
-  see (forward TDs, parallel TDs, all TTs) with a percentile bootstrap interval.
+  see (forward TDs, parallel TDs, all TTs) with a percentile bootstrap interval;
+* :func:`fit_and_test`: the whole procedure, as notebook 05 runs it.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from ..metrics import eq10_path
 from ..mission import table1_pairs
 from ..planner import cspace, plan_route, route_goal
 from ..scene import Lot, lot_from_dict
-from .table1 import load_paper_table1, occupied_for
+from .table1 import load_paper_table1, occupied_for, table1
 
 #: What the paper's text fixes, as generate_lot parameters: one island, rows 1-4 | 5-7 | 8-10 | 11-14, 512 px.
 FIXED = dict(size_m=5.37, islands=1, north_row="perpendicular", south_row="perpendicular",
@@ -196,3 +197,20 @@ def held_out(table: pd.DataFrame, layout: str, n: int = 2000, seed: int = 0) -> 
         rho, lo, hi = bootstrap_spearman(sub[ours], sub[theirs], n, seed)
         rows.append(dict(layout=layout, rows=what, n=len(sub), spearman_rho=rho, ci_low=lo, ci_high=hi))
     return pd.DataFrame(rows)
+
+
+def fit_and_test(u_table: pd.DataFrame, config: MissionConfig = MissionConfig(), occupancy: str = "filling",
+                 seed: int = 0, td_reading: str = "path", bootstrap: int = 2000):
+    """The whole procedure: fit the family on the backward TDs, run Table 1 on the chosen layout, test both.
+
+    ``u_table`` is Table 1 on the U (:func:`parking.studies.table1.table1`).
+    Returns (the fit's scores, best first; Table 1 on the chosen layout; the
+    held-out correlations of both layouts, ``layout`` "u_lot" and "fitted").
+    """
+    scores = fit(family(), config)
+    chosen = scores.iloc[0]
+    lot = layout(chosen.margin_m, chosen.perpendicular_width_m, chosen.island, chosen.south_travel)
+    fitted = table1(lot, config, occupancy=occupancy, seed=seed, td_reading=td_reading)
+    held = pd.concat([held_out(u_table, "u_lot", bootstrap, seed), held_out(fitted, "fitted", bootstrap, seed)],
+                     ignore_index=True)
+    return scores, fitted, held
