@@ -1,8 +1,10 @@
-# The runs of `make reproduce`, executed by `python -m parking.runner` through
-# papermill on Dask. Each run is a notebook with parameters that override its
-# tagged `parameters` cell (unknown names and wrong types are rejected before
-# anything runs). Runs go two at a time, in this order, so the two longest
-# start first; an `exclusive: true` run would go alone, after the others.
+# The runs of `make reproduce`: workflow/Snakefile makes each one a Snakemake
+# job, which papermill executes. Each run is a notebook with parameters that
+# override its tagged `parameters` cell (unknown names and wrong types are
+# rejected before anything runs), an optional `name` (one notebook, several
+# runs) and `exclusive: true` for a run that must have the machine to itself
+# (it takes every core). Jobs go two at a time; earlier runs have a higher
+# priority, so the two longest start first.
 runs:
   # The robustness trials (about two minutes on one core) and the benchmarks
   # (trimmed to fit: the full Moving AI sweep is -p run_all_movingai True).
@@ -12,7 +14,7 @@ runs:
     parameters: {trials_per_noise_level: 30, single_source_trials: 10, n_lying: 60, n_lying_first: 20,
                  per_slot_trials: 4}
   - notebook: 02_performance.ipynb
-    parameters: {run_all_movingai: false, repeats: 15, peer_rows_per_map: 15, networkx_rows_per_map: 4}
+    parameters: {run_all_movingai: false, repeats: 15, peer_rows_per_map: 15, networkx_rows_per_map: 4, sota_repeats: 1}
   - notebook: 01_parking_lot.ipynb
   - notebook: 03_path_planning.ipynb
   - notebook: 04_robot_control.ipynb

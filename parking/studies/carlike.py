@@ -34,7 +34,7 @@ the slot's target pose (``slot.poses[way]``), and drives the plan:
 * :func:`compare` parks every pair with both planners at each radius and
   returns :class:`~parking.studies.records.RunRecord`\\ s labelled ``planner``
   and ``radius_m``, with the gear switches as an extra column; a run that
-  raises is recorded, never raised. :func:`comparison_table` and
+  raises is recorded, never raised. :func:`frame`, :func:`wide`, :func:`failures` and
   :func:`summary` are the book's tables.
 * :func:`tpcap_records` solves the TPCAP parking cases
   (:mod:`parking.tpcap`) and :func:`draw_tpcap` draws them.

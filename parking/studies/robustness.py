@@ -198,8 +198,17 @@ def pending(specs, out_dir) -> list[TrialSpec]:
     return [s for s in specs if not _path(out_dir, s).is_file()]
 
 
+def _trial_row(spec: TrialSpec, lot: Lot) -> tuple[TrialSpec, dict]:
+    """One trial on a Dask worker: the spec and its row, sent back; the worker reads and writes no file."""
+    return spec, run_trial(spec, lot)
+
+
 def run_trials(specs, out_dir, lot_name="paper", client=None, progress=None) -> int:
-    """Run every pending trial (on a Dask ``client`` if given) and save each as it finishes; returns how many ran."""
+    """Run every pending trial (on a Dask ``client`` if given) and save each as it finishes; returns how many ran.
+
+    On Dask the workers get the lot itself (loaded here, from a name or a path) and send each trial's row
+    back; only this process writes ``out_dir``. The workers need the package, not this machine's files.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     todo = pending(specs, out_dir)
@@ -211,9 +220,11 @@ def run_trials(specs, out_dir, lot_name="paper", client=None, progress=None) -> 
         return len(todo)
     from distributed import as_completed
 
-    futures = client.map(_run_and_save, todo, out_dir=str(out_dir), lot_name=lot_name, pure=False)
+    lot = lot_name if isinstance(lot_name, Lot) else load_lot(lot_name)
+    futures = client.map(_trial_row, todo, lot=lot, pure=False)
     for future in as_completed(futures):
-        future.result()
+        spec, row = future.result()
+        write_text(json.dumps(row, sort_keys=True, allow_nan=True), _path(out_dir, spec))
         if progress:
             progress(1)
     return len(todo)
