@@ -276,9 +276,10 @@ def smoothing_claims(table: pd.DataFrame, summary: pd.DataFrame, inflation_cm: f
     smoothing_on = summary.weight_smooth > 0
     diverging = summary.omega >= 2
     unsmoothed = (summary.mean_smoothed_length_cm - summary.mean_astar_length_cm).abs() < 1e-6
-    escape = all(sorted(table.slot[(table.weight_smooth == p.weight_smooth) & (table.weight_data == p.weight_data)
-                                   & table.smoother_converged.astype(bool)]) == [1, 4]
-                 for p in summary[diverging & smoothing_on].itertuples())
+    # The forward paths end inside the slot, so even those to slots 1 and 4 bend and none escapes divergence.
+    none_escapes = all(not table.smoother_converged[(table.weight_smooth == p.weight_smooth)
+                                                    & (table.weight_data == p.weight_data)].astype(bool).any()
+                       for p in summary[diverging & smoothing_on].itertuples())
     raw_kappa = summary[~smoothing_on].max_curvature_per_m.max()
     first = summary[summary.weight_smooth == summary.weight_smooth[smoothing_on].min()]
     complete = summary[summary.succeeded == summary.runs]
@@ -294,7 +295,8 @@ def smoothing_claims(table: pd.DataFrame, summary: pd.DataFrame, inflation_cm: f
          (unsmoothed == (diverging | ~smoothing_on)).all()),
         ("no path comes closer to paint or walls than the inflation radius, to within a cell",
          (summary.min_clearance_cm >= inflation_cm - cell_cm).all()),
-        ("only the straight paths to slots 1 and 4 escape divergence", escape),
+        ("every run of those pairs diverges, the paths to slots 1 and 4 included (they bend into the slot)",
+         none_escapes),
         ("the sharpest turn first falls", (first.max_curvature_per_m < raw_kappa).all()),
         ("the mean TT hardly changes among the pairs whose runs all park",
          complete.mean_tt_min.max() - complete.mean_tt_min.min() < 0.02 * complete.mean_tt_min.mean()),
@@ -312,28 +314,27 @@ def ways_claims(table: pd.DataFrame) -> pd.DataFrame:
     perpendicular = sorted(table[table.way == "backward"].slot.unique())
     north = [n for n in perpendicular if n <= 4]
     south = [n for n in perpendicular if n >= 11]
-    agree, f_t_north, f_t_south = True, True, True
-    for n in perpendicular:
-        f, b = at[0.0, n, "forward"], at[0.0, n, "backward"]
-        agree &= all(abs(getattr(b, c) - getattr(f, c)) < 0.01 * getattr(f, c) for c in ("td_cm", "f_d", "energy_j"))
-        if n <= 4:
-            f_t_north &= abs(b.f_t - f.f_t) < 0.01 * f.f_t
-        else:
-            f_t_south &= b.f_t > f.f_t
-    energy_north = [at[0.0, n, "forward"].energy_j for n in north]
-    f_d_north = [at[0.0, n, "forward"].f_d for n in north]
+    # On the spot the forward path ends inside the slot (ManoeuvreConfig.forward_path = "into_slot"): forward
+    # parking cuts the corner into the slot and turns while it drives; backward drives to the mouth, turns there
+    # and reverses straight in.
+    shorter = all(getattr(at[0.0, n, "forward"], c) < getattr(at[0.0, n, "backward"], c)
+                  for n in perpendicular for c in ("td_cm", "f_d", "f_t"))
+    energy_north = [at[0.0, n, "backward"].energy_j for n in north]
+    f_d_north = [at[0.0, n, "backward"].f_d for n in north]
     rows = [
         ("every parking succeeds at R = 0", spot.success.all() and spot.contacts.sum() == 0),
         ("a run that parks gives back about all the energy it was given",
          ((ok.energy_j - ok.braking_j).abs() < 0.05 * ok.energy_j).all()),
-        ("forward and backward agree on TD, F_D and energy when turning on the spot", agree),
-        ("F_t agrees too along the north row", f_t_north),
-        ("backward's F_t is the larger at slots 11-14", f_t_south),
-        ("along the north row F_D rises while the energy stays the same",
+        ("on the spot forward parking drives less than backward, with the smaller F_D and F_t, at every slot",
+         shorter),
+        ("along the north row forward parking takes more energy than backward",
+         all(at[0.0, n, "forward"].energy_j > at[0.0, n, "backward"].energy_j for n in north)),
+        ("along the north row backward parking's F_D rises while its energy stays the same",
          max(energy_north) - min(energy_north) < 0.05 * min(energy_north)
          and all(b > a for a, b in zip(f_d_north, f_d_north[1:]))),
-        ("the parkings behind the island take more energy than those of the north row",
-         min(at[0.0, n, "forward"].energy_j for n in south) > max(energy_north)),
+        ("the parkings behind the island take more energy than those of the north row, either way",
+         all(min(at[0.0, n, w].energy_j for n in south) > max(at[0.0, n, w].energy_j for n in north)
+             for w in ("forward", "backward"))),
     ]
     car = sorted(r for r in table.min_turn_radius_m.unique() if r > 0)
     if car:
