@@ -126,6 +126,19 @@ def _end(world) -> tuple:
     return tuple(body.position) + (body.angle,) + tuple(body.velocity) + (body.angular_velocity,)
 
 
+def comparable_config():
+    """The mission's configuration with the forward path ending at the slot's mouth, where this tree has the
+    choice (``ManoeuvreConfig.forward_path``, issue 12): the code before that choice always drove so, and the
+    trees compared must drive the same parkings."""
+    from dataclasses import fields
+
+    from parking.config import ManoeuvreConfig, MissionConfig
+
+    if "forward_path" in {f.name for f in fields(ManoeuvreConfig)}:
+        return MissionConfig(manoeuvre=ManoeuvreConfig(forward_path="to_mouth"))
+    return MissionConfig()
+
+
 def loop_times(lot, pairs=None, repeated=REPEATED, repeats: int = 10, occupancy: str = "filling") -> list[dict]:
     """Each (slot, way) of ``pairs`` (default: Table 1's 22) once, then ``repeated`` ``repeats`` times.
 
@@ -141,13 +154,14 @@ def loop_times(lot, pairs=None, repeated=REPEATED, repeats: int = 10, occupancy:
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1; got {repeats}")
     pairs = list(mission.table1_pairs(lot) if pairs is None else pairs)
-    mission.park(lot, *repeated, occupied=occupied_for(lot, repeated[0], occupancy))   # warm-up, untimed
+    config = comparable_config()
+    mission.park(lot, *repeated, occupied=occupied_for(lot, repeated[0], occupancy), config=config)   # warm-up
     rows = []
     for kind, todo in (("table1", pairs), ("repeated", [tuple(repeated)] * repeats)):
         for slot, way in todo:
             log = []
             with _timed_legs(mission, log):
-                run = mission.park(lot, slot, way, occupied=occupied_for(lot, slot, occupancy))
+                run = mission.park(lot, slot, way, occupied=occupied_for(lot, slot, occupancy), config=config)
             rows.append(dict(kind=kind, slot=slot, way=way, sim_s=run.sim_time_s,
                              loop_wall_ms=1e3 * sum(w for w, _c, _r in log),
                              loop_cpu_ms=1e3 * sum(c for _w, c, _r in log), digest=_digest(run)))
@@ -183,16 +197,17 @@ def breakdown(lot, slot: int = REPEATED[0], way: str = REPEATED[1], occupancy: s
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1; got {repeats}")
     occupied = occupied_for(lot, slot, occupancy)
-    mission.park(lot, slot, way, occupied=occupied)   # warm-up, untimed
+    config = comparable_config()
+    mission.park(lot, slot, way, occupied=occupied, config=config)   # warm-up, untimed
     log = []
     with _timed_legs(mission, log, record=True):
-        mission.park(lot, slot, way, occupied=occupied)
+        mission.park(lot, slot, way, occupied=occupied, config=config)
     (_w, _c, rec), = log
     loops = []
     for _ in range(repeats):
         timing = []
         with _timed_legs(mission, timing):
-            mission.park(lot, slot, way, occupied=occupied)
+            mission.park(lot, slot, way, occupied=occupied, config=config)
         loops.append(sum(c for _w, c, _r in timing))
     config = rec["config"]
     dt = config.sim.dt_s
