@@ -175,7 +175,8 @@ def test_sonar_ranges_keep_their_keys_and_values(lot):
 def test_loop_times_on_one_parking(lot):
     rows = simspeed.loop_times(lot, pairs=[(1, "forward")], repeated=(1, "forward"), repeats=2)
     assert [r["kind"] for r in rows] == ["table1", "repeated", "repeated"]
-    run = parking.park(lot, 1, "forward", occupied=[])      # slot 1 with the lot filling up: nothing before it
+    # Slot 1 with the lot filling up (nothing before it), driven as the study drives it: to the slot's mouth.
+    run = parking.park(lot, 1, "forward", occupied=[], config=simspeed.comparable_config())
     assert all(r["sim_s"] == run.sim_time_s for r in rows)
     assert len({r["digest"] for r in rows}) == 1            # deterministic
     assert all(0 < r["loop_cpu_ms"] and 0 < r["loop_wall_ms"] for r in rows)
@@ -184,7 +185,7 @@ def test_loop_times_on_one_parking(lot):
 def test_breakdown_counts_the_loop_by_its_rates(lot):
     found = simspeed.breakdown(lot, 1, "forward", repeats=1)
     steps = found["steps"]
-    sim = parking.park(lot, 1, "forward").sim_time_s
+    sim = parking.park(lot, 1, "forward", config=simspeed.comparable_config()).sim_time_s
     assert steps == round(sim / DT)
     # 20 Hz control on a 60 Hz world: a command at every third step, from the first.
     assert found["commands"] == math.ceil(steps / 3)

@@ -51,11 +51,16 @@ PARTS = ("Chipmunk's step (cpSpaceStep)", "the wheels (Robot.apply_wheels, readi
 REPEATED = (14, "backward")
 
 
+#: The metrics every compared tree computes from the drive (later ones add readings of the plan, such as
+#: Eq. 10 on the planned path, which the loop does not touch); the wall-clock PGT is left out.
+DIGEST_METRICS = ("td_cm", "td_manhattan_cm", "f_d", "f_t", "tt_min", "energy_j", "braking_j",
+                  "final_position_error_m", "final_heading_error_deg", "contacts", "line_crossings")
+
+
 def _digest(run) -> str:
-    """A digest of what a run computed: its trajectory's bytes and its metrics but the wall-clock PGT."""
+    """A digest of what a run's loop computed: its trajectory's bytes and the metrics of the drive."""
     h = hashlib.sha256(np.ascontiguousarray(run.trajectory.to_numpy(dtype=float)).tobytes())
-    fields = dataclasses.asdict(run.metrics)
-    fields.pop("pgt_ms")
+    fields = {name: getattr(run.metrics, name) for name in DIGEST_METRICS}
     h.update(repr(sorted(fields.items())).encode())
     h.update(repr((run.success, run.failure, run.emergency_stop, run.sim_time_s)).encode())
     return h.hexdigest()[:16]
