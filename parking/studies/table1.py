@@ -25,7 +25,7 @@ from .. import paths
 from ..config import MissionConfig
 from ..geometry import wrap_angle
 from ..mission import park, table1_pairs
-from ..route import Turn
+from ..route import Drive, Turn
 from ..scene import Lot
 from .records import RunRecord, to_frame
 
@@ -33,10 +33,28 @@ OCCUPANCIES = ("filling", "others", "empty")
 #: The paper's order of rows: backward, forward, parallel.
 WAY_ORDER = {"backward": 0, "forward": 1, "parallel": 2}
 #: The columns of the book's table, ours beside the paper's (``pgt_ratio`` goes after ``pgt_ms``).
-COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "f_d", "td_cm", "td_manhattan_cm", "paper_tt_min", "tt_min",
-                      "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
+COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "td_cm", "f_d", "driven_cm", "td_manhattan_cm", "paper_tt_min",
+                      "tt_min", "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
 #: How the claims name each of our readings of TD.
-TD_NAMES = {"f_d": "F_D", "td_cm": "TD", "td_manhattan_cm": "Manhattan TD"}
+TD_NAMES = {"f_d": "F_D driven", "f_d_path": "F_D", "td_cm": "TD", "driven_cm": "distance driven",
+            "td_manhattan_cm": "Manhattan TD"}
+#: The readings of the paper's TD that :func:`table1` can put in its ``td_cm`` column, and the Metrics field
+#: each comes from. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
+#: "static index ... of the optimal path" and "distance on a path" of Sections 3.3 and 4. "driven": Eq. 10 on
+#: the trajectory the robot drove, manoeuvre included (this project's reading before issue 12).
+#: "driven_length": the length of the driven trajectory, in cm.
+TD_READINGS = {"path": "f_d_path", "driven": "f_d", "driven_length": "driven_cm"}
+#: How the paper's unit label "TD (cm)" is read: its numbers are compared as they stand with F_D, a sum of
+#: distances in metres (Eq. 10 over one-cell steps); the label is taken as a slip (book: Reproduction notes).
+TD_UNIT_READING = "label_slip"
+#: The unit of each of our columns (the book's table caption and the Reproduction notes say the same).
+UNITS = {"td_cm": "m (Eq. 10: a sum of distances; named after the paper's column, see TD_UNIT_READING)",
+         "f_d": "m (Eq. 10 sum)", "f_d_path": "m (Eq. 10 sum)", "driven_cm": "cm", "td_manhattan_cm": "cm",
+         "tt_min": "min (simulated)", "pgt_ms": "ms (wall clock)", "f_t": "s (Eq. 11 sum)", "energy_j": "J",
+         "paper_td_cm": "as printed, labelled cm", "paper_tt_min": "min", "paper_pgt_min": "min"}
+#: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
+RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
+                  "is the same but the traveled distance on a path is different")
 
 
 def load_paper_table1(path=paths.PAPER_TABLE1) -> pd.DataFrame:
@@ -89,16 +107,36 @@ def beside_paper(ours: pd.DataFrame) -> pd.DataFrame:
     return table.sort_values(["_order", "slot"], kind="stable").drop(columns="_order").reset_index(drop=True)
 
 
+def td_columns(frame: pd.DataFrame, td_reading: str = "path") -> pd.DataFrame:
+    """A records frame with ``driven_cm`` (the driven length) and ``td_cm`` set to the reading of TD compared.
+
+    A records frame's ``td_cm`` is :class:`~parking.metrics.Metrics`' driven
+    length; here it moves to ``driven_cm`` and ``td_cm`` becomes the reading
+    ``td_reading`` names in :data:`TD_READINGS` (default: Eq. 10 on the planned path).
+    """
+    if td_reading not in TD_READINGS:
+        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
+    out = frame.copy()
+    out["driven_cm"] = out["td_cm"] if "td_cm" in out else math.nan
+    source = TD_READINGS[td_reading]
+    out["td_cm"] = out[source] if source in out else math.nan
+    return out
+
+
 def table1(lot: Lot, config: MissionConfig = MissionConfig(), occupancy: str = "filling", slots=None,
-           seed: int = 0, records: list | None = None) -> pd.DataFrame:
+           seed: int = 0, records: list | None = None, td_reading: str = "path") -> pd.DataFrame:
     """Our Table 1 beside the paper's: one row per (slot, way) pair, in the paper's order.
 
-    Pass ``records`` (a list) to also receive the records, with their runs.
+    ``td_cm`` is the reading of TD ``td_reading`` names (:data:`TD_READINGS`;
+    default Eq. 10 on the planned, smoothed path), ``driven_cm`` the length
+    driven. Pass ``records`` (a list) to also receive the records, with their runs.
     """
+    if td_reading not in TD_READINGS:
+        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
     found = table1_records(lot, config, occupancy, slots, seed)
     if records is not None:
         records.extend(found)
-    return beside_paper(to_frame(found))
+    return beside_paper(td_columns(to_frame(found), td_reading))
 
 
 def groups(lot: Lot) -> list[list[int]]:
@@ -109,9 +147,21 @@ def groups(lot: Lot) -> list[list[int]]:
     return sorted((sorted(v) for v in keyed.values()), key=lambda g: g[0])
 
 
-def _rising(values) -> bool:
-    values = list(values)
-    return all(b > a for a, b in zip(values, values[1:]))
+def kind_runs(lot: Lot) -> list[list[int]]:
+    """Runs of consecutive slot numbers of one kind: the paper's grouping, 1-4, 5-10, 11-14 (Section 3.2)."""
+    runs: list[list[int]] = []
+    for s in sorted(lot.slots, key=lambda s: s.number):
+        if runs and lot.slot(runs[-1][-1]).kind == s.kind and runs[-1][-1] == s.number - 1:
+            runs[-1].append(s.number)
+        else:
+            runs.append([s.number])
+    return runs
+
+
+def _falls(slots, values) -> list[str]:
+    """Where ``values`` (in slot order) fail to rise: "7 → 8" for each step that does not go up."""
+    slots, values = list(slots), list(values)
+    return [f"{a} → {b}" for a, b, u, v in zip(slots, slots[1:], values, values[1:]) if not v > u]
 
 
 def comparison(table: pd.DataFrame) -> pd.DataFrame:
@@ -131,6 +181,12 @@ def _pairs(table: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]:
     b = table[table.way == "backward"].set_index("slot")[column]
     common = [n for n in sorted(f.index) if n in b.index]
     return f.loc[common], b.loc[common]
+
+
+def forward_quicker(table: pd.DataFrame) -> int:
+    """At how many perpendicular slots our forward parking takes less time than the backward one."""
+    f, b = _pairs(table, "tt_min")
+    return int((f < b).sum())
 
 
 def _where(ok: pd.Series) -> str:
@@ -159,16 +215,21 @@ def tie(table: pd.DataFrame, tolerance: float, columns=("f_d", "tt_min")) -> pd.
     return tied
 
 
-def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_tolerance: float = 0.0) -> pd.DataFrame:
+def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_tolerance: float = 0.0,
+           same_column: str | None = None) -> pd.DataFrame:
     """Each claim the paper makes about Table 1, checked on ours and on the paper's numbers.
 
     ``table`` is :func:`table1`'s output (our columns and the paper's);
     ``td_column`` is the reading of TD compared with the paper's. Section 4's
-    four claims (forward quicker, backward shorter, TD rising within a group,
-    no collision) compare strictly, after our forward and backward values of a
+    claims (forward quicker, backward shorter, no collision) and a rise of TD
+    with the slot number, which the project once read into it but Section 4 does
+    not state (checked on runs of one kind of slot, the paper's grouping:
+    1-4, 5-10, 11-14), compare strictly, after our forward and backward values of a
     slot closer than ``tie_tolerance`` (relative) are set equal (:func:`tie`).
     Two more rows check Section 3.3's F_D,forward ≅ F_D,backward ("about":
-    within ``tie_tolerance``) and Section 4's "backward paths take less time to
+    within ``tie_tolerance``, on ``same_column``, default ``td_column``; the
+    paper reconciles it with its shorter backward TDs in Section 4, quoted in
+    the claim) and Section 4's "backward paths take less time to
     generate"; forward and backward parking of a slot plan the same path here,
     so for ours that compares the planner's work (nodes expanded), which,
     unlike the wall clock, does not vary from run to run.
@@ -192,28 +253,36 @@ def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_toleranc
     add("backward parking travels less than forward at every perpendicular slot",
         (b < f).all(), (pb < pf).all(), _where(b < f), _where(pb < pf))
     ours_bad, paper_bad = [], []
-    for group in groups(lot):
+    for group in kind_runs(lot):
         for way in sorted(set(table.way)):
             sub = table[(table.way == way) & table.slot.isin(group)].sort_values("slot")
             if len(sub) < 2:
                 continue
-            if not _rising(sub[td_column]):
-                ours_bad.append(f"{way} {group[0]}-{group[-1]}")
-            if not _rising(sub["paper_td_cm"]):
-                paper_bad.append(f"{way} {group[0]}-{group[-1]}")
-    add("TD rises with the slot number within each group", not ours_bad, not paper_bad,
+            for bad, column in ((ours_bad, td_column), (paper_bad, "paper_td_cm")):
+                falls = _falls(sub.slot, sub[column])
+                if falls:
+                    bad.append(f"{way} {group[0]}-{group[-1]} (at {', '.join(falls)})")
+    add("TD rises with the slot number within each run of slots of one kind (1-4, 5-10, 11-14); "
+        "not a claim of Section 4, which does not state it", not ours_bad, not paper_bad,
         "every group" if not ours_bad else "not in " + "; ".join(ours_bad),
         "every group" if not paper_bad else "not in " + "; ".join(paper_bad))
     contacts = int(table["contacts"].fillna(0).sum()) if "contacts" in table else -1
-    add("no collision in any parking", contacts == 0, True, f"{contacts} contacts in {len(table)} parkings",
+    crossing = int((table["line_crossings"].fillna(0) > 0).sum()) if "line_crossings" in table else -1
+    kinds = ", ".join(sorted(set(table.loc[table["line_crossings"].fillna(0) > 0, "way"]))) \
+        if "line_crossings" in table else ""
+    lines = (f"; but {crossing} of them ({kinds}) drive over a painted line, which the paper's Section 3.1 "
+             f"makes an obstacle" if crossing > 0 else "; none drives over a painted line" if crossing == 0 else "")
+    add("no collision in any parking (walls and parked cars; painted lines: see detail)", contacts == 0, True,
+        f"{contacts} contacts with walls or cars in {len(table)} parkings{lines}",
         "stated (Abstract, Conclusion)")
 
-    f, b = _pairs(original, td_column)
-    pf, pb = _pairs(original, "paper_td_cm")
-    same, paper_same = _same(f, b, tie_tolerance), _same(pf, pb, tie_tolerance)
-    add(f"forward and backward parking of a slot travel about the same distance (within {tie_tolerance:.0%})",
-        same.all(), paper_same.all(), _where(same) + f" ({TD_NAMES.get(td_column, td_column)})",
-        _where(paper_same) + " (TD)")
+    same_column = same_column or td_column
+    f, b = _pairs(original, same_column)
+    same = _same(f, b, tie_tolerance)
+    add(f"forward and backward parking of a slot travel about the same distance (within {tie_tolerance:.0%}): "
+        f"Section 3.3's F_D,forward ≅ F_D,backward, reconciled in Section 4 with its shorter backward TDs: "
+        f"\"{RECONCILIATION}\"", same.all(), True, _where(same) + f" ({TD_NAMES.get(same_column, same_column)})",
+        "stated; the TD column is the distance on the path, which Section 4 says differs")
     f, b = _pairs(original, "expanded")
     pf, pb = _pairs(original, "paper_pgt_min")
     add("backward paths take less time to generate than forward ones at every perpendicular slot",
@@ -223,8 +292,9 @@ def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_toleranc
 
 def rank_correlations(table: pd.DataFrame) -> pd.DataFrame:
     """Spearman rank correlation of each of our measures with the paper's column it compares with."""
-    pairs = [("td_cm", "paper_td_cm"), ("td_manhattan_cm", "paper_td_cm"), ("f_d", "paper_td_cm"),
-             ("tt_min", "paper_tt_min"), ("f_t", "paper_tt_min"), ("pgt_ms", "paper_pgt_min")]
+    pairs = [("td_cm", "paper_td_cm"), ("f_d", "paper_td_cm"), ("driven_cm", "paper_td_cm"),
+             ("td_manhattan_cm", "paper_td_cm"), ("tt_min", "paper_tt_min"), ("f_t", "paper_tt_min"),
+             ("pgt_ms", "paper_pgt_min")]
     rows = []
     for ours, theirs in pairs:
         sub = table[[ours, theirs]].dropna()
@@ -240,10 +310,11 @@ def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
         dict(measure="parkings", value=len(table)),
         dict(measure="succeeded", value=int(table.success.sum())),
         dict(measure="contacts with walls or cars", value=int(table.contacts.fillna(0).sum())),
-        dict(measure="Spearman rho, F_D (Eq. 10) vs paper TD", value=round(float(rho["f_d"]), 3)),
-        dict(measure="Spearman rho, driven TD vs paper TD", value=round(float(rho["td_cm"]), 3)),
-        dict(measure="median paper TD (cm) / our F_D (m)",
-             value=round(float((table.paper_td_cm / table.f_d).median()), 3)),
+        dict(measure="Spearman rho, TD (Eq. 10, planned path) vs paper TD", value=round(float(rho["td_cm"]), 3)),
+        dict(measure="Spearman rho, F_D driven (Eq. 10) vs paper TD", value=round(float(rho["f_d"]), 3)),
+        dict(measure="Spearman rho, distance driven vs paper TD", value=round(float(rho["driven_cm"]), 3)),
+        dict(measure="median paper TD (as printed) / our TD (m)",
+             value=round(float((table.paper_td_cm / table.td_cm).median()), 3)),
         dict(measure="sum of paper PGT + TT (min)",
              value=round(float((table.paper_pgt_min + table.paper_tt_min).sum()), 1)),
         dict(measure="sum of our PGT (s)", value=round(float(table.pgt_ms.sum()) / 1e3, 3)),
@@ -251,7 +322,7 @@ def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
     ])
 
 
-def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "f_d") -> float:
+def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "td_cm") -> float:
     """The largest rise of ``column`` from one slot to the next within a group, forward or parallel rows."""
     values = table[table.way != "backward"].set_index("slot")[column]
     steps = [values.reindex(g).diff().max() for g in groups(lot)]
@@ -266,8 +337,9 @@ def turn_on_spot(run) -> tuple[float, float]:
     for a manoeuvre that does not start with a turn on the spot (a car-like
     robot, a parallel slot).
     """
-    turn = run.manoeuvre.segments[0]
-    if not isinstance(turn, Turn):
+    segments = run.manoeuvre.segments
+    turn = segments[0]
+    if not isinstance(turn, Turn) or len(segments) < 2 or not isinstance(segments[1], Drive):
         return math.nan, math.nan
     traj = run.trajectory
     heading = traj[traj.segment == 1].theta_rad.iloc[0]
@@ -287,7 +359,7 @@ def turns(records) -> pd.DataFrame:
 
 
 def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
-    """The perpendicular slots, forward against backward: TT, the turn on the spot, TD and F_D.
+    """The perpendicular slots, forward against backward: TT, the turn on the spot, TD and the distance driven.
 
     ``table`` is :func:`table1`'s output, ``turned`` :func:`turns`' of its records.
     """
@@ -301,6 +373,7 @@ def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
         "turn_forward_deg": angle.forward.values, "turn_backward_deg": angle.backward.values,
         "paper_td_forward_cm": pairs.paper_td_cm.forward.values,
         "paper_td_backward_cm": pairs.paper_td_cm.backward.values,
-        "f_d_forward": pairs.f_d.forward.values, "f_d_backward": pairs.f_d.backward.values,
-        "f_d_difference_pct": (100 * (pairs.f_d.backward / pairs.f_d.forward - 1)).values,
+        "td_forward": pairs.td_cm.forward.values, "td_backward": pairs.td_cm.backward.values,
+        "driven_forward_cm": pairs.driven_cm.forward.values, "driven_backward_cm": pairs.driven_cm.backward.values,
+        "driven_difference_pct": (100 * (pairs.driven_cm.backward / pairs.driven_cm.forward - 1)).values,
     })
