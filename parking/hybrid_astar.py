@@ -83,7 +83,7 @@ import numpy as np
 from numba import njit, types
 from numba.typed import Dict
 
-from .reeds_shepp import _rs_length, _rs_solve
+from .reeds_shepp import _check_pose, _rs_length, _rs_solve
 
 __all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid", "footprint_corners",
            "min_clearance_m"]
@@ -952,16 +952,6 @@ def _check_number(value, name, positive=False):
     return out
 
 
-def _check_pose(value, name):
-    try:
-        arr = np.asarray(value, dtype=np.float64).ravel()
-    except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name} must be a pose (x_m, y_m, heading_rad); got {value!r}") from None
-    if arr.size != 3 or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a pose of three finite numbers (x_m, y_m, heading_rad); got {value!r}")
-    return arr
-
-
 def footprint_corners(pose, vehicle: Vehicle) -> np.ndarray:
     """(4, 2) corners of the footprint at pose (x, y, heading), counter-clockwise."""
     x, y, th = (float(v) for v in pose[:3])
@@ -1027,8 +1017,8 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     if not isinstance(vehicle, Vehicle):
         raise ValueError(f"vehicle must be a Vehicle; got {type(vehicle).__name__}")
     cfg = HybridConfig.from_options(config)
-    start_a = _check_pose(start, "start")
-    goal_a = _check_pose(goal, "goal")
+    start_a = np.array(_check_pose(start, "start"))
+    goal_a = np.array(_check_pose(goal, "goal"))
 
     # Local frame centred on the start (keeps precision for far-off coordinates).
     ox, oy = float(start_a[0]), float(start_a[1])

@@ -1,7 +1,9 @@
 """Slow, obvious reference implementations for the tests.
 
 Written independently of ``parking`` (and deliberately not importing it): a heapq
-Dijkstra on 4/8-connected grids and a plain-loop Gauss-Seidel path smoother.
+Dijkstra on 4/8-connected grids, the same grids as a scipy sparse graph
+(:func:`grid_graph`, for scipy's Dijkstra), and a plain-loop Gauss-Seidel path
+smoother.
 """
 
 import heapq
@@ -91,3 +93,29 @@ def smooth_gs(path, weight_data, weight_smooth, tolerance=1e-6, max_iterations=1
         if change < tolerance:
             break
     return new, sweeps
+
+
+def grid_graph(free, connectivity=8):
+    """Sparse graph of free cells; 8: no corner cutting, costs 1 and sqrt(2); 4: unit steps."""
+    import numpy as np
+    from scipy.sparse import coo_matrix
+
+    h, w = free.shape
+    index = -np.ones(free.shape, int)
+    index[free] = np.arange(free.sum())
+    rows, cols, costs = [], [], []
+    moves = [(0, 1), (1, 0), (1, 1), (1, -1)] if connectivity == 8 else [(0, 1), (1, 0)]
+    for dr, dc in moves:
+        r0, r1 = max(0, -dr), h - max(0, dr)
+        c0, c1 = max(0, -dc), w - max(0, dc)
+        ok = free[r0:r1, c0:c1] & free[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        if dr and dc:
+            ok &= free[r0 + dr:r1 + dr, c0:c1] & free[r0:r1, c0 + dc:c1 + dc]
+        ia = index[r0:r1, c0:c1][ok]
+        ib = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
+        rows += [ia, ib]
+        cols += [ib, ia]
+        costs += [np.full(len(ia), np.hypot(dr, dc))] * 2
+    n = int(free.sum())
+    graph = coo_matrix((np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+    return graph.tocsr(), index

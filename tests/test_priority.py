@@ -5,36 +5,12 @@ the project's own planner."""
 
 import numpy as np
 import pytest
-from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import parking
+from naive import grid_graph
 
 GROUPS = [(1, 2, 3, 4), (5, 6, 7, 8, 9, 10), (11, 12, 13, 14)]
-
-
-def grid_graph(free):
-    """Sparse graph of free cells: 8-connected, no corner cutting, costs 1 and sqrt(2)."""
-    h, w = free.shape
-    index = -np.ones(free.shape, int)
-    index[free] = np.arange(free.sum())
-    rows, cols, costs = [], [], []
-    for dr, dc in [(0, 1), (1, 0), (1, 1), (1, -1)]:
-        r0, r1 = max(0, -dr), h - max(0, dr)
-        c0, c1 = max(0, -dc), w - max(0, dc)
-        a = free[r0:r1, c0:c1]
-        b = free[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
-        ok = a & b
-        if dr and dc:  # both orthogonal neighbours must be free too
-            ok &= free[r0 + dr:r1 + dr, c0:c1] & free[r0:r1, c0 + dc:c1 + dc]
-        ia = index[r0:r1, c0:c1][ok]
-        ib = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
-        rows += [ia, ib]
-        cols += [ib, ia]
-        costs += [np.full(len(ia), np.hypot(dr, dc))] * 2
-    n = int(free.sum())
-    graph = coo_matrix((np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
-    return graph.tocsr(), index
 
 
 @pytest.fixture(scope="module")

@@ -9,35 +9,13 @@ import math
 
 import numpy as np
 import pytest
-from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import parking
 from parking import paths
 from parking.studies import benchmark as bm
 
-
-def grid_graph(free, connectivity=8):
-    """Sparse graph of free cells; 8: no corner cutting, costs 1 and sqrt(2); 4: unit steps."""
-    h, w = free.shape
-    index = -np.ones(free.shape, int)
-    index[free] = np.arange(free.sum())
-    rows, cols, costs = [], [], []
-    moves = [(0, 1), (1, 0), (1, 1), (1, -1)] if connectivity == 8 else [(0, 1), (1, 0)]
-    for dr, dc in moves:
-        r0, r1 = max(0, -dr), h - max(0, dr)
-        c0, c1 = max(0, -dc), w - max(0, dc)
-        ok = free[r0:r1, c0:c1] & free[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
-        if dr and dc:
-            ok &= free[r0 + dr:r1 + dr, c0:c1] & free[r0:r1, c0 + dc:c1 + dc]
-        ia = index[r0:r1, c0:c1][ok]
-        ib = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
-        rows += [ia, ib]
-        cols += [ib, ia]
-        costs += [np.full(len(ia), np.hypot(dr, dc))] * 2
-    n = int(free.sum())
-    graph = coo_matrix((np.concatenate(costs), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
-    return graph.tocsr(), index
+from naive import grid_graph
 
 
 @pytest.fixture(scope="module")

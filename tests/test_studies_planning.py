@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
-from test_priority import grid_graph
+from naive import grid_graph
 
 import parking
 from parking.studies import planning
