@@ -43,7 +43,7 @@ coverage: $(STAMP)
 # FORCE=1 reruns every job (--forceall). A failed job stops nothing else and
 # leaves no result behind; the run ends with a summary and status 1. Ctrl-C
 # stops the jobs and removes what they had written; the next run redoes them.
-#   ONLY="05_table1 08_sweeps_ways"   run only these (then `make book` is not up to date)
+#   ONLY="04_table1 07_sweeps_ways"   run only these (then `make book` is not up to date)
 #   EXECUTOR=slurm                    submit the jobs to a cluster (see the README)
 #   SCHEDULER=tcp://host:8786         a Dask scheduler for the robustness trials
 #   SNAKEMAKE_ARGS="-n"               anything else for Snakemake, e.g. a dry run

@@ -9,8 +9,8 @@ parts:
       - file: table1
       - file: figures
       - file: beyond
-      - file: other_lots
       - file: robustness
+      - file: other_lots
       - file: carlike
       - file: performance
       - file: notes

@@ -10,35 +10,35 @@ runs:
   # (trimmed to fit: the full Moving AI sweep is -p run_all_movingai True).
   # The benchmark shares the machine with one other notebook; its ratios are
   # measured side by side, so both sides see the same conditions.
-  - notebook: 09_robustness.ipynb
+  - notebook: 08_robustness.ipynb
     parameters: {trials_per_noise_level: 30, single_source_trials: 10, n_lying: 60, n_lying_first: 20,
                  per_slot_trials: 4}
-  - notebook: 02_performance.ipynb
+  - notebook: 11_performance.ipynb
     parameters: {run_all_movingai: false, repeats: 15, peer_rows_per_map: 15, networkx_rows_per_map: 4, sota_repeats: 1}
   - notebook: 01_parking_lot.ipynb
-  - notebook: 03_path_planning.ipynb
-  - notebook: 04_robot_control.ipynb
-  - notebook: 05_table1.ipynb
+  - notebook: 02_path_planning.ipynb
+  - notebook: 03_robot_control.ipynb
+  - notebook: 04_table1.ipynb
     parameters: {occupancy: filling, seed: 0}
-  - notebook: 06_scenarios.ipynb
-  - notebook: 07_figures45.ipynb
-  - notebook: 08_sweeps.ipynb
-    name: 08_sweeps_heuristics
+  - notebook: 05_scenarios.ipynb
+  - notebook: 06_figures45.ipynb
+  - notebook: 07_sweeps.ipynb
+    name: 07_sweeps_heuristics
     parameters: {sweep: heuristics}
-  - notebook: 08_sweeps.ipynb
-    name: 08_sweeps_smoothing
+  - notebook: 07_sweeps.ipynb
+    name: 07_sweeps_smoothing
     parameters: {sweep: smoothing}
-  - notebook: 08_sweeps.ipynb
-    name: 08_sweeps_ways
+  - notebook: 07_sweeps.ipynb
+    name: 07_sweeps_ways
     parameters: {sweep: ways}
   # Car-like parking: the lot comparison on 8 of Table 1's 22 pairs and every TPCAP case (15-40 s; all
   # 22 pairs, 35-60 s, with -p full True). A first run also compiles the Hybrid A* kernels (about 45 s, once).
-  - notebook: 11_carlike.ipynb
+  - notebook: 10_carlike.ipynb
     parameters: {full: false}
   # The simulation's speed: the loop before and after its speed-up, in turns (about a minute).
   - notebook: 12_simspeed.ipynb
     parameters: {before_commit: f5bac73, rounds: 3}
   # Other lots (issue 11): 100 generated lots, one (slot, way) pair each per clearance, about a
   # minute; the book's full count is -p full True (every slot of every lot in every way).
-  - notebook: 10_other_lots.ipynb
+  - notebook: 09_other_lots.ipynb
     parameters: {n_lots: 100, pairs_per_lot: 1}

@@ -15,9 +15,8 @@ import yaml
 from parking.paths import ROOT, RUNS_FILE
 
 NOTEBOOKS = sorted((ROOT / "experiments").glob("[0-9]*.ipynb"))
-# The budget the study layer set for the nine notebooks it thinned (01-09): at most 1,300 lines
-# of code cells in all, from 2,653. Every notebook, including later ones, stays under a cap of its own.
-THINNED = [f"{n:02d}_" for n in range(1, 10)]
+# The budget the study layer set for the nine notebooks it thinned (counter.THINNED): at most 1,300
+# lines of code cells in all, from 2,653. Every notebook, including later ones, stays under a cap of its own.
 TOTAL_CODE_LINES = 1300
 NOTEBOOK_CODE_LINES = 200
 
@@ -64,10 +63,10 @@ def test_notebook_is_thin_and_checks_its_chapter(path):
 
 
 def test_notebooks_stay_within_their_budget():
-    thinned = [p for p in NOTEBOOKS if p.name[:3] in THINNED]
+    thinned = [p for p in NOTEBOOKS if p.stem in counter.THINNED]
     assert len(thinned) == 9
     total = sum(counter.count(p)["code_lines"] for p in thinned)
-    assert total <= TOTAL_CODE_LINES, f"{total} lines of code in notebooks 01-09; the budget is {TOTAL_CODE_LINES}"
+    assert total <= TOTAL_CODE_LINES, f"{total} lines of code in the nine thinned notebooks; the budget is {TOTAL_CODE_LINES}"
     for path in NOTEBOOKS:
         lines = counter.count(path)["code_lines"]
         assert lines <= NOTEBOOK_CODE_LINES, f"{path.name}: {lines} lines of code; at most {NOTEBOOK_CODE_LINES}"

@@ -165,6 +165,6 @@ def test_case_is_solved(name, capsys):
         pytest.xfail(f"{name} is not solved yet")
     out = run_in_process(name, capsys)
     check_solution(name, out)
-    # The planning time is a benchmark's business (notebook 11 and the car-like chapter), not a test's:
+    # The planning time is a benchmark's business (notebook 10 and the car-like chapter), not a test's:
     # here it only has to be reported.
     assert out["planning_ms"] > 0

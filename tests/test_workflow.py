@@ -452,7 +452,7 @@ def test_interrupted_write_leaves_nothing_half_written(tmp_path):
 
 def test_two_executions_give_identical_results_apart_from_wall_clock(tmp_path):
     """Determinism on a small configuration: Table 1 for two slots, executed twice by the job."""
-    nb = ROOT / "experiments" / "05_table1.ipynb"
+    nb = ROOT / "experiments" / "04_table1.ipynb"
     tables = []
     for i in (1, 2):
         root = tmp_path / f"out{i}"

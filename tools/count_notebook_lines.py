@@ -18,6 +18,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
+# The nine notebooks the study layer thinned from 2,653 lines (numbered 01-09 then; the notebooks
+# were renumbered to follow the book's chapters, so they are named here rather than by number).
+THINNED = ("01_parking_lot", "02_path_planning", "03_robot_control", "04_table1", "05_scenarios",
+           "06_figures45", "07_sweeps", "08_robustness", "11_performance")
+
 
 def count(path: Path) -> dict:
     """{"notebook", "code_lines", "statements", "functions"} of one notebook."""

@@ -2,7 +2,7 @@
 
 The Reproduction notes quote these numbers as MyST substitutions, so the text can
 never disagree with the notebooks it describes: ``{{ notebook_lines_thinned }}``
-(lines of code in notebooks 01-09, the nine the study layer thinned from 2,653),
+(lines of code in the nine notebooks the study layer thinned from 2,653, ``THINNED``),
 ``{{ notebook_lines_all }}`` and ``{{ notebook_functions_all }}``.
 """
 
@@ -17,7 +17,7 @@ def _counts():
     counter = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(counter)
     rows = [counter.count(p) for p in sorted((ROOT / "experiments").glob("[0-9]*.ipynb"))]
-    thinned = [r for r in rows if r["notebook"][:3] in {f"{n:02d}_" for n in range(1, 10)}]
+    thinned = [r for r in rows if r["notebook"].removesuffix(".ipynb") in counter.THINNED]
     return {
         "notebook_lines_thinned": f"{sum(r['code_lines'] for r in thinned):,}",
         "notebook_count_all": str(len(rows)),

@@ -18,7 +18,7 @@ across). What it leaves open is the rest of the geometry. This module
   to 1); robot, controller and planner parameters are not touched;
 * :func:`held_out`: Spearman's rank correlation of the rows the fit did not
   see (forward TDs, parallel TDs, all TTs) with a percentile bootstrap interval;
-* :func:`fit_and_test`: the whole procedure, as notebook 05 runs it.
+* :func:`fit_and_test`: the whole procedure, as notebook 04 runs it.
 """
 
 from __future__ import annotations

@@ -5,9 +5,9 @@ override its tagged ``parameters`` cell, an optional name (one notebook can run
 several times) and whether it must run alone::
 
     runs:
-      - notebook: 05_table1.ipynb
+      - notebook: 04_table1.ipynb
         parameters: {seed: 0}
-      - notebook: 02_performance.ipynb
+      - notebook: 11_performance.ipynb
         exclusive: true
 
 ``workflow/Snakefile`` turns each run into one Snakemake rule. Snakemake
