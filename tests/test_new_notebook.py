@@ -16,7 +16,7 @@ spec.loader.exec_module(new_notebook)
 
 
 def test_new_notebook_has_the_current_shape(tmp_path):
-    path = new_notebook.new(tmp_path / "10_my_study.ipynb", "My study")
+    path = new_notebook.new(tmp_path / "13_my_study.ipynb", "My study")
     nb = nbformat.read(path, as_version=4)
     nbformat.validate(nb)
     params = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
@@ -31,22 +31,22 @@ def test_new_notebook_refuses_bad_names_and_overwriting(tmp_path):
     with pytest.raises(ValueError, match="name"):
         new_notebook.new(tmp_path / "my study.ipynb")
     with pytest.raises(ValueError, match="ipynb"):
-        new_notebook.new(tmp_path / "10_my_study.py")
+        new_notebook.new(tmp_path / "13_my_study.py")
     new_notebook.new(tmp_path / "10_a.ipynb")
     with pytest.raises(ValueError, match="exists"):
         new_notebook.new(tmp_path / "10_a.ipynb")
 
 
 def test_new_notebook_runs_into_a_scratch_output_root(tmp_path):
-    path = new_notebook.new(tmp_path / "10_my_study.ipynb")
+    path = new_notebook.new(tmp_path / "13_my_study.ipynb")
     out = tmp_path / "out"
     papermill.execute_notebook(str(path), str(tmp_path / "executed.ipynb"), parameters={"output_root": str(out)},
                                cwd=str(ROOT / "experiments"), progress_bar=False, kernel_name="python3")
-    table = pd.read_csv(out / "book" / "generated" / "tables" / "10_my_study.csv")
+    table = pd.read_csv(out / "book" / "generated" / "tables" / "13_my_study.csv")
     # Slot 1 of Table 1, both ways, as the paper lists it.
     assert sorted(table["way"]) == ["backward", "forward"] and set(table["slot"]) == {1}
     assert list(table["paper_td_cm"].sort_values()) == [254, 479]
-    assert (out / "book" / "generated" / "figures" / "10_my_study.png").stat().st_size > 0
-    assert not (ROOT / "book" / "generated" / "tables" / "10_my_study.csv").exists()
+    assert (out / "book" / "generated" / "figures" / "13_my_study.png").stat().st_size > 0
+    assert not (ROOT / "book" / "generated" / "tables" / "13_my_study.csv").exists()
     executed = json.loads((tmp_path / "executed.ipynb").read_text())
     assert not any(o.get("output_type") == "error" for c in executed["cells"] for o in c.get("outputs", []))
