@@ -192,7 +192,7 @@ def polish(notebooks: dict) -> dict:
     return pages
 
 
-def remove_orphan_pages(built: Path = BOOK / "_build" / "html") -> int:
+def remove_orphan_pages(book: Path = BOOK) -> int:
     """Remove built pages whose source page is gone (a notebook renamed or a run removed).
 
     Sphinx writes a page per source and never deletes one, so after a rename the old
@@ -201,12 +201,12 @@ def remove_orphan_pages(built: Path = BOOK / "_build" / "html") -> int:
     or ``.ipynb`` source expected under book/) are considered; Sphinx's own pages
     (search, genindex, and the index that redirects to the first page) and assets are left alone.
     """
-    removed = 0
+    built, removed = book / "_build" / "html", 0
     for page in built.rglob("*.html") if built.is_dir() else ():
         rel = page.relative_to(built).with_suffix("")
         if rel.parts[0].startswith("_") or rel.name in {"index", "search", "genindex", "py-modindex"}:
             continue
-        if not any((BOOK / rel).with_suffix(s).is_file() for s in (".md", ".ipynb")):
+        if not any((book / rel).with_suffix(s).is_file() for s in (".md", ".ipynb")):
             page.unlink()
             for source in (built / "_sources" / rel.parent).glob(rel.name + ".*"):
                 source.unlink()
