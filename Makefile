@@ -95,7 +95,7 @@ check-cluster: $(STAMP)
 	PARKING_SLURM=1 $(PY) -m pytest -q tests/test_workflow.py -k slurm
 
 clean:
-	rm -rf book/_build book/generated book/notebooks experiments/executed data/results build .snakemake .coverage
+	rm -rf book/_build book/generated book/notebooks experiments/executed data/results build .snakemake .coverage article/_build
 
 distclean: clean
 	rm -rf $(VENV)
@@ -116,3 +116,14 @@ pdf: $(STAMP) browser pdf-tools
 pdf-tools:
 	@command -v pdftoppm >/dev/null && command -v pdftotext >/dev/null || \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq poppler-utils >/dev/null)
+
+# The replication article for ReScience C (article/article.md, issue 16), from data/results: every
+# number it quotes is a placeholder filled in by tools/make_article.py (tests/test_article.py checks
+# that none is typed by hand), printed to PDF by Debian's headless Chromium with the book's print
+# driver (tools/make_pdf.py) and checked page by page. Not part of `make reproduce` (like `make pdf`).
+ARTICLE_PDF := article/_build/article.pdf
+.PHONY: article
+article: $(STAMP) browser pdf-tools
+	test -f data/results/table1.csv || $(MAKE) reproduce
+	$(PY) tools/make_article.py
+	@echo "The article: $(ARTICLE_PDF)"

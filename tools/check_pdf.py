@@ -41,16 +41,15 @@ def _normal(text: str) -> str:
     return re.sub(r"\s+", " ", text.replace("\u2019", "'").replace("\u2018", "'")).strip()
 
 
-def main(pdf: str) -> int:
-    path = Path(pdf)
-    if not path.is_file():
-        print(f"error: no PDF at {path} (make pdf)", file=sys.stderr)
-        return 2
+def page_count(path: Path) -> int:
+    """The number of pages of a PDF (pdfinfo)."""
     info = subprocess.run(["pdfinfo", str(path)], check=True, capture_output=True, text=True).stdout
-    pages = int(re.search(r"^Pages:\s+(\d+)", info, re.M).group(1))
+    return int(re.search(r"^Pages:\s+(\d+)", info, re.M).group(1))
+
+
+def page_problems(path: Path, pages: int) -> list[str]:
+    """Pages that do not render (pdftoppm, at a low resolution) or have no ink on them."""
     problems = []
-    if pages <= MIN_PAGES:
-        problems.append(f"{pages} pages, expected more than {MIN_PAGES}")
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run(["pdftoppm", "-r", "20", "-gray", "-png", str(path), f"{tmp}/p"], check=True)
         images = sorted(Path(tmp).glob("p-*.png"))
@@ -60,6 +59,19 @@ def main(pdf: str) -> int:
             with Image.open(image) as im:
                 if ImageStat.Stat(im.convert("L")).stddev[0] < MIN_INK_STDDEV:
                     problems.append(f"page {int(image.stem.split('-')[1])} is blank")
+    return problems
+
+
+def main(pdf: str) -> int:
+    path = Path(pdf)
+    if not path.is_file():
+        print(f"error: no PDF at {path} (make pdf)", file=sys.stderr)
+        return 2
+    pages = page_count(path)
+    problems = []
+    if pages <= MIN_PAGES:
+        problems.append(f"{pages} pages, expected more than {MIN_PAGES}")
+    problems += page_problems(path, pages)
     text = _normal(subprocess.run(["pdftotext", str(path), "-"], check=True, capture_output=True, text=True).stdout)
     for title in toc_titles() + ["Table 1"]:
         if _normal(title) not in text:

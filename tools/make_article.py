@@ -1,0 +1,499 @@
+"""Build the replication article (article/, ReScience C's structure) from data/results, and print it to PDF.
+
+    python tools/make_article.py                 # article/_build/article.html and article.pdf
+    python tools/make_article.py --html-only     # the HTML page alone (no browser needed)
+
+The article's text is ``article/article.md``: Markdown with Jinja2 placeholders.
+Every number it quotes is a named value computed here from the files of
+``data/results/`` (the same files the book is built from), rendered as
+``<span class="v" data-key="NAME">``; :func:`stray_numbers` finds any number of
+the rendered text that is neither inside such a span nor one of the
+:data:`ALLOWED` constants (year, equation and section numbers, ...), and the
+build fails on it, as ``tests/test_article.py`` does. Sentences that state a
+result in words (holds, fails, every parking succeeds) are asserted here, as
+the notebooks assert their chapters' sentences, so the build stops rather than
+print a stale sentence.
+
+The page is printed by Debian's headless Chromium with the book's print driver
+(``tools/make_pdf.py``) and then checked: page count within
+:data:`PAGES`, every page rendered and not blank.
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import json
+import math
+import re
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from html.parser import HTMLParser
+from pathlib import Path
+
+import jinja2
+import pandas as pd
+from markdown_it import MarkdownIt
+from markupsafe import Markup
+
+ROOT = Path(__file__).resolve().parent.parent
+ARTICLE = ROOT / "article"
+OUT = ARTICLE / "_build"
+RESULTS = ROOT / "data" / "results"
+#: The article should fill 6 to 10 A4 pages (the issue's aim); outside that the build fails.
+PAGES = (6, 10)
+
+#: Numbers the text may quote without a placeholder, each with its reason. A regular expression is
+#: matched against the rendered text; what it matches is not searched for numbers.
+ALLOWED: list[tuple[str, str]] = [
+    (r"\b(?:19|20)\d\d\b", "a year (of a publication or a citation)"),
+    (r"\bEqs?\.\s*\d+(?:\s*(?:-|–|and|,)\s*\d+)*", "the paper's equation numbers"),
+    (r"\bSections?\s+\d(?:\.\d)?(?:\s*(?:and|,|-)\s*\d(?:\.\d)?)*", "the paper's section numbers"),
+    (r"\bTable\s+1\b", "the paper's Table 1, by its name"),
+    (r"\bFigures?\s+[1-5](?:\s*(?:and|-|–)\s*[1-5])?\b", "the paper's figures, by their numbers"),
+    (r"\bPioneer\s+3-DX\b", "the robot's model name"),
+    (r"\b[23]-D\b", "two- or three-dimensional (2-D, 3-D)"),
+    (r"\[\d+(?:[,–-]\s*\d+)*\]", "a reference number"),
+    (r"\bPython\s+3\.11\b", "the language version the project pins"),
+    (r"\bissue\s+16\b", "the project's issue that asks for this article"),
+    (r"\b(?:512\s*[x×]\s*512|512\s*px)\b", "the top-view image size the paper's Eq. 9 fixes (256 is its centre)"),
+    (r"\b0\.01075269\b|\b93\b|\b2\.74\b|\b256\b", "the constants printed in the paper's Eqs. 8 and 9"),
+    (r"\bfourteen\b|\b14 slots\b", "the number of slots, a fact of the paper's lot"),
+    (r"\b(?:6|10)\s*[-–]\s*10 pages\b", "the journal's page budget"),
+    (r"\bF1000Research\b", "a journal's name"),
+    (r"[\w./-]+\.(?:csv|json|png|ipynb|py|md|toml|html|pdf)\b", "a file name"),
+    (r"\b[Ss]cenarios?\s+[123]\b", "the paper's scenario numbers"),
+    (r"\b8-connected\b", "the grid's connectivity, a fact of the method"),
+    (r"\b95\s*%", "the level of the bootstrap intervals (parking.studies.layouts.bootstrap_spearman)"),
+    (r"\bweight_(?:smooth|data)\s*=\s*0\.\d+", "the smoother's weights printed in the paper (Eqs. 6-7)"),
+]
+
+#: The line of article.md that ends the abstract, the column beside the metadata on the first page.
+FRONT_END = "<!-- end of the front page -->"
+
+#: The sources a placeholder may name besides data/results: the project's configuration.
+CONFIG_SOURCES = {"experiments/04_table1.ipynb": "the Table 1 notebook's parameters cell (its tie tolerance)"}
+
+
+@dataclass(frozen=True)
+class Value:
+    """A number (or a string holding numbers) the article quotes, with the file it comes from."""
+
+    key: str
+    text: str
+    source: str
+
+
+class Values:
+    """The named values of the article: each is rendered as a span that names it."""
+
+    def __init__(self):
+        self.items: dict[str, Value] = {}
+
+    def put(self, key: str, value, fmt: str = "{}", source: str = "table1.csv") -> Markup:
+        text = fmt.format(value)
+        if key in self.items and self.items[key].text != text:
+            raise ValueError(f"placeholder {key!r} given two values: {self.items[key].text!r} and {text!r}")
+        self.items[key] = Value(key, text, source)
+        return self.span(key)
+
+    def span(self, key: str) -> Markup:
+        return Markup('<span class="v" data-key="{}">{}</span>').format(key, self.items[key].text)
+
+    def __getattr__(self, key: str) -> Markup:   # {{ v.name }} in the template
+        if key.startswith("_"):
+            raise AttributeError(key)
+        return self[key]
+
+    def __getitem__(self, key: str) -> Markup:
+        if key not in self.items:
+            raise KeyError(f"the article uses placeholder {key!r}, which make_article.py does not compute")
+        return self.span(key)
+
+
+# --------------------------------------------------------------------------------------- the values
+
+
+def _read_table1(results: Path) -> pd.DataFrame:
+    path = results / "table1.csv"
+    if not path.is_file():
+        raise FileNotFoundError(f"no {path}: run `make reproduce` first")
+    table = pd.read_csv(path)
+    if "layout" not in table:
+        raise ValueError(f"{path} has no 'layout' column: results older than the layout fit; rerun `make reproduce`")
+    return table
+
+
+def _fmt_int(x) -> str:
+    return f"{int(round(float(x))):,}"
+
+
+def compute(results: Path = RESULTS) -> tuple[Values, dict]:
+    """Every value the article quotes, and the tables it shows, from the files of ``results``."""
+    sys.path.insert(0, str(ROOT))
+    import parking
+    from parking.studies import layouts, table1 as t1
+
+    v = Values()
+    ctx: dict = {}
+    table_all = _read_table1(results)
+    u = table_all[table_all.layout == "u_lot"].reset_index(drop=True)
+    fitted = table_all[table_all.layout == "fitted"].reset_index(drop=True)
+    lot = parking.load_lot("paper")
+    tolerance = _tie_tolerance()
+
+    # --- the 22 parkings
+    n = len(u)
+    assert n == 22 and u.success.all() and u.contacts.fillna(0).sum() == 0, \
+        "the article says all 22 parkings on the U succeed without a contact"
+    v.put("n_parkings", n)
+    v.put("n_success", int(u.success.sum()))
+    v.put("n_contacts", int(u.contacts.fillna(0).sum()))
+    v.put("n_perpendicular", u[u.way != "parallel"].slot.nunique())
+    v.put("n_parallel", int((u.way == "parallel").sum()))
+    v.put("max_position_error_cm", u.final_position_error_m.max() * 100, "{:.1f}")
+    v.put("max_heading_error_deg", u.final_heading_error_deg.max(), "{:.1f}")
+    crossing = u[u.line_crossings.fillna(0) > 0]
+    assert set(crossing.way) == {"parallel"} and len(crossing) == (u.way == "parallel").sum(), \
+        "the article says every parallel parking, and no perpendicular one, drives over a painted line"
+    v.put("n_crossing", len(crossing))
+    if len(fitted):
+        assert len(fitted) == 22 and fitted.success.all() and fitted.contacts.fillna(0).sum() == 0, \
+            "the article says all 22 parkings on the fitted layout succeed without a contact"
+        v.put("n_success_fitted", int(fitted.success.sum()))
+
+    # --- Table 1 (reproduced): one row per pair, in the paper's order
+    rows = []
+    for i, r in u.iterrows():
+        k = f"t1_{r.slot}_{r.way}"
+        rows.append(dict(
+            slot=v.put(k + "_slot", int(r.slot)), way=r.way,
+            paper_td=v.put(k + "_paper_td", int(r.paper_td_cm)),
+            td=v.put(k + "_td", r.td_cm, "{:.0f}"),
+            driven=v.put(k + "_driven", r.driven_cm, "{:.0f}"),
+            paper_tt=v.put(k + "_paper_tt", r.paper_tt_min, "{:.2f}"),
+            tt=v.put(k + "_tt", r.tt_min, "{:.2f}"),
+            paper_pgt=v.put(k + "_paper_pgt", r.paper_pgt_min, "{:.2f}"),
+            pgt=v.put(k + "_pgt", r.pgt_ms, "{:.2f}"),
+        ))
+    ctx["table1_rows"] = rows
+
+    # --- ranks and magnitudes
+    ranks = t1.rank_correlations(u).set_index("ours").spearman_rho
+    for name in ("td_cm", "f_d", "driven_cm", "td_manhattan_cm", "tt_min", "f_t", "pgt_ms"):
+        v.put(f"rho_{name}", ranks[name], "{:.2f}")
+    assert ranks["td_cm"] > max(ranks["f_d"], ranks["driven_cm"], ranks["td_manhattan_cm"]), \
+        "the article says TD on the planned path ranks the parkings most like the paper's TD"
+    assert abs(ranks["pgt_ms"]) < 0.5 < ranks["tt_min"], \
+        "the article says our TT ranks like the paper's and our PGT hardly does"
+    v.put("td_ratio_median", (u.paper_td_cm / u.td_cm).median(), "{:.1f}")
+    assert 0.5 < (u.paper_td_cm / u.td_cm).median() < 3, "the article says our TD has the paper's magnitude"
+    tt_ratio = u.paper_tt_min / u.tt_min
+    assert (tt_ratio > 1).all(), "the article says our robot is quicker than the paper's in every row"
+    v.put("tt_ratio_min", tt_ratio.min(), "{:.1f}")
+    v.put("tt_ratio_max", tt_ratio.max(), "{:.1f}")
+    v.put("tt_ratio_median", tt_ratio.median(), "{:.1f}")
+    pgt_ratio = u.paper_pgt_min * 60e3 / u.pgt_ms
+    v.put("pgt_ratio_min", pgt_ratio.min(), "{:,.0f}")
+    v.put("pgt_ratio_log10", math.floor(math.log10(pgt_ratio.min())))
+    v.put("pgt_sum_ms", u.pgt_ms.sum(), "{:.0f}")
+    v.put("paper_pgt_sum_min", u.paper_pgt_min.sum(), "{:.1f}")
+    near, far = u[u.slot < 8].pgt_ms.median(), u[u.slot >= 8].pgt_ms.median()
+    assert far > 3 * near, "the article says the queries behind the island take far longer"
+    v.put("pgt_near_median_ms", near, "{:.2f}")
+    v.put("pgt_far_median_ms", far, "{:.1f}")
+    v.put("tie_tolerance_pct", tolerance * 100, "{:.0f}", source="experiments/04_table1.ipynb")
+
+    # --- the claims, as the Table 1 notebook checks them
+    claims = t1.claims(u, lot, td_column="td_cm", tie_tolerance=tolerance, same_column="driven_cm")
+    names = ["forward quicker than backward", "backward travels less than forward",
+             "TD rises with the slot number within a kind (not stated in Section 4)",
+             "no collision (walls and cars)", "forward and backward travel about the same distance",
+             "backward paths generated faster"]
+    assert len(claims) == len(names), f"claims() gives {len(claims)} rows, the article names {len(names)}"
+    ctx["claims"] = []
+    for i, (name, row) in enumerate(zip(names, claims.itertuples())):
+        ctx["claims"].append(dict(
+            name=name, paper="holds" if row.paper else "fails", ours="holds" if row.ours else "fails",
+            paper_detail=v.put(f"claim{i}_paper_detail", _detail(row.paper_detail, i, paper=True)),
+            ours_detail=v.put(f"claim{i}_ours_detail", _detail(row.ours_detail, i, paper=False))))
+    stated = [0, 1, 3, 4, 5]            # the claims the paper makes (row 2 is not one)
+    v.put("n_claims", len(stated))
+    v.put("n_claims_hold", sum(bool(claims.ours[i]) for i in stated))
+    v.put("n_claims_paper_hold", sum(bool(claims.paper[i]) for i in stated))
+    ctx["claim_ok"] = [bool(x) for x in claims.ours]
+    ctx["claim_paper_ok"] = [bool(x) for x in claims.paper]
+    assert ctx["claim_ok"] == [True, True, True, True, False, False] and \
+        ctx["claim_paper_ok"] == [True, True, False, True, True, False], \
+        f"the article's reading of the claims no longer fits them: {claims[['paper', 'ours']]}"
+
+    f, b = t1._pairs(u, "tt_min")
+    v.put("n_forward_quicker", int((f < b).sum()))
+    v.put("n_pairs", len(f))
+    fd, bd = t1._pairs(u, "driven_cm")
+    pct = (bd - fd) / fd * 100
+    v.put("driven_pct_min", pct.min(), "{:.0f}")
+    v.put("driven_pct_max", pct.max(), "{:.0f}")
+    v.put("driven_pct_argmax", int(pct.idxmax()))
+    assert pct.min() > tolerance * 100 and pct.idxmax() == fd.idxmin(), \
+        "the article says every backward parking drives farther, most at the slot with the shortest drive"
+    pf, pb = t1._pairs(u, "paper_tt_min")
+    v.put("paper_fb_tt_ratio_median", (pb / pf).median(), "{:.1f}")
+    v.put("fb_tt_ratio_median", (b / f).median(), "{:.2f}")
+    assert (b / f).median() < (pb / pf).median(), "the article says our forward-backward TT gap is the smaller"
+
+    # --- the paper's own numbers
+    par = u[u.way == "parallel"].set_index("slot").paper_td_cm
+    back = u[u.way == "backward"].set_index("slot").paper_td_cm
+    repeats = [(int(s), int(par[s]), int(t)) for s in par.index for t in back.index if back[t] == par[s]]
+    ctx["repeats"] = [dict(slot=v.put(f"rep_{s}_slot", s), td=v.put(f"rep_{s}_td", td), of=v.put(f"rep_{s}_of", t))
+                      for s, td, t in repeats]
+    v.put("n_repeats", len(repeats))
+    # perpendicular slots of the far row whose paper backward TD is below that of a lower-numbered slot
+    below = [(int(t), int(s)) for t in back.index for s in back.index if s < t and back[t] < back[s]]
+    assert below, "the article says the paper's backward TDs fall from a near slot to a far one"
+    ctx["below"] = [dict(slot=v.put(f"below_{t}_{s}_slot", t), of=v.put(f"below_{t}_{s}_of", s)) for t, s in below]
+    ppf, ppb = t1._pairs(u, "paper_pgt_min")
+    v.put("n_paper_pgt_bad", int((ppb >= ppf).sum()))
+    v.put("paper_td_max", int(u.paper_td_cm.max()))
+    v.put("paper_td_max_m", u.paper_td_cm.max() / 100, "{:.0f}")
+    summary = json.loads((results / "lot_summary.json").read_text(encoding="utf-8"))
+    v.put("lot_width_m", summary["resolution_px"] * summary["m_per_px"], "{:.1f}", source="lot_summary.json")
+
+    # --- the layout fit, tested on the rows it did not see
+    ctx["held_out"] = []
+    if len(fitted):
+        for name, t in (("u_lot", u), ("fitted", fitted)):
+            h = layouts.held_out(t, name).set_index("rows")
+            for label, key in (("TD, forward and parallel (held out)", "td"), ("TT, all 22 (held out)", "tt"),
+                               ("TD, backward (fitted on)", "fit")):
+                r = h.loc[label]
+                v.put(f"held_{name}_{key}_rho", r.spearman_rho, "{:.2f}")
+                v.put(f"held_{name}_{key}_lo", r.ci_low, "{:.2f}")
+                v.put(f"held_{name}_{key}_hi", r.ci_high, "{:.2f}")
+                v.put(f"held_{name}_{key}_n", int(r.n))
+        assert float(v.items["held_fitted_td_lo"].text) < float(v.items["held_u_lot_td_hi"].text), \
+            "the article says the held-out intervals of the two layouts overlap"
+        assert float(layouts.held_out(fitted, "f").set_index("rows").loc["TD, forward and parallel (held out)"]
+                     .spearman_rho) > float(layouts.held_out(u, "u").set_index("rows")
+                                            .loc["TD, forward and parallel (held out)"].spearman_rho), \
+            "the article says the fitted layout agrees better on the held-out TDs"
+        v.put("fitted_td_ratio_median", (fitted[fitted.way == "backward"].paper_td_cm
+                                         / fitted[fitted.way == "backward"].td_cm).median(), "{:.1f}")
+        ff, fbk = t1._pairs(fitted, "tt_min")
+        v.put("n_forward_quicker_fitted", int((ff < fbk).sum()))
+
+    # --- the scenarios
+    sc = pd.read_csv(results / "scenarios.csv")
+    for s in (1, 2):
+        row = sc[sc.scenario == s].iloc[0]
+        v.put(f"sc{s}_free", str(row.free).replace(",", ", "), source="scenarios.csv")
+        v.put(f"sc{s}_slot", int(row.slot), source="scenarios.csv")
+        assert bool(row.success) and str(row.sensed_free) == str(row.free), \
+            f"the article says scenario {s}'s rays see the free slots and its parking succeeds"
+    s3 = sc[sc.scenario == 3]
+    parks = s3[s3.slot.notna()]
+    v.put("sc3_runs", s3.perpendicular_way.nunique(), source="scenarios.csv")
+    v.put("sc3_parkings", int(parks.success.sum()), source="scenarios.csv")
+    v.put("sc3_attempts", len(s3), source="scenarios.csv")
+    v.put("sc3_contacts", int(parks.contacts.fillna(0).sum()), source="scenarios.csv")
+    full = s3[s3.slot.isna()]
+    assert len(full) == s3.perpendicular_way.nunique() and full.lot_full.astype(str).str.lower().eq("true").all(), \
+        "the article says each scenario-3 run ends with a mission that reports the full lot"
+    for way, g in parks.groupby("perpendicular_way"):
+        assert list(g.slot.astype(int)) == sorted(g.slot.astype(int)) and g.success.all(), \
+            f"the article says scenario 3 ({way}) fills the slots in number order, every parking succeeding"
+        v.put(f"sc3_{way}_tt", g.tt_min.sum(), "{:.1f}", source="scenarios.csv")
+
+    # --- Figures 4 and 5
+    paper = u.set_index(["slot", "way"]).paper_tt_min
+    for name, slot_key in (("figure4", "sc1_slot"), ("figure5", "sc2_slot")):
+        tr = pd.read_csv(results / f"{name}.csv")
+        err = tr.error_to_goal_m
+        slot = int(v.items[slot_key].text)
+        src = f"{name}.csv"
+        v.put(f"{name}_tt_s", tr.t_s.iloc[-1], "{:.1f}", source=src)
+        v.put(f"{name}_tt_min", tr.t_s.iloc[-1] / 60, "{:.2f}", source=src)
+        v.put(f"{name}_paper_tt_min", paper[(slot, "forward")], "{:.2f}")
+        v.put(f"{name}_tt_ratio", paper[(slot, "forward")] / (tr.t_s.iloc[-1] / 60), "{:.1f}", source=src)
+        v.put(f"{name}_start_error_m", err.iloc[0], "{:.2f}", source=src)
+        v.put(f"{name}_final_error_cm", err.iloc[-1] * 100, "{:.1f}", source=src)
+        v.put(f"{name}_rise_m", (err - err.cummin()).max(), "{:.2f}", source=src)
+        ctx[f"{name}_rise_m"] = float((err - err.cummin()).max())
+    assert ctx["figure4_rise_m"] < 0.005 < 0.05 < ctx["figure5_rise_m"], \
+        "the article says the error falls throughout in Figure 4 and grows for a while in Figure 5"
+    return v, ctx
+
+
+def _detail(text: str, i: int, paper: bool) -> str:
+    """The claims table's detail, shortened for the article's narrow column."""
+    text = str(text)
+    text = text.replace("not at slot(s)", "not at slot").replace("(nodes expanded)", "(nodes)")
+    text = text.replace("stated; the TD column is the distance on the path, which Section 4 says differs",
+                        "stated, Section 3.3")
+    text = re.sub(r"; but (\d+) of them \((\w+)\) drive over a painted line, which the paper's Section 3.1 makes an "
+                  r"obstacle", r"; \1 (\2) cross a painted line", text)
+    return text
+
+
+def _tie_tolerance() -> float:
+    """The Table 1 notebook's tie tolerance (its parameters cell), with which its claims were checked."""
+    nb = json.loads((ROOT / "experiments" / "04_table1.ipynb").read_text(encoding="utf-8"))
+    for cell in nb["cells"]:
+        if "parameters" in cell.get("metadata", {}).get("tags", []):
+            m = re.search(r"^tie_tolerance\s*=\s*([0-9.eE+-]+)", "".join(cell["source"]), re.M)
+            if m:
+                return float(m.group(1))
+    raise ValueError("experiments/04_table1.ipynb has no tie_tolerance in its parameters cell")
+
+
+# --------------------------------------------------------------------------------------- rendering
+
+
+def git_commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short=10", "HEAD"], cwd=ROOT, check=True,
+                              capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def render(results: Path = RESULTS, source: str | None = None) -> tuple[str, Values]:
+    """The article as one HTML page (figures referenced as files next to it) and its values."""
+    values, ctx = compute(results)
+    env = jinja2.Environment(undefined=jinja2.StrictUndefined, autoescape=False, keep_trailing_newline=True)
+    text = source if source is not None else (ARTICLE / "article.md").read_text(encoding="utf-8")
+    body_md = env.from_string(text).render(v=values, **ctx)
+    md = MarkdownIt("commonmark", {"html": True, "typographer": False}).enable("table")
+    if FRONT_END not in body_md:
+        raise ValueError(f"article.md has no {FRONT_END!r} line, which ends the first page's column")
+    front, body = (md.render(part) for part in body_md.split(FRONT_END, 1))
+    page = env.from_string((ARTICLE / "template.html").read_text(encoding="utf-8")).render(
+        front=front, body=body, css=(ARTICLE / "article.css").read_text(encoding="utf-8"),
+        commit=html.escape(git_commit()), v=values, **ctx)
+    return page, values
+
+
+class _Text(HTMLParser):
+    """The visible text of a page, with the text of placeholder spans and the commit taken out."""
+
+    SKIP = {"style", "script", "title"}
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.parts: list[str] = []
+        self.keys: list[str] = []
+        self._stack: list[tuple[str, bool]] = []
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        hidden = tag in self.SKIP or "v" in (attrs.get("class") or "").split() or "commit" in (attrs.get("class") or "").split()
+        if "v" in (attrs.get("class") or "").split():
+            self.keys.append(attrs.get("data-key", ""))
+        if tag in ("br", "img", "meta", "link", "hr"):
+            return
+        self._stack.append((tag, hidden or (bool(self._stack) and self._stack[-1][1])))
+
+    def handle_endtag(self, tag):
+        while self._stack:
+            t, _ = self._stack.pop()
+            if t == tag:
+                break
+        self.parts.append(" ")
+
+    def handle_data(self, data):
+        if not (self._stack and self._stack[-1][1]):
+            self.parts.append(data)
+        else:
+            self.parts.append(" ")
+
+
+def visible_text(page: str) -> tuple[str, list[str]]:
+    """The page's text outside placeholders, and the keys of the placeholders it shows."""
+    parser = _Text()
+    parser.feed(page)
+    return re.sub(r"\s+", " ", "".join(parser.parts)), parser.keys
+
+
+def stray_numbers(page: str) -> list[str]:
+    """Every number of the rendered text that no placeholder produced and no :data:`ALLOWED` rule covers."""
+    text, _ = visible_text(page)
+    for pattern, _reason in ALLOWED:
+        text = re.sub(pattern, " ", text, flags=re.I)
+    out = []
+    for m in re.finditer(r"\d+(?:[.,]\d+)*", text):
+        out.append(f"{m.group(0)!r} in “…{text[max(0, m.start() - 40):m.end() + 40].strip()}…”")
+    return out
+
+
+def check_sources(values: Values, results: Path = RESULTS) -> list[str]:
+    """Placeholders whose source is neither a file of ``results`` nor a :data:`CONFIG_SOURCES` entry."""
+    bad = []
+    for value in values.items.values():
+        if value.source in CONFIG_SOURCES:
+            continue
+        if not (results / value.source).is_file():
+            bad.append(f"{value.key}: source {value.source!r} is not a file of {results}")
+    return bad
+
+
+# --------------------------------------------------------------------------------------- the PDF
+
+
+def check_pages(pdf: Path, pages_range=PAGES) -> tuple[int, list[str]]:
+    """The page count, and what is wrong: a count outside ``pages_range``, a page that does not render or is blank."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import check_pdf
+
+    pages = check_pdf.page_count(pdf)
+    problems = check_pdf.page_problems(pdf, pages)
+    low, high = pages_range
+    if not low <= pages <= high:
+        problems.append(f"{pages} pages, the article should have {low} to {high}")
+    return pages, problems
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--html-only", action="store_true", help="write the HTML page only")
+    parser.add_argument("--out", default=str(OUT), help="the build directory (default article/_build)")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    try:
+        page, values = render()
+    except (FileNotFoundError, ValueError, KeyError, AssertionError, jinja2.TemplateError) as e:
+        print(f"error: the article cannot be built: {e}", file=sys.stderr)
+        return 1
+    stray = stray_numbers(page) + check_sources(values)
+    if stray:
+        print("error: numbers in the article that come from no placeholder of data/results:\n  "
+              + "\n  ".join(stray), file=sys.stderr)
+        return 1
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    for name in ("figure4.png", "figure5.png"):
+        shutil.copy2(RESULTS / name, out / name)
+    (out / "article.html").write_text(page, encoding="utf-8")
+    print(f"wrote {out / 'article.html'} ({len(values.items)} numbers, all from data/results)")
+    if args.html_only:
+        return 0
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import make_pdf
+
+    pdf = out / "article.pdf"
+    status = make_pdf.main(str(out), str(pdf))
+    if status:
+        return status
+    pages, problems = check_pages(pdf)
+    if problems:
+        print(f"{pdf}: problems:\n  " + "\n  ".join(problems), file=sys.stderr)
+        return 1
+    print(f"{pdf}: {pages} pages, every page renders and has ink")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
