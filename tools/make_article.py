@@ -3,7 +3,8 @@
     python tools/make_article.py                 # article/_build/article.html and article.pdf
     python tools/make_article.py --html-only     # the HTML page alone (no browser needed)
 
-The article's text is ``article/article.md``: Markdown with Jinja2 placeholders.
+The article's text is ``article/article.md``: Markdown with Jinja2 placeholders; its
+metadata (ReScience C's keys) ``article/metadata.yaml``, its page ``article/template.html``.
 Every number it quotes is a named value computed here from the files of
 ``data/results/`` (the same files the book is built from), rendered as
 ``<span class="v" data-key="NAME">``; :func:`stray_numbers` finds any number of
@@ -22,6 +23,7 @@ The page is printed by Debian's headless Chromium with the book's print driver
 from __future__ import annotations
 
 import argparse
+import functools
 import html
 import json
 import math
@@ -35,6 +37,7 @@ from pathlib import Path
 
 import jinja2
 import pandas as pd
+import yaml
 from markdown_it import MarkdownIt
 from markupsafe import Markup
 
@@ -126,12 +129,12 @@ def _read_table1(results: Path) -> pd.DataFrame:
     return table
 
 
-def _fmt_int(x) -> str:
-    return f"{int(round(float(x))):,}"
-
-
+@functools.lru_cache(maxsize=4)
 def compute(results: Path = RESULTS) -> tuple[Values, dict]:
-    """Every value the article quotes, and the tables it shows, from the files of ``results``."""
+    """Every value the article quotes, and the tables it shows, from the files of ``results``.
+
+    Cached per directory (the layout test's bootstrap takes a while): treat the result as read-only.
+    """
     sys.path.insert(0, str(ROOT))
     import parking
     from parking.studies import layouts, table1 as t1
@@ -159,14 +162,16 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     assert set(crossing.way) == {"parallel"} and len(crossing) == (u.way == "parallel").sum(), \
         "the article says every parallel parking, and no perpendicular one, drives over a painted line"
     v.put("n_crossing", len(crossing))
-    if len(fitted):
-        assert len(fitted) == 22 and fitted.success.all() and fitted.contacts.fillna(0).sum() == 0, \
-            "the article says all 22 parkings on the fitted layout succeed without a contact"
-        v.put("n_success_fitted", int(fitted.success.sum()))
+    if len(fitted) != n:
+        raise ValueError(f"table1.csv has {len(fitted)} rows of the fitted layout, the article needs {n} "
+                         "(run 04_table1 with fit_layout True)")
+    assert fitted.success.all() and fitted.contacts.fillna(0).sum() == 0, \
+        "the article says all 22 parkings on the fitted layout succeed without a contact"
+    v.put("n_success_fitted", int(fitted.success.sum()))
 
     # --- Table 1 (reproduced): one row per pair, in the paper's order
     rows = []
-    for i, r in u.iterrows():
+    for _, r in u.iterrows():
         k = f"t1_{r.slot}_{r.way}"
         rows.append(dict(
             slot=v.put(k + "_slot", int(r.slot)), way=r.way,
@@ -254,7 +259,12 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     # perpendicular slots of the far row whose paper backward TD is below that of a lower-numbered slot
     below = [(int(t), int(s)) for t in back.index for s in back.index if s < t and back[t] < back[s]]
     assert below, "the article says the paper's backward TDs fall from a near slot to a far one"
-    ctx["below"] = [dict(slot=v.put(f"below_{t}_{s}_slot", t), of=v.put(f"below_{t}_{s}_of", s)) for t, s in below]
+    ctx["below"] = []
+    for t in sorted({t for t, _ in below}):
+        lower = [s for tt, s in below if tt == t]
+        ctx["below"].append(dict(slot=v.put(f"below_{t}_slot", t), plural=len(lower) > 1,
+                                 of=v.put(f"below_{t}_of", ", ".join(map(str, lower[:-1])) + " and " + str(lower[-1])
+                                          if len(lower) > 1 else str(lower[0]))))
     ppf, ppb = t1._pairs(u, "paper_pgt_min")
     v.put("n_paper_pgt_bad", int((ppb >= ppf).sum()))
     v.put("paper_td_max", int(u.paper_td_cm.max()))
@@ -262,28 +272,31 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     summary = json.loads((results / "lot_summary.json").read_text(encoding="utf-8"))
     v.put("lot_width_m", summary["resolution_px"] * summary["m_per_px"], "{:.1f}", source="lot_summary.json")
 
-    # --- the layout fit, tested on the rows it did not see
-    ctx["held_out"] = []
-    if len(fitted):
-        for name, t in (("u_lot", u), ("fitted", fitted)):
-            h = layouts.held_out(t, name).set_index("rows")
-            for label, key in (("TD, forward and parallel (held out)", "td"), ("TT, all 22 (held out)", "tt"),
-                               ("TD, backward (fitted on)", "fit")):
-                r = h.loc[label]
-                v.put(f"held_{name}_{key}_rho", r.spearman_rho, "{:.2f}")
-                v.put(f"held_{name}_{key}_lo", r.ci_low, "{:.2f}")
-                v.put(f"held_{name}_{key}_hi", r.ci_high, "{:.2f}")
-                v.put(f"held_{name}_{key}_n", int(r.n))
-        assert float(v.items["held_fitted_td_lo"].text) < float(v.items["held_u_lot_td_hi"].text), \
-            "the article says the held-out intervals of the two layouts overlap"
-        assert float(layouts.held_out(fitted, "f").set_index("rows").loc["TD, forward and parallel (held out)"]
-                     .spearman_rho) > float(layouts.held_out(u, "u").set_index("rows")
-                                            .loc["TD, forward and parallel (held out)"].spearman_rho), \
-            "the article says the fitted layout agrees better on the held-out TDs"
-        v.put("fitted_td_ratio_median", (fitted[fitted.way == "backward"].paper_td_cm
-                                         / fitted[fitted.way == "backward"].td_cm).median(), "{:.1f}")
-        ff, fbk = t1._pairs(fitted, "tt_min")
-        v.put("n_forward_quicker_fitted", int((ff < fbk).sum()))
+    # --- the layout fit, tested on the rows it did not see (as layouts.held_out, for the rows quoted)
+    rho = {}
+    for name, t in (("u_lot", u), ("fitted", fitted)):
+        held = t[t.way != "backward"]
+        for key, sub, ours, theirs in (("td", held, "td_cm", "paper_td_cm"), ("tt", t, "tt_min", "paper_tt_min")):
+            r, lo, hi = layouts.bootstrap_spearman(sub[ours], sub[theirs])
+            rho[name, key] = (r, lo, hi)
+            for suffix, x in (("rho", r), ("lo", lo), ("hi", hi)):
+                v.put(f"held_{name}_{key}_{suffix}", x, "{:.2f}")
+            v.put(f"held_{name}_{key}_n", len(sub))
+        back = t[t.way == "backward"]
+        v.put(f"held_{name}_fit_rho", layouts.spearman(back.td_cm, back.paper_td_cm), "{:.2f}")
+        v.put(f"held_{name}_fit_n", len(back))
+    assert rho["fitted", "td"][0] > rho["u_lot", "td"][0], \
+        "the article says the fitted layout agrees better on the held-out TDs"
+    assert rho["fitted", "td"][1] < rho["u_lot", "td"][2], \
+        "the article says the held-out intervals of the two layouts overlap"
+    v.put("u_back_td_ratio_median", (u[u.way == "backward"].paper_td_cm / u[u.way == "backward"].td_cm).median(),
+          "{:.1f}")
+    v.put("fitted_td_ratio_median", (fitted[fitted.way == "backward"].paper_td_cm
+                                     / fitted[fitted.way == "backward"].td_cm).median(), "{:.1f}")
+    assert float(v.items["fitted_td_ratio_median"].text) > float(v.items["u_back_td_ratio_median"].text), \
+        "the article says the fitted layout's distances are shorter than the U's"
+    ff, fbk = t1._pairs(fitted, "tt_min")
+    v.put("n_forward_quicker_fitted", int((ff < fbk).sum()))
 
     # --- the scenarios
     sc = pd.read_csv(results / "scenarios.csv")
@@ -320,9 +333,10 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
         v.put(f"{name}_tt_ratio", paper[(slot, "forward")] / (tr.t_s.iloc[-1] / 60), "{:.1f}", source=src)
         v.put(f"{name}_start_error_m", err.iloc[0], "{:.2f}", source=src)
         v.put(f"{name}_final_error_cm", err.iloc[-1] * 100, "{:.1f}", source=src)
-        v.put(f"{name}_rise_m", (err - err.cummin()).max(), "{:.2f}", source=src)
+        if name == "figure5":
+            v.put(f"{name}_rise_m", (err - err.cummin()).max(), "{:.2f}", source=src)
         ctx[f"{name}_rise_m"] = float((err - err.cummin()).max())
-    assert ctx["figure4_rise_m"] < 0.005 < 0.05 < ctx["figure5_rise_m"], \
+    assert ctx["figure4_rise_m"] < 1e-3 and ctx["figure5_rise_m"] > 1e-2, \
         "the article says the error falls throughout in Figure 4 and grows for a while in Figure 5"
     return v, ctx
 
@@ -370,8 +384,10 @@ def render(results: Path = RESULTS, source: str | None = None) -> tuple[str, Val
     if FRONT_END not in body_md:
         raise ValueError(f"article.md has no {FRONT_END!r} line, which ends the first page's column")
     front, body = (md.render(part) for part in body_md.split(FRONT_END, 1))
+    meta = yaml.safe_load((ARTICLE / "metadata.yaml").read_text(encoding="utf-8"))
+    replication_type = env.from_string(meta["replication"]["type"]).render(v=values, **ctx)
     page = env.from_string((ARTICLE / "template.html").read_text(encoding="utf-8")).render(
-        front=front, body=body, css=(ARTICLE / "article.css").read_text(encoding="utf-8"),
+        front=front, body=body, meta=meta, replication_type=replication_type, css=(ARTICLE / "article.css").read_text(encoding="utf-8"),
         commit=html.escape(git_commit()), v=values, **ctx)
     return page, values
 
@@ -439,6 +455,36 @@ def check_sources(values: Values, results: Path = RESULTS) -> list[str]:
     return bad
 
 
+def draw_comparison(results: Path, path: Path) -> None:
+    """Figure A: our TD and TT against the paper's, one point per parking of Table 1 (the U)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    table = _read_table1(results)
+    table = table[table.layout == "u_lot"]
+    fig, axes = plt.subplots(1, 2, figsize=(7.4, 2.9))
+    for way, marker in (("forward", "o"), ("backward", "s"), ("parallel", "^")):
+        sub = table[table.way == way]
+        axes[0].scatter(sub.paper_td_cm, sub.td_cm, marker=marker, s=22, label=way)
+        axes[1].scatter(sub.paper_tt_min, sub.tt_min, marker=marker, s=22, label=way)
+    top = max(table.paper_td_cm.max(), table.td_cm.max()) * 1.05
+    axes[0].plot([0, top], [0, top], color="0.6", ls=":", lw=1, label="same number")
+    axes[0].set(xlabel="paper's TD (as printed, labelled cm)", ylabel="our TD, Eq. 10 (m)", xlim=(0, top), ylim=(0, top))
+    top = max(table.paper_tt_min.max(), table.tt_min.max()) * 1.05
+    axes[1].plot([0, top], [0, top], color="0.6", ls=":", lw=1)
+    axes[1].set(xlabel="paper's TT (min)", ylabel="our TT, simulated (min)", xlim=(0, top), ylim=(0, top))
+    axes[0].legend(fontsize=8, frameon=False)
+    for ax in axes:
+        ax.tick_params(labelsize=8)
+        ax.xaxis.label.set_size(9)
+        ax.yaxis.label.set_size(9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=200)
+    plt.close(fig)
+
+
 # --------------------------------------------------------------------------------------- the PDF
 
 
@@ -476,6 +522,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True)
     for name in ("figure4.png", "figure5.png"):
         shutil.copy2(RESULTS / name, out / name)
+    draw_comparison(RESULTS, out / "comparison.png")
     (out / "article.html").write_text(page, encoding="utf-8")
     print(f"wrote {out / 'article.html'} ({len(values.items)} numbers, all from data/results)")
     if args.html_only:
