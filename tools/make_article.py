@@ -209,6 +209,8 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     assert far > 3 * near, "the article says the queries behind the island take far longer"
     v.put("pgt_near_median_ms", near, "{:.2f}")
     v.put("pgt_far_median_ms", far, "{:.1f}")
+    assert u[u.way == "parallel"].paper_pgt_min.max() < u[u.way != "parallel"].paper_pgt_min.min(), \
+        "the article says the paper's parallel PGTs are all below its perpendicular ones"
     v.put("tie_tolerance_pct", tolerance * 100, "{:.0f}", source="experiments/04_table1.ipynb")
 
     # --- the claims, as the Table 1 notebook checks them
