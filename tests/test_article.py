@@ -185,3 +185,22 @@ def test_an_unknown_placeholder_stops_the_build():
     source = (ROOT / "article" / "article.md").read_text(encoding="utf-8") + "\n{{ v.no_such_value }}\n"
     with pytest.raises(KeyError, match="no_such_value"):
         make_article.render(RESULTS, source=source)
+
+
+@needs_results
+def test_the_numbers_follow_the_results_files(tmp_path):
+    """Render from a copy of data/results with every travelling time halved: the article's TTs follow."""
+    import shutil
+
+    results = tmp_path / "results"
+    shutil.copytree(RESULTS, results)
+    table = pd.read_csv(results / "table1.csv")
+    table["tt_min"] = table.tt_min / 2
+    table.to_csv(results / "table1.csv", index=False)
+    _, halved = make_article.render(results)
+    _, values = make_article.render(RESULTS)
+    ours = table[table.layout == "u_lot"]
+    for _, r in ours.iterrows():
+        assert halved.items[f"t1_{r.slot}_{r.way}_tt"].text == f"{r.tt_min:.2f}"
+    ratio = (ours.paper_tt_min / ours.tt_min).min()
+    assert halved.items["tt_ratio_min"].text == f"{ratio:.1f}" != values.items["tt_ratio_min"].text
