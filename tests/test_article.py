@@ -61,6 +61,11 @@ def test_numbers_in_tables_and_captions_are_checked_too():
     assert [s.split()[0] for s in stray] == ["'479'", "'12'"], stray
 
 
+def test_image_descriptions_are_checked():
+    stray = make_article.stray_numbers('<p><img src="figure4.png" alt="the parking into slot 11"> Figure 4</p>')
+    assert len(stray) == 1 and "'11'" in stray[0], stray
+
+
 def test_the_commit_is_not_taken_for_a_number():
     assert make_article.stray_numbers('<p>commit <span class="commit">9fdbf21c41</span></p>') == []
 

@@ -365,8 +365,9 @@ def _tie_tolerance() -> float:
 
 
 def git_commit() -> str:
+    """The commit the article is built from ("-dirty" when the worktree has changes), for its metadata."""
     try:
-        return subprocess.run(["git", "rev-parse", "--short=10", "HEAD"], cwd=ROOT, check=True,
+        return subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=10"], cwd=ROOT, check=True,
                               capture_output=True, text=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -385,13 +386,13 @@ def render(results: Path = RESULTS, source: str | None = None) -> tuple[str, Val
     meta = yaml.safe_load((ARTICLE / "metadata.yaml").read_text(encoding="utf-8"))
     replication_type = env.from_string(meta["replication"]["type"]).render(v=values, **ctx)
     page = env.from_string((ARTICLE / "template.html").read_text(encoding="utf-8")).render(
-        front=front, body=body, meta=meta, replication_type=replication_type, css=(ARTICLE / "article.css").read_text(encoding="utf-8"),
-        commit=html.escape(git_commit()), v=values, **ctx)
+        front=front, body=body, meta=meta, replication_type=replication_type,
+        css=(ARTICLE / "article.css").read_text(encoding="utf-8"), commit=html.escape(git_commit()), v=values, **ctx)
     return page, values
 
 
 class _Text(HTMLParser):
-    """The visible text of a page, with the text of placeholder spans and the commit taken out."""
+    """The text of a page a reader sees (image descriptions included), placeholders and the commit taken out."""
 
     SKIP = {"style", "script", "title"}
 
@@ -403,9 +404,12 @@ class _Text(HTMLParser):
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
-        hidden = tag in self.SKIP or "v" in (attrs.get("class") or "").split() or "commit" in (attrs.get("class") or "").split()
-        if "v" in (attrs.get("class") or "").split():
+        classes = (attrs.get("class") or "").split()
+        hidden = tag in self.SKIP or "v" in classes or "commit" in classes
+        if "v" in classes:
             self.keys.append(attrs.get("data-key", ""))
+        if attrs.get("alt"):   # an image's description is read too, and can hold no placeholder
+            self.parts.append(" " + attrs["alt"] + " ")
         if tag in ("br", "img", "meta", "link", "hr"):
             return
         self._stack.append((tag, hidden or (bool(self._stack) and self._stack[-1][1])))
@@ -469,7 +473,8 @@ def draw_comparison(results: Path, path: Path) -> None:
         axes[1].scatter(sub.paper_tt_min, sub.tt_min, marker=marker, s=22, label=way)
     top = max(table.paper_td_cm.max(), table.td_cm.max()) * 1.05
     axes[0].plot([0, top], [0, top], color="0.6", ls=":", lw=1, label="same number")
-    axes[0].set(xlabel="paper's TD (as printed, labelled cm)", ylabel="our TD, Eq. 10 (m)", xlim=(0, top), ylim=(0, top))
+    axes[0].set(xlabel="paper's TD (as printed, labelled cm)", ylabel="our TD, Eq. 10 (m)",
+                xlim=(0, top), ylim=(0, top))
     top = max(table.paper_tt_min.max(), table.tt_min.max()) * 1.05
     axes[1].plot([0, top], [0, top], color="0.6", ls=":", lw=1)
     axes[1].set(xlabel="paper's TT (min)", ylabel="our TT, simulated (min)", xlim=(0, top), ylim=(0, top))
