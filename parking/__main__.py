@@ -140,10 +140,11 @@ def _flat(groups) -> list[int]:
 
 
 def _config(args) -> MissionConfig:
-    radius = args.turn_radius
-    if not (math.isfinite(radius) and radius >= 0):
-        raise ValueError(f"--turn-radius must be a finite number >= 0 (metres); got {radius}")
-    return MissionConfig(manoeuvre=ManoeuvreConfig(min_turn_radius_m=radius))
+    try:  # the radius is checked where it is declared (ManoeuvreConfig); the message names the flag too
+        manoeuvre = ManoeuvreConfig(min_turn_radius_m=args.turn_radius)
+    except ValueError as exc:
+        raise ValueError(f"--turn-radius (metres): {exc}") from None
+    return MissionConfig(manoeuvre=manoeuvre)
 
 
 def _print_run(run, as_json: bool) -> None:

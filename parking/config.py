@@ -7,14 +7,37 @@ carries its unit and the source of its value as field metadata (``unit``,
 builds the book's provenance table from it, so the table is never retyped.
 """
 
-import math
-from dataclasses import dataclass, field
+import dataclasses
+import functools
+import typing
+from dataclasses import field
+from typing import Annotated, Literal
+
+import pydantic
+from pydantic import ConfigDict, Field, ValidationError, model_validator
+
+from .validation import reason
 
 #: Heuristic names the grid planner accepts (the kernels' order; see parking.gridsearch).
 HEURISTICS = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
 ALGORITHMS = ("astar", "jps")
+#: Where a forward parking's planned path ends (ManoeuvreConfig.forward_path).
+FORWARD_PATHS = ("into_slot", "to_mouth")
 OURS = "ours"
 DATASHEET = "Adept MobileRobots Pioneer 3-DX datasheet"
+
+# ---------------------------------------------------------------- the fields' types
+# Declared once, with pydantic: each field's type says what it accepts, and every
+# construction (``dataclasses.replace`` included) is checked against it. What one
+# field cannot say alone (the planner's 'jps' needs 8 directions) is a validator.
+# Strict: a string is not a number, nor True a length; an integer is a length.
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Heuristic = Literal[HEURISTICS]
+Algorithm = Literal[ALGORITHMS]
+ForwardPath = Literal[FORWARD_PATHS]
+
+_STRICT = ConfigDict(strict=True, extra="forbid")
 
 
 def _p(default, unit: str = "–", source: str = OURS):
@@ -22,37 +45,53 @@ def _p(default, unit: str = "–", source: str = OURS):
     return field(default=default, metadata={"unit": unit, "source": source})
 
 
-def _number(obj, name: str, low: float = 0.0, strict: bool = True, high: float = math.inf) -> None:
-    """Raise ValueError naming ``name`` unless the field is a finite real number in range."""
-    value = getattr(obj, name)
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = (value > low if strict else value >= low) and value <= high
-    if not ok:
-        bound = f"{'>' if strict else '>='} {low:g}" + ("" if high == math.inf else f" and <= {high:g}")
-        raise ValueError(f"{type(obj).__name__}.{name} must be a finite number {bound}; got {value!r}")
+def _one_line(cls: type, exc: ValidationError) -> str:
+    """The first error of ``exc`` as one line naming the class and the field: ``PlannerConfig.heuristic must be
+    one of zero, ...; got 'foo'`` (the wording of :func:`parking.validation.reason`, which the lot file's
+    errors share). A check across fields (a validator of the whole record) names its first field first."""
+    error = exc.errors(include_url=False)[0]
+    names = [f.name for f in dataclasses.fields(cls)]
+    loc = [names[k] if isinstance(k, int) and k < len(names) else k for k in error["loc"]]
+    kind, where = error["type"], ".".join(map(str, [cls.__name__, *loc]))
+    if kind == "unexpected_keyword_argument":
+        return f"{where} is not a field; {cls.__name__} has {', '.join(names)}"
+    if kind == "unexpected_positional_argument":
+        return f"{cls.__name__} takes at most {len(names)} positional arguments; got {loc[-1] + 1}"
+    if kind in ("missing", "missing_argument"):
+        return f"{where} is required"
+    if kind == "value_error":
+        return f"{where}.{error['ctx']['error']}" if not loc else f"{where}: {error['ctx']['error']}"
+    return f"{where} {reason(error)}"
 
 
-def _check(obj, positive=(), non_negative=()) -> None:
-    for name in positive:
-        _number(obj, name)
-    for name in non_negative:
-        _number(obj, name, strict=False)
+@typing.dataclass_transform(frozen_default=True, field_specifiers=(field,))
+def _record(cls):
+    """A frozen pydantic dataclass whose construction errors are one-line ValueErrors.
+
+    A pydantic dataclass rather than a ``BaseModel``: it is a standard dataclass, so
+    ``dataclasses.replace`` (which constructs, hence validates, anew), ``fields``
+    with their ``unit``/``source`` metadata, ``asdict``, equality, hashing, pickling
+    and the defaults read off the class (``PlannerConfig.heuristic``) all stay as
+    they were, and the API reference documents it like any dataclass. A
+    ``BaseModel`` would need ``model_copy`` (which does not validate) in their place.
+    Constructing one costs about as much as a BaseModel (measured with
+    ``MissionConfig()`` and ``PlannerConfig(heuristic=...)``; see the commit).
+    """
+    cls = pydantic.dataclasses.dataclass(frozen=True, config=_STRICT)(cls)
+    validate = cls.__init__
+
+    @functools.wraps(validate)
+    def __init__(self, *args, **kwargs):
+        try:
+            validate(self, *args, **kwargs)
+        except ValidationError as exc:
+            raise ValueError(_one_line(cls, exc)) from None
+
+    cls.__init__ = __init__
+    return cls
 
 
-def _choice(obj, name: str, options) -> None:
-    value = getattr(obj, name)
-    if isinstance(value, bool) or value not in options:
-        raise ValueError(f"{type(obj).__name__}.{name} must be one of {', '.join(map(str, options))}; got {value!r}")
-
-
-def _parts(obj, parts: dict) -> None:
-    for name, cls in parts.items():
-        if not isinstance(getattr(obj, name), cls):
-            raise ValueError(f"{type(obj).__name__}.{name} must be a {cls.__name__}; got {getattr(obj, name)!r}")
-
-
-@dataclass(frozen=True)
+@_record
 class Pioneer3DX:
     """Dimensions of the Pioneer 3-DX used in the paper.
 
@@ -64,45 +103,40 @@ class Pioneer3DX:
     including its bumpers, which still fits inside the swing circle.
     """
 
-    length_m: float = _p(0.455, "m", DATASHEET + " (body 455 x 381 mm)")
-    width_m: float = _p(0.381, "m", DATASHEET + " (body 455 x 381 mm)")
-    wheel_radius_m: float = _p(0.0975, "m", DATASHEET + " (195 mm drive wheels)")
-    axle_track_m: float = _p(0.33, "m", "wheel separation of the public Gazebo and Webots models (2 x 0.165 m)")
+    length_m: Positive = _p(0.455, "m", DATASHEET + " (body 455 x 381 mm)")
+    width_m: Positive = _p(0.381, "m", DATASHEET + " (body 455 x 381 mm)")
+    wheel_radius_m: Positive = _p(0.0975, "m", DATASHEET + " (195 mm drive wheels)")
+    axle_track_m: Positive = _p(0.33, "m", "wheel separation of the public Gazebo and Webots models (2 x 0.165 m)")
     # Radius of the circle, centred on the point the robot turns about, that
     # contains the whole body in every heading: a disc of this radius is the
     # robot's footprint for planning when it may turn on the spot.
-    swing_radius_m: float = _p(0.267, "m", DATASHEET + " (26.7 cm swing radius)")
-
-    def __post_init__(self):
-        _check(self, positive=("length_m", "width_m", "wheel_radius_m", "axle_track_m", "swing_radius_m"))
+    swing_radius_m: Positive = _p(0.267, "m", DATASHEET + " (26.7 cm swing radius)")
 
 
-@dataclass(frozen=True)
+@_record
 class PlannerConfig:
     """How the grid is searched and the path smoothed (Section 2), and how obstacles are grown."""
 
-    heuristic: str = _p("diagonal", source="the paper's heuristic for 8 directions of movement (Section 2)")
-    connectivity: int = _p(8, source="the paper's 8 directions of movement (Section 2)")
-    algorithm: str = _p("astar", source="the paper's A* (Section 2); 'jps' finds the same cost")
-    weight_data: float = _p(0.1, source="the paper (Eq. 6)")
-    weight_smooth: float = _p(0.65, source="the paper (Eq. 7)")
+    heuristic: Heuristic = _p("diagonal", source="the paper's heuristic for 8 directions of movement (Section 2)")
+    connectivity: Literal[4, 8] = _p(8, source="the paper's 8 directions of movement (Section 2)")
+    algorithm: Algorithm = _p("astar", source="the paper's A* (Section 2); 'jps' finds the same cost")
+    weight_data: NonNegative = _p(0.1, source="the paper (Eq. 6)")
+    weight_smooth: NonNegative = _p(0.65, source="the paper (Eq. 7)")
     # Margin added to the swing radius so that a path exactly on the edge of
     # configuration space still leaves a little air between robot and paint.
-    clearance_m: float = _p(0.03, "m")
+    clearance_m: NonNegative = _p(0.03, "m")
 
-    def __post_init__(self):
-        _choice(self, "heuristic", HEURISTICS)
-        _choice(self, "connectivity", (4, 8))
-        _choice(self, "algorithm", ALGORITHMS)
+    @model_validator(mode="after")
+    def _jps_needs_8_directions(self):
         if self.algorithm == "jps" and self.connectivity != 8:
-            raise ValueError("PlannerConfig.algorithm 'jps' needs connectivity 8")
-        _check(self, non_negative=("clearance_m", "weight_data", "weight_smooth"))
+            raise ValueError(f"algorithm 'jps' needs connectivity 8; got {self.connectivity}")
+        return self
 
     def inflation_radius_m(self, robot: Pioneer3DX = Pioneer3DX()) -> float:
         return robot.swing_radius_m + self.clearance_m
 
 
-@dataclass(frozen=True)
+@_record
 class RobotDynamics:
     """Mass and drive limits of the simulated Pioneer 3-DX.
 
@@ -114,18 +148,14 @@ class RobotDynamics:
     (rubber on concrete is about 0.7-0.9); beyond it the wheel slips.
     """
 
-    mass_kg: float = _p(9.0, "kg", DATASHEET)
-    max_wheel_speed_m_s: float = _p(1.2, "m/s", DATASHEET + " (top speed)")         # rim speed, either wheel
-    max_wheel_accel_m_s2: float = _p(1.0, "m/s²", "ours: ARIA's motion defaults (0.3 m/s², 100 deg/s²) rounded up")
-    tyre_friction: float = _p(0.8, "–", "rubber on concrete, about 0.7 to 0.9")
-    gravity_m_s2: float = _p(9.81, "m/s²", "standard gravity")
-
-    def __post_init__(self):
-        _check(self, positive=("mass_kg", "max_wheel_speed_m_s", "max_wheel_accel_m_s2", "tyre_friction",
-                               "gravity_m_s2"))
+    mass_kg: Positive = _p(9.0, "kg", DATASHEET)
+    max_wheel_speed_m_s: Positive = _p(1.2, "m/s", DATASHEET + " (top speed)")         # rim speed, either wheel
+    max_wheel_accel_m_s2: Positive = _p(1.0, "m/s²", "ours: ARIA's motion defaults (0.3 m/s², 100 deg/s²) rounded up")
+    tyre_friction: Positive = _p(0.8, "–", "rubber on concrete, about 0.7 to 0.9")
+    gravity_m_s2: Positive = _p(9.81, "m/s²", "standard gravity")
 
 
-@dataclass(frozen=True)
+@_record
 class SimConfig:
     """The physics world: a fixed time step, documented in the book.
 
@@ -133,23 +163,16 @@ class SimConfig:
     scenes); results do not change materially at 1/120 s (a test checks it).
     """
 
-    dt_s: float = _p(1 / 60, "s", "CoppeliaSim's default simulation step; checked at a finer step below")
-    max_time_s: float = _p(300.0, "s", "ours: a run that has not parked by then has failed")
-
-    def __post_init__(self):
-        _number(self, "dt_s", high=0.1)
-        _number(self, "max_time_s", high=1e6)
+    dt_s: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = _p(1 / 60, "s", "CoppeliaSim's default simulation step; checked at a finer step below")
+    max_time_s: Annotated[float, Field(gt=0, le=1e6, allow_inf_nan=False)] = _p(300.0, "s", "ours: a run that has not parked by then has failed")
 
 
-@dataclass(frozen=True)
+@_record
 class PIDGains:
-    kp: float
-    ki: float = 0.0
-    kd: float = 0.0
-    integral_limit: float = 1.0              # anti-windup clamp on the integral term's state
-
-    def __post_init__(self):
-        _check(self, positive=("integral_limit",), non_negative=("kp", "ki", "kd"))
+    kp: NonNegative
+    ki: NonNegative = 0.0
+    kd: NonNegative = 0.0
+    integral_limit: Positive = 1.0              # anti-windup clamp on the integral term's state
 
 
 def _gains(default: PIDGains, units: dict, source: str, sources: dict | None = None):
@@ -160,7 +183,7 @@ def _gains(default: PIDGains, units: dict, source: str, sources: dict | None = N
 _TUNED = "tuned in this chapter (sweep below)"
 
 
-@dataclass(frozen=True)
+@_record
 class ControlConfig:
     """Gains and speeds of the path follower and the manoeuvres (tuned in the book)."""
 
@@ -173,28 +196,19 @@ class ControlConfig:
                              {"kp": "1/s", "ki": "1/s²", "kd": "–", "integral_limit": "m·s"}, OURS)
     # The controller runs at a fixed rate, whatever the physics step: ARIA, the Pioneer's own
     # control library, cycles at 10 Hz; 20 Hz keeps the look-ahead well sampled at cruise speed.
-    rate_hz: float = _p(20.0, "Hz", "ours: ARIA cycles at 10 Hz; 20 Hz samples the look-ahead finely enough")
-    cruise_speed_m_s: float = _p(0.4, "m/s")
-    manoeuvre_speed_m_s: float = _p(0.2, "m/s")
-    max_turn_rate_rad_s: float = _p(1.5, "rad/s")
+    rate_hz: Positive = _p(20.0, "Hz", "ours: ARIA cycles at 10 Hz; 20 Hz samples the look-ahead finely enough")
+    cruise_speed_m_s: Positive = _p(0.4, "m/s")
+    manoeuvre_speed_m_s: Positive = _p(0.2, "m/s")
+    max_turn_rate_rad_s: Positive = _p(1.5, "rad/s")
     # Below the robot's own 1.0 m/s^2, so that the commanded speed is the speed driven and a
     # turn-rate cap of |v| / radius really bounds the radius.
-    max_accel_m_s2: float = _p(0.8, "m/s²", "ours: below the wheels' limit, so the commanded speed is the speed driven")
-    lookahead_m: float = _p(0.12, "m")
-    position_tolerance_m: float = _p(0.005, "m")
-    heading_tolerance_rad: float = _p(0.5 * 3.141592653589793 / 180, "rad")
-
-    def __post_init__(self):
-        _check(self, positive=("rate_hz", "cruise_speed_m_s", "manoeuvre_speed_m_s", "max_turn_rate_rad_s",
-                               "max_accel_m_s2", "lookahead_m", "position_tolerance_m", "heading_tolerance_rad"))
-        _parts(self, {"heading": PIDGains, "speed": PIDGains})
+    max_accel_m_s2: Positive = _p(0.8, "m/s²", "ours: below the wheels' limit, so the commanded speed is the speed driven")
+    lookahead_m: Positive = _p(0.12, "m")
+    position_tolerance_m: Positive = _p(0.005, "m")
+    heading_tolerance_rad: Positive = _p(0.5 * 3.141592653589793 / 180, "rad")
 
 
-#: Where a forward parking's planned path ends (ManoeuvreConfig.forward_path).
-FORWARD_PATHS = ("into_slot", "to_mouth")
-
-
-@dataclass(frozen=True)
+@_record
 class ManoeuvreConfig:
     """How the robot gets from the end of the planned path into the slot.
 
@@ -205,28 +219,23 @@ class ManoeuvreConfig:
     (:func:`parking.run_scenario`'s ``way``), not the manoeuvre's.
     """
 
-    min_turn_radius_m: float = _p(0.0, "m", "the Pioneer turns on the spot (car-like radii compared below)")
-    lead_in_m: float = _p(0.3, "m")          # straight run before an arc, to settle the heading
+    min_turn_radius_m: NonNegative = _p(0.0, "m", "the Pioneer turns on the spot (car-like radii compared below)")
+    lead_in_m: NonNegative = _p(0.3, "m")          # straight run before an arc, to settle the heading
     # The parallel S when the robot may turn on the spot: the radius of its two arcs, how far
     # out from the slot's mouth the robot stops before reversing in, and how far behind the
     # slot's centre the S ends (the robot then pulls forward to the centre).
-    parallel_arc_radius_m: float = _p(0.5, "m")
-    parallel_offset_m: float = _p(0.34, "m")
-    parallel_settle_m: float = _p(0.1, "m")
+    parallel_arc_radius_m: Positive = _p(0.5, "m")
+    parallel_offset_m: NonNegative = _p(0.34, "m")
+    parallel_settle_m: NonNegative = _p(0.1, "m")
     # Where the planned path of a forward parking ends (turning on the spot only): "into_slot" (the
     # paper's reading, Section 4: the path runs "to the closest available slot", between its lines;
     # the planner enters the slot and the robot drives one continuous path to the slot's centre) or
     # "to_mouth" (this project's reading before issue 12: the path stops in front of the slot, the
     # robot turns on the spot and drives straight in, as for backward parking).
-    forward_path: str = _p("into_slot", "–", "Section 4 and Section 3.1 (issue 12)")
-
-    def __post_init__(self):
-        _check(self, positive=("parallel_arc_radius_m",),
-               non_negative=("min_turn_radius_m", "lead_in_m", "parallel_offset_m", "parallel_settle_m"))
-        _choice(self, "forward_path", FORWARD_PATHS)
+    forward_path: ForwardPath = _p("into_slot", "–", "Section 4 and Section 3.1 (issue 12)")
 
 
-@dataclass(frozen=True)
+@_record
 class SafetyConfig:
     """The sonar emergency stop.
 
@@ -241,20 +250,17 @@ class SafetyConfig:
     """
 
     sonar: bool = _p(True)
-    hold_s: float = _p(1.5, "s")
-    cone_deg: float = _p(30.0, "deg")
-    margin_m: float = _p(0.06, "m")
-    brake_decel_m_s2: float = _p(0.8, "m/s²")
-    max_range_m: float = _p(1.0, "m")
-
-    def __post_init__(self):
-        _check(self, positive=("brake_decel_m_s2", "max_range_m"), non_negative=("hold_s", "cone_deg", "margin_m"))
+    hold_s: NonNegative = _p(1.5, "s")
+    cone_deg: NonNegative = _p(30.0, "deg")
+    margin_m: NonNegative = _p(0.06, "m")
+    brake_decel_m_s2: Positive = _p(0.8, "m/s²")
+    max_range_m: Positive = _p(1.0, "m")
 
 
 _POSE_KNOWN = "the paper assumes the pose is known"
 
 
-@dataclass(frozen=True)
+@_record
 class MissionConfig:
     """Everything a parking run depends on besides the lot, the slot and the seed."""
 
@@ -264,17 +270,12 @@ class MissionConfig:
     control: ControlConfig = ControlConfig()
     manoeuvre: ManoeuvreConfig = ManoeuvreConfig()
     planner: PlannerConfig = PlannerConfig()
-    gps_sigma_m: float = _p(0.0, "m", _POSE_KNOWN)
-    gyro_sigma_rad: float = _p(0.0, "rad", _POSE_KNOWN)
+    gps_sigma_m: NonNegative = _p(0.0, "m", _POSE_KNOWN)
+    gyro_sigma_rad: NonNegative = _p(0.0, "rad", _POSE_KNOWN)
     # Relative Gaussian noise on each wheel's speed command (0.02: 2 %), fresh every control step.
-    wheel_speed_sigma: float = _p(0.0)
+    wheel_speed_sigma: NonNegative = _p(0.0)
     safety: SafetyConfig = SafetyConfig()
     # Success: the whole footprint in the slot and the pose this close to the target.
-    max_position_error_m: float = _p(0.05, "m", "ours: success tolerance")
-    max_heading_error_deg: float = _p(5.0, "deg", "ours: success tolerance")
+    max_position_error_m: Positive = _p(0.05, "m", "ours: success tolerance")
+    max_heading_error_deg: Positive = _p(5.0, "deg", "ours: success tolerance")
 
-    def __post_init__(self):
-        _check(self, positive=("max_position_error_m", "max_heading_error_deg"),
-               non_negative=("gps_sigma_m", "gyro_sigma_rad", "wheel_speed_sigma"))
-        _parts(self, dict(robot=Pioneer3DX, dynamics=RobotDynamics, sim=SimConfig, control=ControlConfig,
-                          manoeuvre=ManoeuvreConfig, planner=PlannerConfig, safety=SafetyConfig))

@@ -21,6 +21,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 
 from .geometry import wrap_angle
 from .paths import SCENES
+from .validation import reason, shown
 
 SLOT_KINDS = ("perpendicular", "parallel")
 # Ways of parking each kind allows (Section 3.2).
@@ -329,9 +330,6 @@ def write_lot_schema(path: str | Path = LOT_SCHEMA) -> Path:
 
 
 _TABLES = ("camera", "boundary", "entrance", "lines", "parked_car", "approach")
-_KINDS = {"float_type": "a number", "int_type": "an integer", "string_type": "a string",
-          "bool_type": "true or false", "list_type": "a list", "model_type": "a table", "dict_type": "a table",
-          "model_attributes_type": "a table"}
 
 
 def _element(loc: tuple, raw: dict) -> tuple[str, tuple]:
@@ -354,37 +352,16 @@ def _message(error: dict, raw: dict) -> str:
     items = [k for k in rest if isinstance(k, int)]
     key = repr(keys[0]) if keys else ""
     what = f"{key} item {items[0] + 1}" if key and items else key
-    kind, value = error["type"], error.get("input")
-    shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
+    kind = error["type"]
     if kind == "missing":
         return f"{where}: missing key {key}"
     if kind == "extra_forbidden":
         return f"{where}: unknown key(s) {key}"
     if kind == "value_error":
         return f"{where}: {error['ctx']['error']}"
-    if kind == "literal_error":
-        options = error["ctx"]["expected"].replace("'", "").replace(" or ", ", ")
-        return f"{where}: {what} must be one of {options}; got {shown}"
-    if kind in ("too_short", "too_long"):
-        n = error["ctx"].get("min_length", error["ctx"].get("max_length"))
-        return f"{where}: {what} must be a list of {n} numbers, got {shown}"
-    if kind in ("greater_than",) and error["ctx"].get("gt") == 0:
-        return f"{where}: {what} must be positive, got {shown}"
-    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
-        bound = next(iter(error["ctx"].values()))
-        sign = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}[kind]
-        if abs(bound) == MAX_COORDINATE_M:
-            return f"{where}: {what} must be at most {MAX_COORDINATE_M:g} in size, got {shown}"
-        return f"{where}: {what} must be {sign} {bound}, got {shown}"
-    if kind == "finite_number":
-        return f"{where}: {what} must be finite, got {shown}"
-    if kind in _KINDS:
-        if isinstance(value, int) and not isinstance(value, bool) and kind == "float_type":
-            return f"{where}: {what} is too large a number, got an integer of {len(str(value))} digits"
-        named = f"{where}: {what}" if what else where
-        sep = " " if not what else " "
-        return f"{named}{sep}must be {_KINDS[kind]}, got {shown}"
-    return f"{where}: {what or 'value'}: {error['msg']}"
+    if kind.startswith(("greater_than", "less_than")) and abs(next(iter(error["ctx"].values()))) == MAX_COORDINATE_M:
+        return f"{where}: {what} must be at most {MAX_COORDINATE_M:g} in size, got {shown(error.get('input'))}"
+    return f"{where}: {what} {reason(error)}" if what else f"{where} {reason(error)}"
 
 
 def parse_lot_file(raw) -> LotFile:
