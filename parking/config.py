@@ -5,6 +5,13 @@ so a table can always be traced back to the numbers behind it. Each field
 carries its unit and the source of its value as field metadata (``unit``,
 ``source``); :func:`parameter_table` in :mod:`parking.studies.parameters`
 builds the book's provenance table from it, so the table is never retyped.
+
+Each field's type also says what it accepts (pydantic: a finite number > 0,
+one of a list of names, a record of a given class), and every construction,
+``dataclasses.replace`` included, is checked against it; a bad value raises a
+one-line ValueError naming class and field
+(``SimConfig.dt_s must be <= 0.1, got 0.5``). No section of the paper: the
+numbers are the robot's (Section 3.2) and the planner's (Section 2).
 """
 
 import dataclasses
@@ -73,9 +80,12 @@ def _record(cls):
     with their ``unit``/``source`` metadata, ``asdict``, equality, hashing, pickling
     and the defaults read off the class (``PlannerConfig.heuristic``) all stay as
     they were, and the API reference documents it like any dataclass. A
-    ``BaseModel`` would need ``model_copy`` (which does not validate) in their place.
-    Constructing one costs about as much as a BaseModel (measured with
-    ``MissionConfig()`` and ``PlannerConfig(heuristic=...)``; see the commit).
+    ``BaseModel`` would need ``model_copy`` (which does not validate) or
+    ``model_validate`` in their place, and its class has no field defaults to read.
+    Measured side by side (10k each, medians): ``MissionConfig()`` 8.0 us here,
+    7.3 us with the hand-written checks, 2.6 us as a BaseModel; a change of one
+    field (``replace`` / ``model_validate``) 16 us in all three. A parking run takes
+    seconds, so the BaseModel's speed buys nothing that matters.
     """
     cls = pydantic.dataclasses.dataclass(frozen=True, config=_STRICT)(cls)
     validate = cls.__init__
@@ -115,7 +125,10 @@ class Pioneer3DX:
 
 @_record
 class PlannerConfig:
-    """How the grid is searched and the path smoothed (Section 2), and how obstacles are grown."""
+    """How the grid is searched and the path smoothed (Section 2), and how obstacles are grown.
+
+    Jump point search (``algorithm='jps'``) needs ``connectivity=8``.
+    """
 
     heuristic: Heuristic = _p("diagonal", source="the paper's heuristic for 8 directions of movement (Section 2)")
     connectivity: Literal[4, 8] = _p(8, source="the paper's 8 directions of movement (Section 2)")
@@ -169,6 +182,8 @@ class SimConfig:
 
 @_record
 class PIDGains:
+    """The gains of one PID loop; their units are those of the loop's field in :class:`ControlConfig`."""
+
     kp: NonNegative
     ki: NonNegative = 0.0
     kd: NonNegative = 0.0

@@ -11,6 +11,7 @@ import math
 import pickle
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -192,3 +193,39 @@ def test_command_line_exits_2_with_one_line_for_a_bad_config_value():
                         "--turn-radius", "nan"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and r.stderr == (
         "error: --turn-radius (metres): ManoeuvreConfig.min_turn_radius_m must be finite, got nan\n")
+
+
+def test_api_reference_documents_every_field(tmp_path):
+    """book/_ext/apiref.py: each record's signature and fields with plain types, and each field with what it
+    accepts, its unit and its source (pydantic's Annotated metadata would otherwise fill the page)."""
+    pytest.importorskip("sphinx")
+    ext = Path(__file__).resolve().parents[1] / "book" / "_ext"
+    (tmp_path / "conf.py").write_text(
+        f"import sys\nsys.path.insert(0, {str(ext)!r})\nextensions = ['sphinx.ext.autodoc', 'apiref']\n"
+        "autodoc_member_order = 'bysource'\nnitpicky = True\n"
+        "autodoc_default_options = {'undoc-members': False}\n")   # as book/_config.yml has them
+    (tmp_path / "index.rst").write_text("Config\n======\n\n.. automodule:: parking.config\n   :members:\n")
+    warnings = tmp_path / "warnings.txt"
+    r = subprocess.run([sys.executable, "-m", "sphinx", "-b", "text", "-q", "-w", str(warnings), str(tmp_path),
+                        str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    page = (tmp_path / "out" / "index.txt").read_text()
+    flat = " ".join(page.split())
+    assert "Annotated" not in page and "FieldInfo" not in page and "FieldInfo" not in warnings.read_text()
+    assert ("class parking.config.SimConfig(dt_s: float = 0.016666666666666666, max_time_s: float = 300.0)"
+            in page)
+    for cls in RULES:
+        for f in dataclasses.fields(cls):
+            header = f"{f.name}: {'Literal[' if (cls, f.name) in CHOICES else ''}"
+            assert f"\n   {header}" in page, (cls.__name__, f.name)
+    sections = dict(part.split("\n", 1) for part in page.split("\nclass parking.config.")[1:])
+    for cls, rules in RULES.items():
+        text = " ".join(next(v for k, v in sections.items() if k.startswith(cls.__name__ + "(")).split())
+        for name, rule in rules.items():
+            high = UPPER.get((cls, name))
+            accepts = f"A finite number {rule}" + (f" and <= {high:g}" if high else "") + "."
+            meta = {f.name: f.metadata for f in dataclasses.fields(cls)}[name]
+            unit = f" * unit: {meta['unit']}" if "unit" in meta else ""
+            assert f"{name}: float" in text and f"{accepts}{unit}" in text, (cls.__name__, name, accepts)
+    assert "One of 'zero', 'manhattan', 'diagonal', 'euclidean', 'chebyshev'." in flat
+    assert "unit: kp 1/s, ki 1/s², kd –, integral_limit rad·s" in flat

@@ -19,6 +19,10 @@ reference to that definition.
 import importlib
 import re
 
+from sphinx.ext.autodoc import AttributeDocumenter, ClassDocumenter, Documenter
+from sphinx.util.inspect import object_description
+from sphinx.util.typing import stringify_annotation
+
 FIELD = re.compile(r"^[A-Za-z_`\"][\w ,.()*\"'`=/-]{0,60}: ")
 
 
@@ -104,7 +108,87 @@ def _skip_schema(app, what, name, obj, skip, options):
     return None
 
 
+def _is_config(obj) -> bool:
+    """A configuration record of parking.config: a pydantic dataclass."""
+    from pydantic.dataclasses import is_pydantic_dataclass
+
+    return isinstance(obj, type) and is_pydantic_dataclass(obj)
+
+
+def _type(info) -> str:
+    """A field's type as the signature shows it: its constraints (pydantic's ``Annotated`` metadata) are left
+    to the field's description, where they read as words."""
+    return stringify_annotation(info.annotation, "smart")
+
+
+def _config_signature(app, what, name, obj, options, signature, return_annotation):
+    """The signature of a configuration record: each field with its plain type and its default."""
+    if what != "class" or not _is_config(obj):
+        return None
+    args = [f"{n}: {_type(info)}" + ("" if info.is_required() else f" = {object_description(info.default)}")
+            for n, info in obj.__pydantic_fields__.items()]
+    return f"({', '.join(args)})", return_annotation
+
+
+_BOUNDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+
+
+def _describe(cls, name: str) -> list[str]:
+    """A configuration field in words: what it accepts (from its declared type), its unit and its source
+    (from its field metadata, as the provenance table reads them)."""
+    import dataclasses
+    import typing
+
+    info = cls.__pydantic_fields__[name]
+    bounds = [f"{sign} {getattr(m, key):g}" for m in info.metadata for key, sign in _BOUNDS.items()
+              if getattr(m, key, None) is not None]
+    if typing.get_origin(info.annotation) is typing.Literal:
+        accepts = "One of " + ", ".join(map(repr, typing.get_args(info.annotation)))
+    elif info.annotation is float:
+        finite = any(getattr(m, "allow_inf_nan", True) is False for m in info.metadata)
+        accepts = ("A finite number" if finite else "A number") + (f" {' and '.join(bounds)}" if bounds else "")
+    elif info.annotation is bool:
+        accepts = "True or False"
+    else:
+        accepts = f"A :class:`{info.annotation.__qualname__}`"
+    lines = [accepts + ".", ""]
+    meta = {f.name: f.metadata for f in dataclasses.fields(cls)}[name]
+    unit = meta.get("unit")
+    if isinstance(unit, dict):
+        unit = ", ".join(f"{gain} {u}" for gain, u in unit.items())
+    if unit:
+        lines.append(f"unit: {unit}")
+    if meta.get("source"):
+        lines.append(f"source: {meta['source']}" + "".join(f"; {g}: {s}" for g, s in meta.get("sources", {}).items()))
+    return lines
+
+
+class ConfigFieldDocumenter(AttributeDocumenter):
+    """A field of a configuration record: its plain type and default, and :func:`_describe` as its text."""
+
+    objtype = "configfield"
+    directivetype = "attribute"
+    priority = AttributeDocumenter.priority + 1
+
+    @classmethod
+    def can_document_member(cls, member, membername, isattr, parent):
+        return (isinstance(parent, ClassDocumenter) and _is_config(parent.object)
+                and membername in parent.object.__pydantic_fields__)
+
+    def add_directive_header(self, sig):
+        Documenter.add_directive_header(self, sig)
+        info = self.parent.__pydantic_fields__[self.objpath[-1]]
+        self.add_line("   :type: " + _type(info), self.get_sourcename())
+        if not info.is_required():
+            self.add_line("   :value: " + object_description(info.default), self.get_sourcename())
+
+    def get_doc(self):
+        return [_describe(self.parent, self.objpath[-1])]
+
+
 def setup(app):
+    app.add_autodocumenter(ConfigFieldDocumenter)
+    app.connect("autodoc-process-signature", _config_signature)
     app.connect("autodoc-skip-member", _skip_schema)
     app.connect("autodoc-process-docstring", _plain_fields)
     app.connect("missing-reference", _missing)
