@@ -80,8 +80,10 @@ def test_the_noise_is_the_default_noise_times_the_scale(lot):
     quiet, loud = rb.make_trials(lot, 5, seed=1, noise_scale=0), rb.make_trials(lot, 5, seed=1, noise_scale=4)
     assert [(q.occupied, q.start_x_m, q.start_heading_deg) for q in quiet] == \
         [(q.occupied, q.start_x_m, q.start_heading_deg) for q in loud]
-    with pytest.raises(ValueError, match="gps_sigma_m"):
+    with pytest.raises(ValueError, match=r"^TrialNoise\.gps_sigma_m must be >= 0, got -0.1$"):
         rb.TrialNoise(gps_sigma_m=-0.1)
+    with pytest.raises(ValueError, match=r"^TrialNoise\.wheel_speed_sigma must be finite, got nan$"):
+        rb.TrialNoise(wheel_speed_sigma=math.nan)
     with pytest.raises(ValueError, match="noise_scale"):
         rb.make_trials(lot, 1, noise_scale=-1)
 

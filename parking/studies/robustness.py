@@ -60,24 +60,21 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..config import MissionConfig, _check, _p
+from ..config import MissionConfig, NonNegative, _p, _record
 from ..mission import choose_slot, run_scenario
 from ..robot import footprint_world
 from ..scene import Lot, Pose, load_lot
 from ..workflow.results import write_text
 
 
-@dataclass(frozen=True)
+@_record
 class TrialNoise:
     """The sensor and actuator noise of a trial at ``noise_scale = 1`` (the *default noise*)."""
 
-    gps_sigma_m: float = _p(0.005, "m", "ours: a positioning system good to a few millimetres (per axis)")
-    gyro_sigma_deg: float = _p(0.3, "deg", "ours: a MEMS-class gyroscope")
+    gps_sigma_m: NonNegative = _p(0.005, "m", "ours: a positioning system good to a few millimetres (per axis)")
+    gyro_sigma_deg: NonNegative = _p(0.3, "deg", "ours: a MEMS-class gyroscope")
     # Relative Gaussian error on each wheel's speed command (0.02: 2 %), fresh every control step.
-    wheel_speed_sigma: float = _p(0.02, "–", "ours: a few per cent of wheel-speed error")
-
-    def __post_init__(self):
-        _check(self, non_negative=("gps_sigma_m", "gyro_sigma_deg", "wheel_speed_sigma"))
+    wheel_speed_sigma: NonNegative = _p(0.02, "–", "ours: a few per cent of wheel-speed error")
 
 
 @dataclass(frozen=True)
