@@ -82,9 +82,10 @@ def _record(cls):
     they were, and the API reference documents it like any dataclass. A
     ``BaseModel`` would need ``model_copy`` (which does not validate) or
     ``model_validate`` in their place, and its class has no field defaults to read.
-    Measured side by side (10k each, medians): ``MissionConfig()`` 8.0 us here,
-    7.3 us with the hand-written checks, 2.6 us as a BaseModel; a change of one
-    field (``replace`` / ``model_validate``) 16 us in all three. A parking run takes
+    Measured side by side in one process (10k each, medians of three runs on the
+    loaded 2-core machine): ``MissionConfig()`` 6.5-10 us here, 7.3-13.6 us with the
+    hand-written checks, 2.6-3.9 us as a BaseModel; a change of one field
+    (``replace`` / ``model_validate``) 16-26 us in all three. A parking run takes
     seconds, so the BaseModel's speed buys nothing that matters.
     """
     cls = pydantic.dataclasses.dataclass(frozen=True, config=_STRICT)(cls)
