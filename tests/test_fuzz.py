@@ -160,10 +160,14 @@ def _rect_overlap(a, b) -> float:
 
 def check_lot_invariants(lot: parking.Lot) -> None:
     """A loaded Lot, checked with our own axis-aligned geometry (every rectangle in the format is one)."""
-    tol_area = 1e-9  # the loader's documented tolerance: slots that share an edge only touch
     ix0, iy0, ix1, iy1 = lot.interior_m
     assert ix0 < ix1 and iy0 < iy1
-    tol = 1e-9 * max(1.0, abs(ix0), abs(iy0), abs(ix1), abs(iy1))
+    extent_m = max(1.0, abs(ix0), abs(iy0), abs(ix1), abs(iy1))
+    tol = 1e-9 * extent_m
+    # The loader's tolerance (1e-9 m^2: slots that share an edge only touch), grown with the lot's
+    # size as the coordinate tolerance is: on a lot scaled 41 times, two rectangles sharing an edge
+    # computed here overlap by 1.004e-9 m^2 of rounding where the loader's polygon clipping found less.
+    tol_area = 1e-9 * extent_m**2
     numbers = [s.number for s in lot.slots]
     assert numbers == list(range(1, len(numbers) + 1)), numbers
     rects = {}
