@@ -47,6 +47,7 @@ sphinx:
     bibstyle: _ext
     apiref: _ext
     codesize: _ext
+    papernumbers: _ext
   config:
     intersphinx_mapping: {}
     # Relative to _static, hence the '..': the file is at the site root.
@@ -81,7 +82,10 @@ sphinx:
     bibtex_reference_style: author_year
     # book/_ext/bibstyle.py: the bibliography labelled "Çelebi et al. 2021", like the citations.
     bibtex_default_style: authoryear
+    # Per chapter (numbered in _toc.yml); our reproductions of the paper's Table 1 and
+    # Figures 4-5 carry the paper's names instead (book/_ext/papernumbers.py).
     numfig: true
+    numfig_secnum_depth: 1
     autodoc_member_order: bysource
     # The page's contents list its modules, not every function and attribute.
     toc_object_entries: false

@@ -1,7 +1,11 @@
 format: jb-book
 root: intro
 parts:
+  # Chapters numbered (depth 1: the chapters, not their sections), so that
+  # tables and figures are numbered per chapter, "Table 4.2", never the paper's
+  # "Table 1" (book/_ext/papernumbers.py).
   - caption: The reproduction
+    numbered: 1
     chapters:
       - file: lot
       - file: planning
@@ -15,9 +19,11 @@ parts:
       - file: performance
       - file: notes
   - caption: The executed notebooks
+    numbered: 1
     chapters:
       - glob: notebooks/*
   - caption: Reference
+    numbered: 1
     chapters:
       - file: api
       - file: glossary

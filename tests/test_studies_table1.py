@@ -285,3 +285,16 @@ def test_to_mouth_keeps_the_earlier_reading(lot):
 def test_forward_quicker_counts_by_hand():
     # Hand table: forward 0.25 < backward 0.30 at slot 1; 0.20 == 0.20 at slot 2 is not quicker.
     assert table1.forward_quicker(_hand_table()) == 1
+
+
+def test_split_comparison_shows_every_column_once_beside_slot_and_way():
+    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d=1, td_cm=1, driven_cm=1, td_manhattan_cm=1,
+                           paper_tt_min=1, tt_min=1, paper_pgt_min=1.0, pgt_ms=60.0, energy_j=1, contacts=0)])
+    shown = table1.comparison(t)
+    main, more = table1.split_comparison(shown)
+    assert list(main.columns[:2]) == list(more.columns[:2]) == ["slot", "way"]
+    assert sorted(set(main.columns) | set(more.columns)) == sorted(shown.columns)
+    assert not (set(main.columns) & set(more.columns)) - {"slot", "way"}
+    assert {"paper_td_cm", "td_cm", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms"} <= set(main.columns)
+    with pytest.raises(ValueError, match="no column.*pgt_ratio"):
+        table1.split_comparison(shown.drop(columns="pgt_ratio"))

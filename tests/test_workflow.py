@@ -593,3 +593,31 @@ def test_the_book_copies_go_through_a_transform_and_are_written_only_when_they_c
                                   tmp_path / "book" / "generated", tmp_path / "book" / "notebooks", mark)
     assert run()["copied"] == 3 and json.loads(page.read_text())["marked"] is True
     assert run()["copied"] == 0
+
+
+def test_the_display_tables_go_through_their_transform_and_nothing_else_does(tmp_path):
+    tables = tmp_path / "build" / "runs" / "one" / "book" / "generated" / "tables"
+    tables.mkdir(parents=True)
+    (tables / "t.csv").write_text("a_b\n1.0\n")
+    results = tmp_path / "build" / "runs" / "one" / "data" / "results"
+    results.mkdir(parents=True)
+    (results / "t.csv").write_text("a_b\n1.0\n")
+    (tmp_path / "build" / "executed").mkdir()
+    (tmp_path / "build" / "executed" / "one.ipynb").write_text('{"cells": []}')
+    publish.write_manifest(tmp_path / publish.MANIFEST, ["one"])
+    for name in ("reproduce_runs.csv", "workflow_dag.svg"):
+        (tmp_path / "build" / "workflow" / name).write_text("x")
+    seen = []
+
+    def upper(name, data):
+        seen.append(name)
+        return data.upper()
+
+    run = lambda: publish.publish(tmp_path / publish.MANIFEST, tmp_path / "data" / "results",
+                                  tmp_path / "book" / "generated", tmp_path / "book" / "notebooks",
+                                  table_transform=upper)
+    assert run()["copied"] == 5
+    assert (tmp_path / "book" / "generated" / "tables" / "t.csv").read_text() == "A_B\n1.0\n"
+    assert (tmp_path / "data" / "results" / "t.csv").read_text() == "a_b\n1.0\n"   # results keep the code's names
+    assert sorted(seen) == ["reproduce_runs.csv", "t.csv"]
+    assert run()["copied"] == 0                      # the transformed copy is written only when it changes

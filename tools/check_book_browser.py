@@ -19,7 +19,19 @@ would for a reader) it checks that
   (0.7) of its natural width or more; an image that records a higher
   resolution (matplotlib writes it into the PNG) has larger text and may be
   shrunk in proportion (0.46 at the 110 dpi of ``save_figure``);
-* no two pages share a title.
+* no two pages share a title;
+* every numbered table and figure is numbered per chapter ("Table 4.2"), never
+  as the paper numbers its own ("Table 1", "Fig. 4"), and our reproductions of
+  the paper's Table 1 and Figures 4 and 5 are shown once each, under the
+  paper's name ("Table 1 (reproduced)") and with no automatic number beside it
+  (book/_ext/papernumbers.py);
+* no table of a chapter has a snake_case header (``paper_td_cm``) or prints
+  whole numbers as "22.0" (parking/studies/display.py formats them; the
+  executed notebooks' pages show the code's own frames and are left out);
+* every table caption wraps within the visible width of its table;
+* at 1400 px and at 390 px, every column of Table 1 (reproduced) can be
+  scrolled into view: each header cell, scrolled to, lies in the window and
+  is not covered. The screenshots go to ``book/_build/check-book/``.
 
     python tools/check_book_browser.py book/_build/html
 
@@ -31,6 +43,7 @@ from __future__ import annotations
 
 import functools
 import http.server
+import re
 import shutil
 import sys
 import threading
@@ -215,6 +228,185 @@ def check_page(driver, root: Path, base_url: str, page: Path) -> tuple[list[str]
             problems.append(f"browser error: {entry.get('message', '')[:200]}")
     return [f"{rel}: {p}" for p in problems], state
 
+# --- Numbering, table formatting and the width of tables (issue 16, defects 1, 2 and 7) ---------------
+
+#: Our reproductions of the paper's own numbered items: the page that shows each, named in its caption.
+PAPER_NUMBERED = {"Table 1 (reproduced)": "table1.html", "Figure 4 (reproduced)": "figures.html",
+                  "Figure 5 (reproduced)": "figures.html"}
+#: Window widths at which every column of the reproduced Table 1 must come into view: desktop and phone.
+TABLE1_WIDTHS = (1400, 390)
+
+CAPTIONS_JS = """
+const main = document.querySelector('main') || document.body;
+return Array.from(main.querySelectorAll('table > caption, figure figcaption, div.figure p.caption')).map(c => {
+  const n = c.querySelector('.caption-number');
+  const text = c.querySelector('.caption-text');
+  return {number: n ? n.innerText.trim() : '', text: (text ? text.innerText : c.innerText).trim().slice(0, 80),
+          kind: c.tagName === 'CAPTION' ? 'table' : 'figure'};
+});
+"""
+
+# Headers are checked without their code spans: `weight_smooth` set as code names a parameter on purpose.
+TABLE_TEXT_JS = """
+const main = document.querySelector('main') || document.body;
+return Array.from(main.querySelectorAll('table')).filter(t => !t.closest('.cell_output, .output, .highlight'))
+  .map(t => {
+    const text = e => { const c = e.cloneNode(true); c.querySelectorAll('code').forEach(x => x.remove());
+                        return c.textContent.replace(/\\s+/g, ' ').trim(); };
+    const caption = t.querySelector('caption');
+    return {name: (caption ? caption.innerText : (t.id || 'table')).trim().slice(0, 60),
+            headers: Array.from(t.querySelectorAll('thead th, thead td')).map(text),
+            rows: Array.from(t.querySelectorAll('tbody tr')).map(r => Array.from(r.children).map(c => c.textContent.trim()))};
+  });
+"""
+
+# A caption must wrap inside what the reader sees of its table: no wider than the scrolling wrapper.
+CAPTION_FIT_JS = """
+const main = document.querySelector('main') || document.body;
+return Array.from(main.querySelectorAll('table > caption')).map(c => {
+  const t = c.parentElement;
+  let box = t.parentElement;
+  while (box && box !== main && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
+  const column = (box && box !== main) ? box : (t.closest('article') || main);
+  const r = c.getBoundingClientRect(), w = column.getBoundingClientRect();
+  return {name: c.innerText.trim().slice(0, 60), width: r.width, room: w.width,
+          fits: r.left >= w.left - 1 && r.right <= w.right + 1};
+}).filter(c => !c.fits);
+"""
+
+SNAKE_CASE = re.compile(r"\b[a-z][a-z0-9]*(?:_[a-z0-9]+)+\b")
+WHOLE_AS_FLOAT = re.compile(r"-?\d+\.0+")
+FRACTION = re.compile(r"-?\d*\.\d*[1-9]\d*")
+
+
+def check_numbering(driver, rel: str) -> tuple[list[str], list[dict]]:
+    """Every numbered table and figure is numbered per chapter ("Table 4.2"), never as the paper is ("Table 1").
+
+    Returns the problems and the page's captions (for :func:`check_paper_names`).
+    """
+    captions = driver.execute_script(CAPTIONS_JS)
+    problems = []
+    for c in captions:
+        if c["number"] and not re.fullmatch(r"\S+(?: \S+)* \d+\.\d+:?", c["number"]):
+            problems.append(f"{c['kind']} {c['text']!r} is numbered {c['number']!r}, as the paper numbers its "
+                            f"tables and figures: number it per chapter (numbered: in _toc.yml) or by name")
+        if c["text"].startswith(tuple(PAPER_NUMBERED)) and c["number"]:
+            problems.append(f"{c['kind']} {c['text']!r} carries the paper's name and an automatic number "
+                            f"{c['number']!r} as well (class paper-numbered)")
+    return problems, captions
+
+
+def check_paper_names(captions: dict[str, list[dict]]) -> list[str]:
+    """Each reproduction of a paper's table or figure is shown once, under the paper's name, on its page."""
+    problems = []
+    for name, page in PAPER_NUMBERED.items():
+        where = [rel for rel, found in captions.items() for c in found if c["text"].startswith(name)]
+        if where != [page]:
+            problems.append(f"the caption {name!r} should open exactly one caption, on {page}; found on {where}")
+    return problems
+
+
+def check_table_format(driver, rel: str) -> list[str]:
+    """No rendered table of a chapter shows a snake_case header (``paper_td_cm``) or a whole number as "22.0".
+
+    A whole number with a decimal point is allowed only in a column that also has a fraction at that
+    precision (0.5, 1.0, 1.5). The executed notebooks' pages show the code's own frames and are left out.
+    """
+    if rel.startswith("notebooks/"):
+        return []
+    problems = []
+    for table in driver.execute_script(TABLE_TEXT_JS):
+        for header in table["headers"]:
+            if SNAKE_CASE.search(header):
+                problems.append(f"table {table['name']!r}: header {header!r} is a code name "
+                                f"(give it a human header with its unit in parking/studies/display.py)")
+        columns = {}
+        for row in table["rows"]:
+            for i, cell in enumerate(row):
+                columns.setdefault(i, []).append(cell)
+        for i, cells in columns.items():
+            whole = [c for c in cells if WHOLE_AS_FLOAT.fullmatch(c)]
+            if whole and not any(FRACTION.fullmatch(c) for c in cells):
+                header = table["headers"][i] if i < len(table["headers"]) else f"column {i + 1}"
+                problems.append(f"table {table['name']!r}: column {header!r} prints whole numbers as "
+                                f"{whole[0]!r} ({len(whole)} cells)")
+    return problems
+
+
+def check_caption_fit(driver) -> list[str]:
+    """Every table caption wraps within the visible width of its table's scrolling wrapper."""
+    return [f"table caption {c['name']!r} is cut: {c['width']:.0f} px wide where {c['room']:.0f} px are visible"
+            for c in driver.execute_script(CAPTION_FIT_JS)]
+
+
+TABLE1_COLUMNS_JS = """
+const caption = Array.from(document.querySelectorAll('table > caption'))
+  .find(c => c.innerText.trim().startsWith(arguments[0]));
+if (!caption) return null;
+const table = caption.parentElement;
+let box = table.parentElement;
+while (box && box !== document.body && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
+return {headers: Array.from(table.querySelectorAll('thead th')).map(h => h.innerText.trim()),
+        scrolls: !!box && box !== document.body, table_width: table.scrollWidth,
+        room: (box && box !== document.body ? box : table.parentElement).clientWidth};
+"""
+
+# Scroll header cell i of the table into its wrapper's view; then whether the cell is on the screen, uncovered.
+SHOW_COLUMN_JS = """
+const caption = Array.from(document.querySelectorAll('table > caption'))
+  .find(c => c.innerText.trim().startsWith(arguments[0]));
+const table = caption.parentElement, th = table.querySelectorAll('thead th')[arguments[1]];
+th.scrollIntoView({block: 'center', inline: 'center'});
+const r = th.getBoundingClientRect();
+const x = Math.min(Math.max(r.left + r.width / 2, 0), window.innerWidth - 1), y = r.top + r.height / 2;
+const hit = document.elementFromPoint(x, y);
+let box = table.parentElement;
+while (box && box !== document.body && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
+return {visible: r.left >= -1 && r.right <= window.innerWidth + 1 && r.top >= 0 && r.bottom <= window.innerHeight
+                 && !!hit && (hit === th || th.contains(hit)),
+        left: r.left, right: r.right, viewport: window.innerWidth, scrolled: box ? box.scrollLeft : 0};
+"""
+
+
+def check_table1_columns(driver, base_url: str, shots: Path) -> list[str]:
+    """At 1400 px and at 390 px, every column of the reproduced Table 1 comes into view, scrolled if need be.
+
+    Each column's header cell is scrolled into view (its wrapper scrolls sideways) and must then lie
+    inside the window, not covered by anything; a screenshot of each position is saved in ``shots``
+    for a person to look at.
+    """
+    problems = []
+    name = next(n for n, page in PAPER_NUMBERED.items() if page == "table1.html")
+    shots.mkdir(parents=True, exist_ok=True)
+    for old in shots.glob("table1_*.png"):
+        old.unlink()
+    try:
+        for width in TABLE1_WIDTHS:
+            driver.set_window_size(width, 900)
+            driver.get(base_url + "table1.html")
+            time.sleep(0.5)
+            layout = driver.execute_script(TABLE1_COLUMNS_JS, name)
+            if layout is None:
+                problems.append(f"table1.html at {width} px: no table captioned {name!r}")
+                continue
+            if layout["table_width"] > layout["room"] + 1 and not layout["scrolls"]:
+                problems.append(f"table1.html at {width} px: {name!r} is {layout['table_width']} px wide in "
+                                f"{layout['room']} px and cannot scroll")
+            seen = set()
+            for i, header in enumerate(layout["headers"]):
+                shown = driver.execute_script(SHOW_COLUMN_JS, name, i)
+                if not shown["visible"]:
+                    problems.append(f"table1.html at {width} px: column {header!r} of {name!r} cannot be brought "
+                                    f"into view ({shown['left']:.0f}-{shown['right']:.0f} px of "
+                                    f"{shown['viewport']} px)")
+                view = round(shown["scrolled"])   # one screenshot per sideways position of the table
+                if view not in seen:
+                    driver.save_screenshot(str(shots / f"table1_{width}px_column{i + 1:02d}.png"))
+                    seen.add(view)
+    finally:
+        driver.set_window_size(1280, 900)
+    return problems
+
 
 def main(root: str) -> int:
     root = Path(root).resolve()
@@ -225,14 +417,19 @@ def main(root: str) -> int:
         return 2
     server, base_url = _serve(root)
     driver = _driver()
-    problems, images, maths, titles = [], 0, 0, {}
+    problems, images, maths, titles, captions = [], 0, 0, {}, {}
     try:
         for page in pages:
             found, state = check_page(driver, root, base_url, page)
             problems.extend(found)
+            rel = page.relative_to(root).as_posix()
+            numbered, captions[rel] = check_numbering(driver, rel)
+            problems.extend(f"{rel}: {p}" for p in numbered + check_table_format(driver, rel) + check_caption_fit(driver))
             images += state["images"]
             maths += state["maths"]
             titles.setdefault(state["title"].strip(), []).append(page.relative_to(root).as_posix())
+        problems.extend(check_paper_names(captions))
+        problems.extend(check_table1_columns(driver, base_url, root.parent / "check-book"))
     finally:
         driver.quit()
         server.shutdown()
@@ -246,7 +443,9 @@ def main(root: str) -> int:
         return 1
     print(f"checked {len(pages)} pages in headless Chromium: {images} images loaded, {maths} equations typeset, "
           f"every link inside the book resolves, no console error, no clipped table, no shrunk figure, "
-          f"{len(titles)} distinct titles")
+          f"{len(titles)} distinct titles; tables and figures numbered per chapter and the paper's three by name, "
+          f"human headers, every caption wrapped, every column of Table 1 (reproduced) brought into view at "
+          f"{' and '.join(f'{w} px' for w in TABLE1_WIDTHS)} (screenshots in {root.parent / 'check-book'})")
     return 0
 
 

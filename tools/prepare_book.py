@@ -10,7 +10,10 @@ The notebooks' copies (never the executed notebooks) are made fit to read on
 the way (``polish``): code cells collapsed (tag ``hide-input``), the figures the
 run saved shown at the end of its page, the machine's paths and floating-point
 noise taken out of the printed outputs, and a page title that says which run it
-is when one notebook ran several times.
+is when one notebook ran several times. The display tables
+(``book/generated/tables/*.csv``) get their human headers and the paper's
+precision on the way (``parking.studies.display``); data/results keeps the
+code's column names.
 
 MathJax comes from the pinned jupyter-server-mathjax wheel (MathJax 2.7), so the
 rendered book typesets its equations without reaching a CDN. It goes to
@@ -28,6 +31,7 @@ from pathlib import Path
 
 import jupyter_server_mathjax
 
+from parking.studies import display
 from parking.workflow import publish
 
 BOOK = Path(__file__).resolve().parent.parent / "book"
@@ -73,7 +77,7 @@ def check_generated() -> None:
 
 def publish_results() -> None:
     try:
-        counts = publish.publish(notebook_transform=polish)
+        counts = publish.publish(notebook_transform=polish, table_transform=display.display_csv)
     except publish.PublishError as exc:
         sys.exit(f"error: {exc}")
     print(f"published {counts['files']} files ({counts['copied']} written, {counts['removed']} removed)")

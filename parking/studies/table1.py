@@ -35,6 +35,11 @@ WAY_ORDER = {"backward": 0, "forward": 1, "parallel": 2}
 #: The columns of the book's table, ours beside the paper's (``pgt_ratio`` goes after ``pgt_ms``).
 COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "td_cm", "f_d", "driven_cm", "td_manhattan_cm", "paper_tt_min",
                       "tt_min", "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
+#: The book's Table 1 (reproduced), the columns shown in the page: the paper's three measures beside ours, and
+#: the contacts (its claim of no collision). The rest of :data:`COMPARISON_COLUMNS` is :data:`MORE_COLUMNS`.
+MAIN_COLUMNS = ("slot", "way", "paper_td_cm", "td_cm", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms", "contacts")
+#: Our other readings of the same 22 parkings, the book's second table (after :func:`comparison`'s ``pgt_ratio``).
+MORE_COLUMNS = ("slot", "way", "f_d", "driven_cm", "td_manhattan_cm", "pgt_ratio", "energy_j")
 #: How the claims name each of our readings of TD.
 TD_NAMES = {"f_d": "F_D driven", "f_d_path": "F_D", "td_cm": "TD", "driven_cm": "distance driven",
             "td_manhattan_cm": "Manhattan TD"}
@@ -173,6 +178,14 @@ def comparison(table: pd.DataFrame) -> pd.DataFrame:
     shown = table[list(COMPARISON_COLUMNS)].copy()
     shown.insert(shown.columns.get_loc("pgt_ms") + 1, "pgt_ratio", 60_000 * shown.paper_pgt_min / shown.pgt_ms)
     return shown
+
+
+def split_comparison(shown: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """:func:`comparison`'s table as the book shows it: the main table and our other readings, by slot and way."""
+    missing = (set(MAIN_COLUMNS) | set(MORE_COLUMNS)) - set(shown.columns)
+    if missing:
+        raise ValueError(f"not a comparison table: no column(s) {', '.join(sorted(missing))}")
+    return shown[list(MAIN_COLUMNS)].copy(), shown[list(MORE_COLUMNS)].copy()
 
 
 def _pairs(table: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]:

@@ -70,20 +70,32 @@ def plan(manifest: Path, results: Path, generated: Path, notebooks: Path) -> dic
 
 
 def publish(manifest=paths.ROOT / MANIFEST, results=paths.RESULTS, generated=paths.BOOK / "generated",
-            notebooks=paths.BOOK / "notebooks", notebook_transform=None) -> dict[str, int]:
+            notebooks=paths.BOOK / "notebooks", notebook_transform=None, table_transform=None) -> dict[str, int]:
     """Make the three directories hold exactly what the manifest's runs produced; counts of what changed.
 
     ``notebook_transform`` (destination -> notebook JSON, to destination -> bytes) makes the book's copies of
-    the executed notebooks (the book polishes them); a file is written only when its bytes change.
+    the executed notebooks (the book polishes them); ``table_transform`` (file name, bytes -> bytes) the book's
+    copies of the display tables, ``generated/tables/*.csv`` (the book gives them human headers,
+    :func:`parking.studies.display.display_csv`). A file is written only when its bytes change.
     """
     wanted = plan(manifest, results, generated, notebooks)
     pages = {dst: src for dst, src in wanted.items() if dst.parent == Path(notebooks)}
+    tables = Path(generated) / "tables"
     copied = removed = 0
     for dst, src in wanted.items():
-        if dst in pages or (dst.is_file() and filecmp.cmp(src, dst, shallow=False)):
+        if dst in pages:
             continue
-        with atomic_path(dst) as tmp:
-            shutil.copyfile(src, tmp)
+        if table_transform is not None and dst.parent == tables and dst.suffix == ".csv":
+            data = table_transform(dst.name, src.read_bytes())
+            if dst.is_file() and dst.read_bytes() == data:
+                continue
+            with atomic_path(dst) as tmp:
+                tmp.write_bytes(data)
+        elif dst.is_file() and filecmp.cmp(src, dst, shallow=False):
+            continue
+        else:
+            with atomic_path(dst) as tmp:
+                shutil.copyfile(src, tmp)
         copied += 1
     # The notebooks last: a transform may read the figures just published.
     if notebook_transform is None:

@@ -1,0 +1,256 @@
+"""The book's form of a study table: human headers with units, and numbers printed as a reader expects.
+
+The studies write their tables for the book (``book/generated/tables/*.csv``)
+with the names the code uses (``paper_td_cm``, ``f_d``), so that the notebooks
+can assert on them. When the workflow publishes a table into the book
+(:func:`parking.workflow.publish.publish`, called by ``tools/prepare_book.py``),
+:func:`display_csv` rewrites it once, in one place, for its reader:
+
+* every column named in :data:`HEADERS` (or, for one group of tables, in
+  :data:`TABLE_HEADERS`) gets its human header with its unit: ``paper_tt_min``
+  becomes "TT, paper (min)";
+* the paper's own values (the columns of :data:`PAPER_COLUMNS`) are printed at
+  the precision of the paper's Table 1 (``data/paper/table1.csv``): TT 2.30,
+  not 2.3;
+* a column of fractions is printed at one precision, that of its most precise
+  value (0.470 beside 0.495; at most :data:`MAX_PADDED` decimals);
+* a column whose numbers are all whole is printed without a decimal point (22,
+  not 22.0: pandas writes a count as a float once it has held a NaN), and a
+  whole number in a column of mixed text and numbers likewise;
+* floating-point noise (0.29700000000000004) is cut to 12 significant digits.
+
+The machine-readable results in ``data/results`` keep their column names; only
+the book's display tables are rewritten. ``tools/check_book_browser.py`` fails
+on a snake_case header or a whole number printed as "22.0" in any rendered
+table, so a table this module does not know cannot slip through.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import re
+from functools import lru_cache
+from pathlib import Path
+
+from .. import paths
+
+#: Headers of every display table: the code's column name -> the book's header, with its unit.
+HEADERS = {
+    "way": "way of parking",
+    "td_cm": "distance driven (cm)",          # Metrics.td_cm: the length of the driven trajectory
+    "td_manhattan_cm": "distance driven, Manhattan (cm)",
+    "f_d": "F_D, Eq. 10 driven (m)",
+    "f_t": "F_t, Eq. 11 (s)",
+    "tt_min": "TT (min)",
+    "tt_s": "TT (s)",
+    "pgt_ms": "PGT (ms)",
+    "energy_j": "energy (J)",
+    "line_crossings": "line crossings",
+    "lot_full": "lot full",
+    "free": "free slots",
+    "sensed_free": "rays report free",
+    "paper_slot": "slot, paper",
+    "same_choice": "same choice",
+    "perpendicular_way": "perpendicular slots parked",
+    "full_lot_reported": "full lot reported",
+    "total_tt_min": "total TT (min)",
+    "slots_in_order": "slots, in the order filled",
+    "paper_tt_min": "TT, paper (min)",
+    # the sweeps
+    "median_pgt_ms": "median PGT (ms)",
+    "mean_expanded": "mean nodes expanded",
+    "mean_path_cm": "mean path length (cm)",
+    "mean_td_cm": "mean distance driven (cm)",
+    "mean_tt_min": "mean TT (min)",
+    "max_excess_path_pct": "max excess over the optimal path (%)",
+    "failed_slots": "failed slots",
+    "weight_smooth": "`weight_smooth`",
+    "weight_data": "`weight_data`",
+    "largest converging weight_smooth": "largest converging `weight_smooth`",
+    "runs_diverged": "runs diverged",
+    "max_pinned_share": "max share of points pinned",
+    "mean_smoothed_length_cm": "mean smoothed path (cm)",
+    "mean_astar_length_cm": "mean A* path (cm)",
+    "max_curvature_per_m": "max curvature (1/m)",
+    "min_clearance_cm": "min clearance (cm)",
+    "min_turn_radius_m": "turning radius R (m)",
+    "mean_f_d": "mean F_D, Eq. 10 driven (m)",
+    "mean_f_t": "mean F_t, Eq. 11 (s)",
+    "mean_energy_j": "mean energy (J)",
+    # Figures 4 and 5
+    "start_error_m": "error at the start (m)",
+    "path_end_s": "path ends (s)",
+    "turned_s": "turned (s)",
+    "in_slot_s": "in the slot (s)",
+    "longest_pause_s": "longest stand (s)",
+    "largest_rise_m": "largest rise of the error (m)",
+    "time_to_5cm_s": "error below 5 cm (s)",
+    "final_error_m": "final error (m)",
+    # the lot
+    "to_pixel: (row, col)": "`to_pixel`: (row, col)",
+    # other lots
+    "clearance_m": "clearance (m)",
+    "failure_mode": "failure mode",
+    "size_bin": "lot size",
+    "density_bin": "slots per 10 m²",
+    "success_pct": "success (%)",
+    "position_error_cm": "mean position error (cm)",
+    "heading_error_deg": "mean heading error (deg)",
+    "td_per_path_m": "distance driven per path length",
+    "tt_s_per_path_m": "TT per metre of path (s/m)",
+    "pgt_ms_median": "median PGT (ms)",
+    # the car-like robot
+    "radius_m": "R (m)",
+    "planning_ms": "planning (ms)",
+    "length_m": "path length (m)",
+    "gear_switches": "gear switches",
+    "min_clearance_m": "min clearance (m)",
+    "success_grid": "success, grid A*",
+    "td_cm_grid": "distance driven (cm), grid A*",
+    "tt_min_grid": "TT (min), grid A*",
+    "gear_switches_grid": "gear switches, grid A*",
+    "pgt_ms_grid": "PGT (ms), grid A*",
+    "success_hybrid": "success, Hybrid A*",
+    "td_cm_hybrid": "distance driven (cm), Hybrid A*",
+    "tt_min_hybrid": "TT (min), Hybrid A*",
+    "gear_switches_hybrid": "gear switches, Hybrid A*",
+    "pgt_ms_hybrid": "PGT (ms), Hybrid A*",
+    # performance
+    "optimal_length": "optimal length",
+}
+
+#: Tables whose columns mean something else than elsewhere, by the start of their file name.
+TABLE_HEADERS = {
+    # Table 1's chapter: td_cm is the reading of TD compared (Eq. 10 on the planned path, in m).
+    "table1_": {
+        "paper_td_cm": "TD, paper (as printed)",
+        "td_cm": "TD, ours: Eq. 10, planned path (m)",
+        "driven_cm": "distance driven (cm)",
+        "paper_tt_min": "TT, paper (min)",
+        "tt_min": "TT, ours (min)",
+        "paper_pgt_min": "PGT, paper (min)",
+        "pgt_ms": "PGT, ours (ms)",
+        "pgt_ratio": "PGT, paper / ours",
+        "spearman_rho": "Spearman's rho",
+        "ours": "ours",
+        "paper": "paper",
+        "paper_detail": "where the paper's fails",
+        "ours_detail": "where ours fails",
+        "paper_tt_forward_min": "TT forward, paper (min)",
+        "paper_tt_backward_min": "TT backward, paper (min)",
+        "tt_forward_min": "TT forward, ours (min)",
+        "tt_backward_min": "TT backward, ours (min)",
+        "turn_forward_deg": "turn on the spot, forward (deg)",
+        "turn_backward_deg": "turn on the spot, backward (deg)",
+        "paper_td_forward_cm": "TD forward, paper (as printed)",
+        "paper_td_backward_cm": "TD backward, paper (as printed)",
+        "td_forward": "TD forward, ours (m)",
+        "td_backward": "TD backward, ours (m)",
+        "driven_forward_cm": "driven forward (cm)",
+        "driven_backward_cm": "driven backward (cm)",
+        "driven_difference_pct": "driven, backward over forward (%)",
+        "south_travel": "south aisle numbered from",
+        "margin_m": "margin (m)",
+        "perpendicular_width_m": "perpendicular slot width (m)",
+        "backward_rho": "rho, backward TDs (fitted on)",
+        "median_ratio": "median TD, paper / ours",
+        "ci_low": "95 % interval, low",
+        "ci_high": "95 % interval, high",
+    },
+}
+
+#: Tables whose cells name our columns (the rank correlations): those cells get the header's name too.
+NAME_CELLS = {"table1_ranks": ("ours", "paper")}
+
+#: Columns that hold the paper's own numbers -> the column of its Table 1 whose precision they keep.
+PAPER_COLUMNS = {
+    "paper_td_cm": "td_cm", "paper_tt_min": "tt_min", "paper_pgt_min": "pgt_min",
+    "paper_tt_forward_min": "tt_min", "paper_tt_backward_min": "tt_min",
+    "paper_td_forward_cm": "td_cm", "paper_td_backward_cm": "td_cm",
+    "paper TD (cm)": "td_cm", "paper TT (min)": "tt_min",
+}
+
+#: Columns of "quantity, value" tables, whose rows hold different quantities: formatted cell by cell.
+PER_CELL = ("value", "measured")
+#: The most decimals to which a column of fractions is padded to one precision (beyond, digits were rounded
+#: to significant figures, and padding would invent precision).
+MAX_PADDED = 4
+NOISE = re.compile(r"-?\d+\.\d{12,}(?:e[-+]?\d+)?")
+WHOLE = re.compile(r"-?\d+\.0+")
+
+
+@lru_cache(maxsize=None)
+def paper_decimals(path=paths.PAPER_TABLE1) -> dict[str, int]:
+    """The number of decimals the paper prints in each column of its Table 1, read off its text."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    return {column: max(len(r[column].partition(".")[2]) for r in rows) for column in rows[0]}
+
+
+def headers_for(name: str) -> dict[str, str]:
+    """The header map of the table ``name`` (its file name without ``.csv``)."""
+    out = dict(HEADERS)
+    for prefix, extra in TABLE_HEADERS.items():
+        if name.startswith(prefix):
+            out.update(extra)
+    return out
+
+
+def _number(text: str) -> float | None:
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if math.isfinite(value) else None
+
+
+def _clean(text: str) -> str:
+    """One cell: float noise cut to 12 significant digits."""
+    return NOISE.sub(lambda m: f"{float(m.group(0)):.12g}", text)
+
+
+def format_column(header: str, cells: list[str]) -> list[str]:
+    """The cells of one column (the CSV's text), printed for the book."""
+    cells = [_clean(c) for c in cells]
+    values = [_number(c) for c in cells if c.strip()]
+    numeric = bool(values) and all(v is not None for v in values)
+    if header in PER_CELL:
+        numeric = False      # each row its own quantity: no precision common to the column
+    if numeric and header in PAPER_COLUMNS:
+        decimals = paper_decimals()[PAPER_COLUMNS[header]]
+        return [f"{float(c):.{decimals}f}" if c.strip() else c for c in cells]
+    if numeric and all(v == int(v) for v in values):
+        return [str(int(float(c))) if c.strip() else c for c in cells]
+    if numeric:
+        # One precision per column (0.470 beside 0.495, not 0.47), up to MAX_PADDED decimals.
+        decimals = max(len(c.strip().partition(".")[2]) for c in cells if c.strip())
+        if decimals > MAX_PADDED or any("e" in c.lower() for c in cells):
+            return cells
+        return [f"{float(c):.{decimals}f}" if c.strip() else c for c in cells]
+    # Text and numbers mixed (a "quantity, value" table): a whole number loses its ".0".
+    return [c[:c.index(".")] if WHOLE.fullmatch(c.strip()) else c for c in cells]
+
+
+def display_rows(name: str, rows: list[list[str]]) -> list[list[str]]:
+    """A table (header row first, as CSV text) in its book form."""
+    if not rows:
+        return rows
+    header, body = rows[0], rows[1:]
+    names = headers_for(name)
+    columns = [list(col) for col in zip(*body)] if body else [[] for _ in header]
+    columns = [format_column(h, col) for h, col in zip(header, columns)]
+    for i, h in enumerate(header):
+        if h in NAME_CELLS.get(name, ()):
+            columns[i] = [names.get(c, c) for c in columns[i]]
+    body = [list(r) for r in zip(*columns)] if body else []
+    return [[names.get(h, h) for h in header]] + body
+
+
+def display_csv(name: str, data: bytes) -> bytes:
+    """The bytes of a display table ``name`` (``lot_slots.csv``), rewritten for the book."""
+    rows = list(csv.reader(io.StringIO(data.decode("utf-8"))))
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerows(display_rows(Path(name).stem, rows))
+    return out.getvalue().encode("utf-8")

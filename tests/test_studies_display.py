@@ -1,0 +1,57 @@
+"""The book's display tables: human headers, the paper's precision, whole numbers without '.0'."""
+
+import csv
+import io
+import re
+
+from parking import paths
+from parking.studies import display
+
+
+def _table(name, text):
+    return list(csv.reader(io.StringIO(display.display_csv(name, text.encode()).decode())))
+
+
+def test_paper_decimals_are_read_off_the_papers_text():
+    with open(paths.PAPER_TABLE1, encoding="utf-8") as f:
+        text = f.read()
+    assert display.paper_decimals() == {"slot": 0, "way_of_parking": 0, "td_cm": 0, "tt_min": 2, "pgt_min": 2}
+    assert ",2.30," in text     # the paper prints 2.30, which a float column would print as 2.3
+
+
+def test_the_papers_values_keep_its_precision_and_ours_one_precision_per_column():
+    rows = _table("table1_main.csv", "slot,way,paper_td_cm,td_cm,paper_tt_min,tt_min,pgt_ms\n"
+                                     "14,backward,2143,2270.0,2.3,0.47,0.4\n13,backward,1779,2200.0,2.15,0.523,21.44\n")
+    assert rows[0] == ["slot", "way of parking", "TD, paper (as printed)", "TD, ours: Eq. 10, planned path (m)",
+                       "TT, paper (min)", "TT, ours (min)", "PGT, ours (ms)"]
+    assert rows[1] == ["14", "backward", "2143", "2270", "2.30", "0.470", "0.40"]
+    assert rows[2] == ["13", "backward", "1779", "2200", "2.15", "0.523", "21.44"]
+
+
+def test_a_column_name_means_what_its_table_says():
+    # Outside Table 1's chapter td_cm is the distance driven (Metrics.td_cm).
+    assert _table("scenarios_12.csv", "td_cm\n1\n")[0] == ["distance driven (cm)"]
+    assert _table("table1_comparison.csv", "td_cm\n1\n")[0] == ["TD, ours: Eq. 10, planned path (m)"]
+
+
+def test_whole_numbers_lose_their_point_and_fractions_and_text_are_kept():
+    rows = _table("x.csv", "count,r_m,label,quantity,value\n1.0,0.0,a,parkings,22.0\n,0.5,b,ratio,0.297\n"
+                           "22.0,1.0,1.0 m,noise,0.29700000000000004\n")
+    assert [r[0] for r in rows[1:]] == ["1", "", "22"]            # a count that held a NaN
+    assert [r[1] for r in rows[1:]] == ["0.0", "0.5", "1.0"]       # fractions at one precision
+    assert [r[2] for r in rows[1:]] == ["a", "b", "1.0 m"]         # text untouched
+    assert [r[4] for r in rows[1:]] == ["22", "0.297", "0.297"]    # mixed column: whole numbers and noise
+    assert rows[0][:2] == ["count", "r_m"]                         # an unknown name stays: check-book fails on it
+
+
+def test_the_names_in_the_rank_table_are_the_headers_of_the_comparison():
+    rows = _table("table1_ranks.csv", "ours,paper,spearman_rho,n\ntd_cm,paper_td_cm,0.88,22\n")
+    assert rows == [["ours", "paper", "Spearman's rho", "n"],
+                    ["TD, ours: Eq. 10, planned path (m)", "TD, paper (as printed)", "0.88", "22"]]
+
+
+def test_every_header_given_is_human():
+    snake = re.compile(r"\b[a-z][a-z0-9]*(?:_[a-z0-9]+)+\b")
+    headers = list(display.HEADERS.values()) + [h for m in display.TABLE_HEADERS.values() for h in m.values()]
+    for header in headers:
+        assert not snake.search(re.sub(r"`[^`]*`", "", header)), header
