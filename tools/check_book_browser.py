@@ -31,7 +31,8 @@ would for a reader) it checks that
 * every table caption wraps within the visible width of its table;
 * at 1400 px and at 390 px, every column of Table 1 (reproduced) can be
   scrolled into view: each header cell, scrolled to, lies in the window and
-  is not covered. The screenshots go to ``book/_build/check-book/``.
+  is not covered. The screenshots go to ``book/_build/check-book/``. The same
+  holds, without screenshots, for every table of every chapter.
 
     python tools/check_book_browser.py book/_build/html
 
@@ -362,7 +363,10 @@ const x = Math.min(Math.max(r.left + r.width / 2, 0), window.innerWidth - 1), y 
 const hit = document.elementFromPoint(x, y);
 let box = table.parentElement;
 while (box && box !== document.body && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
-return {visible: r.left >= -1 && r.right <= window.innerWidth + 1 && r.top >= 0 && r.bottom <= window.innerHeight
+let hidden = false;   // script can scroll an overflow: hidden box; a reader cannot
+for (let e = th.parentElement; e && e !== document.documentElement; e = e.parentElement)
+  if (e.scrollLeft > 0 && !['auto', 'scroll'].includes(getComputedStyle(e).overflowX)) hidden = true;
+return {visible: !hidden && r.left >= -1 && r.right <= window.innerWidth + 1 && r.top >= 0 && r.bottom <= window.innerHeight
                  && !!hit && (hit === th || th.contains(hit)),
         left: r.left, right: r.right, viewport: window.innerWidth, scrolled: box ? box.scrollLeft : 0};
 """
@@ -408,6 +412,47 @@ def check_table1_columns(driver, base_url: str, shots: Path) -> list[str]:
     return problems
 
 
+# Every header cell of every table, scrolled to, lies inside the window, uncovered: no column out of reach.
+REACHABLE_JS = """
+const out = [];
+for (const t of document.querySelectorAll('main table')) {
+  if (t.closest('.cell_output, .output, .highlight')) continue;
+  const caption = t.querySelector('caption');
+  for (const th of t.querySelectorAll('thead th')) {
+    th.scrollIntoView({block: 'center', inline: 'center'});
+    const r = th.getBoundingClientRect();
+    const hit = document.elementFromPoint(Math.min(Math.max(r.left + r.width / 2, 0), window.innerWidth - 1),
+                                          r.top + r.height / 2);
+    // Script can scroll an overflow: hidden box; a reader cannot.
+    let hidden = false;
+    for (let e = th.parentElement; e && e !== document.documentElement; e = e.parentElement)
+      if (e.scrollLeft > 0 && !['auto', 'scroll'].includes(getComputedStyle(e).overflowX)) hidden = true;
+    if (hidden || !(r.left >= -1 && r.right <= window.innerWidth + 1 && hit && (hit === th || th.contains(hit))))
+      out.push({table: (caption ? caption.innerText : (t.id || 'table')).trim().slice(0, 50), column: th.innerText.trim()});
+  }
+}
+return out;
+"""
+
+
+def check_columns_reachable(driver, base_url: str, pages: list[str]) -> list[str]:
+    """At each of :data:`TABLE1_WIDTHS`, every column of every chapter's table can be brought into view."""
+    problems = []
+    try:
+        for width in TABLE1_WIDTHS:
+            driver.set_window_size(width, 900)
+            for rel in pages:
+                if rel.startswith("notebooks/") or rel == "index.html":
+                    continue
+                driver.get(base_url + rel)
+                for miss in driver.execute_script(REACHABLE_JS):
+                    problems.append(f"{rel} at {width} px: column {miss['column']!r} of table {miss['table']!r} "
+                                    f"cannot be brought into view")
+    finally:
+        driver.set_window_size(1280, 900)
+    return problems
+
+
 def main(root: str) -> int:
     root = Path(root).resolve()
     pages = sorted(p for p in root.rglob("*.html")
@@ -430,6 +475,7 @@ def main(root: str) -> int:
             titles.setdefault(state["title"].strip(), []).append(page.relative_to(root).as_posix())
         problems.extend(check_paper_names(captions))
         problems.extend(check_table1_columns(driver, base_url, root.parent / "check-book"))
+        problems.extend(check_columns_reachable(driver, base_url, sorted(captions)))
     finally:
         driver.quit()
         server.shutdown()
@@ -444,7 +490,7 @@ def main(root: str) -> int:
     print(f"checked {len(pages)} pages in headless Chromium: {images} images loaded, {maths} equations typeset, "
           f"every link inside the book resolves, no console error, no clipped table, no shrunk figure, "
           f"{len(titles)} distinct titles; tables and figures numbered per chapter and the paper's three by name, "
-          f"human headers, every caption wrapped, every column of Table 1 (reproduced) brought into view at "
+          f"human headers, every caption wrapped, every column of every table, and of Table 1 (reproduced), brought into view at "
           f"{' and '.join(f'{w} px' for w in TABLE1_WIDTHS)} (screenshots in {root.parent / 'check-book'})")
     return 0
 
