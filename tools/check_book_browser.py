@@ -340,35 +340,46 @@ def check_caption_fit(driver) -> list[str]:
             for c in driver.execute_script(CAPTION_FIT_JS)]
 
 
-TABLE1_COLUMNS_JS = """
-const caption = Array.from(document.querySelectorAll('table > caption'))
-  .find(c => c.innerText.trim().startsWith(arguments[0]));
-if (!caption) return null;
-const table = caption.parentElement;
-let box = table.parentElement;
-while (box && box !== document.body && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
-return {headers: Array.from(table.querySelectorAll('thead th')).map(h => h.innerText.trim()),
-        scrolls: !!box && box !== document.body, table_width: table.scrollWidth,
-        room: (box && box !== document.body ? box : table.parentElement).clientWidth};
+# Shared by the column checks: a table's sideways-scrolling box, and whether a header cell, scrolled to, is
+# in the window and not covered. Script can scroll an overflow: hidden box too; a reader cannot, so a cell
+# that only such a box brings into view does not count.
+COLUMN_HELPERS_JS = """
+const scrollBox = t => {
+  let box = t.parentElement;
+  while (box && box !== document.body && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
+  return box && box !== document.body ? box : null;
+};
+const bringIntoView = th => {
+  th.scrollIntoView({block: 'center', inline: 'center'});
+  const r = th.getBoundingClientRect();
+  const hit = document.elementFromPoint(Math.min(Math.max(r.left + r.width / 2, 0), window.innerWidth - 1),
+                                        r.top + r.height / 2);
+  let hidden = false;
+  for (let e = th.parentElement; e && e !== document.documentElement; e = e.parentElement)
+    if (e.scrollLeft > 0 && !['auto', 'scroll'].includes(getComputedStyle(e).overflowX)) hidden = true;
+  return {visible: !hidden && r.left >= -1 && r.right <= window.innerWidth + 1 && r.top >= 0
+                   && r.bottom <= window.innerHeight && !!hit && (hit === th || th.contains(hit)),
+          left: r.left, right: r.right, viewport: window.innerWidth};
+};
+const captioned = name => {
+  const c = Array.from(document.querySelectorAll('table > caption')).find(c => c.innerText.trim().startsWith(name));
+  return c ? c.parentElement : null;
+};
 """
 
-# Scroll header cell i of the table into its wrapper's view; then whether the cell is on the screen, uncovered.
-SHOW_COLUMN_JS = """
-const caption = Array.from(document.querySelectorAll('table > caption'))
-  .find(c => c.innerText.trim().startsWith(arguments[0]));
-const table = caption.parentElement, th = table.querySelectorAll('thead th')[arguments[1]];
-th.scrollIntoView({block: 'center', inline: 'center'});
-const r = th.getBoundingClientRect();
-const x = Math.min(Math.max(r.left + r.width / 2, 0), window.innerWidth - 1), y = r.top + r.height / 2;
-const hit = document.elementFromPoint(x, y);
-let box = table.parentElement;
-while (box && box !== document.body && !['auto', 'scroll'].includes(getComputedStyle(box).overflowX)) box = box.parentElement;
-let hidden = false;   // script can scroll an overflow: hidden box; a reader cannot
-for (let e = th.parentElement; e && e !== document.documentElement; e = e.parentElement)
-  if (e.scrollLeft > 0 && !['auto', 'scroll'].includes(getComputedStyle(e).overflowX)) hidden = true;
-return {visible: !hidden && r.left >= -1 && r.right <= window.innerWidth + 1 && r.top >= 0 && r.bottom <= window.innerHeight
-                 && !!hit && (hit === th || th.contains(hit)),
-        left: r.left, right: r.right, viewport: window.innerWidth, scrolled: box ? box.scrollLeft : 0};
+TABLE1_COLUMNS_JS = COLUMN_HELPERS_JS + """
+const table = captioned(arguments[0]);
+if (!table) return null;
+const box = scrollBox(table);
+return {headers: Array.from(table.querySelectorAll('thead th')).map(h => h.innerText.trim()),
+        scrolls: !!box, table_width: table.scrollWidth, room: (box || table.parentElement).clientWidth};
+"""
+
+# Scroll header cell i of the table into view; whether it is then on the screen, and how far its box scrolled.
+SHOW_COLUMN_JS = COLUMN_HELPERS_JS + """
+const table = captioned(arguments[0]), box = scrollBox(table);
+const shown = bringIntoView(table.querySelectorAll('thead th')[arguments[1]]);
+return Object.assign(shown, {scrolled: box ? box.scrollLeft : 0});
 """
 
 
@@ -413,23 +424,14 @@ def check_table1_columns(driver, base_url: str, shots: Path) -> list[str]:
 
 
 # Every header cell of every table, scrolled to, lies inside the window, uncovered: no column out of reach.
-REACHABLE_JS = """
+REACHABLE_JS = COLUMN_HELPERS_JS + """
 const out = [];
 for (const t of document.querySelectorAll('main table')) {
   if (t.closest('.cell_output, .output, .highlight')) continue;
   const caption = t.querySelector('caption');
-  for (const th of t.querySelectorAll('thead th')) {
-    th.scrollIntoView({block: 'center', inline: 'center'});
-    const r = th.getBoundingClientRect();
-    const hit = document.elementFromPoint(Math.min(Math.max(r.left + r.width / 2, 0), window.innerWidth - 1),
-                                          r.top + r.height / 2);
-    // Script can scroll an overflow: hidden box; a reader cannot.
-    let hidden = false;
-    for (let e = th.parentElement; e && e !== document.documentElement; e = e.parentElement)
-      if (e.scrollLeft > 0 && !['auto', 'scroll'].includes(getComputedStyle(e).overflowX)) hidden = true;
-    if (hidden || !(r.left >= -1 && r.right <= window.innerWidth + 1 && hit && (hit === th || th.contains(hit))))
+  for (const th of t.querySelectorAll('thead th'))
+    if (!bringIntoView(th).visible)
       out.push({table: (caption ? caption.innerText : (t.id || 'table')).trim().slice(0, 50), column: th.innerText.trim()});
-  }
 }
 return out;
 """
