@@ -29,9 +29,10 @@ def test_the_papers_values_keep_its_precision_and_ours_one_precision_per_column(
 
 
 def test_a_column_name_means_what_its_table_says():
-    # Outside Table 1's chapter td_cm is the distance driven (Metrics.td_cm).
-    assert _table("scenarios_12.csv", "td_cm\n1\n")[0] == ["distance driven (cm)"]
-    assert _table("table1_comparison.csv", "td_cm\n1\n")[0] == ["TD, ours: Eq. 10, planned path (m)"]
+    # td_cm is the distance driven (Metrics.td_cm), except beside the paper's TD, where it is the reading compared.
+    assert _table("scenarios_12.csv", "paper_slot,td_cm\n1,1\n")[0] == ["slot, paper", "distance driven (cm)"]
+    assert _table("13_my_study.csv", "paper_td_cm,td_cm\n1,1\n")[0] == ["TD, paper (as printed)",
+                                                                       "TD, ours: Eq. 10, planned path (m)"]
 
 
 def test_whole_numbers_lose_their_point_and_fractions_and_text_are_kept():
@@ -52,6 +53,6 @@ def test_the_names_in_the_rank_table_are_the_headers_of_the_comparison():
 
 def test_every_header_given_is_human():
     snake = re.compile(r"\b[a-z][a-z0-9]*(?:_[a-z0-9]+)+\b")
-    headers = list(display.HEADERS.values()) + [h for m in display.TABLE_HEADERS.values() for h in m.values()]
+    headers = list(display.HEADERS.values()) + list(display.BESIDE_PAPER.values())
     for header in headers:
         assert not snake.search(re.sub(r"`[^`]*`", "", header)), header

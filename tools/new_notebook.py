@@ -60,7 +60,8 @@ config = parking.MissionConfig()
 
 # %%
 table = table1.table1(lot, config, occupancy="filling", slots=slots, seed=seed)
-records.write_frame(table, tables_dir / "{name}.csv")
+# The book's table: the columns of Table 1 (reproduced); the book gives them their headers (parking.studies.display).
+records.write_frame(table[list(table1.MAIN_COLUMNS)], tables_dir / "{name}.csv")
 table[["slot", "way", "success", "td_cm", "paper_td_cm", "tt_min", "paper_tt_min"]]
 
 # %%

@@ -6,9 +6,9 @@ can assert on them. When the workflow publishes a table into the book
 (:func:`parking.workflow.publish.publish`, called by ``tools/prepare_book.py``),
 :func:`display_csv` rewrites it once, in one place, for its reader:
 
-* every column named in :data:`HEADERS` (or, for one group of tables, in
-  :data:`TABLE_HEADERS`) gets its human header with its unit: ``paper_tt_min``
-  becomes "TT, paper (min)";
+* every column named in :data:`HEADERS` gets its human header with its unit:
+  ``paper_tt_min`` becomes "TT, paper (min)"; in a table beside the paper's
+  TD, ``td_cm`` is the reading of TD compared (:data:`BESIDE_PAPER`);
 * the paper's own values (the columns of :data:`PAPER_COLUMNS`) are printed at
   the precision of the paper's Table 1 (``data/paper/table1.csv``): TT 2.30,
   not 2.3;
@@ -121,21 +121,22 @@ HEADERS = {
     "optimal_length": "optimal length",
 }
 
-#: Tables whose columns mean something else than elsewhere, by the start of their file name.
-TABLE_HEADERS = {
-    # Table 1's chapter: td_cm is the reading of TD compared (Eq. 10 on the planned path, in m).
-    "table1_": {
+#: Headers of a table that sets our measures beside the paper's TD (it has ``paper_td_cm``): a Table 1
+#: comparison (:func:`parking.studies.table1.table1`), whose ``td_cm`` is the reading of TD compared, Eq. 10
+#: on the planned path in metres, not the distance driven. These replace :data:`HEADERS`' in such a table.
+BESIDE_PAPER = {
+    "td_cm": "TD, ours: Eq. 10, planned path (m)",
+    "tt_min": "TT, ours (min)",
+    "pgt_ms": "PGT, ours (ms)",
+}
+
+#: Headers of the Table 1 chapter's own tables, whose names no other table uses.
+HEADERS.update({
         "paper_td_cm": "TD, paper (as printed)",
-        "td_cm": "TD, ours: Eq. 10, planned path (m)",
         "driven_cm": "distance driven (cm)",
-        "paper_tt_min": "TT, paper (min)",
-        "tt_min": "TT, ours (min)",
         "paper_pgt_min": "PGT, paper (min)",
-        "pgt_ms": "PGT, ours (ms)",
         "pgt_ratio": "PGT, paper / ours",
         "spearman_rho": "Spearman's rho",
-        "ours": "ours",
-        "paper": "paper",
         "paper_detail": "where the paper's fails",
         "ours_detail": "where ours fails",
         "paper_tt_forward_min": "TT forward, paper (min)",
@@ -158,10 +159,9 @@ TABLE_HEADERS = {
         "median_ratio": "median TD, paper / ours",
         "ci_low": "95 % interval, low",
         "ci_high": "95 % interval, high",
-    },
-}
+})
 
-#: Tables whose cells name our columns (the rank correlations): those cells get the header's name too.
+#: Tables whose cells name the columns of a Table 1 comparison (the rank correlations): they get its headers.
 NAME_CELLS = {"table1_ranks": ("ours", "paper")}
 
 #: Columns that hold the paper's own numbers -> the column of its Table 1 whose precision they keep.
@@ -189,13 +189,11 @@ def paper_decimals(path=paths.PAPER_TABLE1) -> dict[str, int]:
     return {column: max(len(r[column].partition(".")[2]) for r in rows) for column in rows[0]}
 
 
-def headers_for(name: str) -> dict[str, str]:
-    """The header map of the table ``name`` (its file name without ``.csv``)."""
-    out = dict(HEADERS)
-    for prefix, extra in TABLE_HEADERS.items():
-        if name.startswith(prefix):
-            out.update(extra)
-    return out
+def headers_for(columns, beside_paper: bool | None = None) -> dict[str, str]:
+    """The header map of a table with these ``columns``: :data:`BESIDE_PAPER`'s beside the paper's TD."""
+    if beside_paper is None:
+        beside_paper = "paper_td_cm" in columns
+    return {**HEADERS, **BESIDE_PAPER} if beside_paper else dict(HEADERS)
 
 
 def _number(text: str) -> float | None:
@@ -238,12 +236,13 @@ def display_rows(name: str, rows: list[list[str]]) -> list[list[str]]:
     if not rows:
         return rows
     header, body = rows[0], rows[1:]
-    names = headers_for(name)
+    names = headers_for(header)
     columns = [list(col) for col in zip(*body)] if body else [[] for _ in header]
     columns = [format_column(h, col) for h, col in zip(header, columns)]
     for i, h in enumerate(header):
         if h in NAME_CELLS.get(name, ()):
-            columns[i] = [names.get(c, c) for c in columns[i]]
+            cells = headers_for((), beside_paper=True)
+            columns[i] = [cells.get(c, c) for c in columns[i]]
     body = [list(r) for r in zip(*columns)] if body else []
     return [[names.get(h, h) for h in header]] + body
 
