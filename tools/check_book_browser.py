@@ -28,7 +28,8 @@ would for a reader) it checks that
 * no table of a chapter has a snake_case header (``paper_td_cm``) or prints
   whole numbers as "22.0" (parking/studies/display.py formats them; the
   executed notebooks' pages show the code's own frames and are left out);
-* every table caption wraps within the visible width of its table;
+* every table caption wraps within the visible width of its table (at 1280,
+  1400 and 390 px);
 * at 1400 px and at 390 px, every column of Table 1 (reproduced) can be
   scrolled into view: each header cell, scrolled to, lies in the window and
   is not covered. The screenshots go to ``book/_build/check-book/``. The same
@@ -438,7 +439,8 @@ return out;
 
 
 def check_columns_reachable(driver, base_url: str, pages: list[str]) -> list[str]:
-    """At each of :data:`TABLE1_WIDTHS`, every column of every chapter's table can be brought into view."""
+    """At each of :data:`TABLE1_WIDTHS`, every caption wraps and every column of every chapter's table can be
+    brought into view."""
     problems = []
     try:
         for width in TABLE1_WIDTHS:
@@ -447,6 +449,7 @@ def check_columns_reachable(driver, base_url: str, pages: list[str]) -> list[str
                 if rel.startswith("notebooks/") or rel == "index.html":
                     continue
                 driver.get(base_url + rel)
+                problems.extend(f"{rel} at {width} px: {p}" for p in check_caption_fit(driver))
                 for miss in driver.execute_script(REACHABLE_JS):
                     problems.append(f"{rel} at {width} px: column {miss['column']!r} of table {miss['table']!r} "
                                     f"cannot be brought into view")
