@@ -1010,7 +1010,7 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     mapping of its option names. Bad input raises ValueError naming it; a colliding
     start/goal or a failed search gives ``found=False`` with a reason.
     """
-    t0 = time.perf_counter()
+    t0 = time.thread_time()  # CPU time, as the grid planner's PGT (parking.planner.plan_route says why)
     if not isinstance(obstacles, Obstacles):
         raise ValueError(f"obstacles must be an Obstacles (see Obstacles.from_polygons / from_gridmap); got {type(obstacles).__name__}")
     vehicle = Vehicle() if vehicle is None else vehicle
@@ -1047,7 +1047,7 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
 
     def fail(reason, expansions=0):
         return HybridResult(False, reason, np.zeros((0, 4)), math.inf, 0, expansions,
-                            (time.perf_counter() - t0) * 1e3)
+                            (time.thread_time() - t0) * 1e3)
 
     if not free(s_loc, exact):
         return fail("start pose collides with an obstacle or leaves the map")
@@ -1113,4 +1113,4 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     d = poses[:-1, 3]
     switches = int(np.count_nonzero(d[1:] != d[:-1]))
     poses.flags.writeable = False
-    return HybridResult(True, "", poses, length, switches, int(expansions), (time.perf_counter() - t0) * 1e3)
+    return HybridResult(True, "", poses, length, switches, int(expansions), (time.thread_time() - t0) * 1e3)

@@ -6,7 +6,7 @@
    the way of parking its kind allows: forward or backward (the caller's
    choice) for a perpendicular slot, parallel otherwise. A full lot is reported.
 3. Plan from the robot's pose to the manoeuvre's entry pose in configuration
-   space and smooth the path (:mod:`parking.planner`); the wall clock of A*
+   space and smooth the path (:mod:`parking.planner`); the CPU time of A*
    plus smoothing is the PGT.
 4. Drive the path and the manoeuvre in the physics world (:mod:`parking.closedloop`),
    reading the pose from GPS and gyroscope, until the route is done or time

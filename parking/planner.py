@@ -38,7 +38,7 @@ class WorldPlan:
     ``cells`` is the grid search's :class:`~parking.astar.Plan`; ``path_m`` its
     cells' centres as (x, y) metres; ``smoothed`` the smoother's report (in
     cells) and ``smoothed_m`` the smoothed path in metres, when asked for;
-    ``pgt_s`` the wall clock of the search plus the smoothing (the paper's PGT).
+    ``pgt_s`` the CPU time of the search plus the smoothing (the paper's PGT; see :func:`plan_route`).
     """
 
     cells: Plan
@@ -91,14 +91,17 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
     if not isinstance(config, PlannerConfig):
         raise ValueError(f"config must be a PlannerConfig; got {config!r}")
     start_cell, goal_cell = _cell(grid, "start", start), _cell(grid, "goal", goal)
-    t0 = time.perf_counter()
+    # PGT is the planning thread's CPU time, not the wall clock: on a shared machine the wall clock also
+    # counts the time the process waited for a core (a loaded two-core run measured 4x on single rows),
+    # and the planner, single-threaded numba, does its work in this thread. On a quiet machine they agree.
+    t0 = time.thread_time()
     result = plan_cells(search_context(grid), start_cell, goal_cell, heuristic=config.heuristic,
                         connectivity=config.connectivity, algorithm=config.algorithm)
     report = None
     if smooth and result.found:
         report = smooth_report(result.path, weight_data=config.weight_data, weight_smooth=config.weight_smooth,
                                grid=grid.occupancy)
-    pgt_s = time.perf_counter() - t0
+    pgt_s = time.thread_time() - t0
     path_m = grid.to_world(result.path) if result.found else np.zeros((0, 2))
     length_m = path_length(result.path) * grid.m_per_px if result.found else float("inf")
     if report is None:

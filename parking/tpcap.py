@@ -142,8 +142,8 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     """Plan one case; a dict with found, planning_ms, length_m, gear_switches, min_clearance_m, poses.
 
     poses: list of [x, y, heading_rad, direction] of the rear axle, <= 0.1 m apart,
-    from the start to the goal (in the case's own frame). planning_ms counts
-    everything from building the obstacle grid to the path, over every try of
+    from the start to the goal (in the case's own frame). planning_ms counts the
+    CPU time of everything from building the obstacle grid to the path, over every try of
     :data:`TPCAP_SCHEDULE` (or just ``config`` when given), numba's compilation
     excepted. Also: reason (when not found), expansions, tries.
     """
@@ -151,7 +151,7 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     ox, oy = case.start[0], case.start[1]
     start = (0.0, 0.0, case.start[2])
     goal = (case.goal[0] - ox, case.goal[1] - oy, case.goal[2])
-    t0 = time.perf_counter()
+    t0 = time.thread_time()  # CPU time, as every planning time here (parking.planner.plan_route says why)
     expansions = 0
     grids = {}
     for tries, cfg in enumerate(schedule, 1):
@@ -162,7 +162,7 @@ def solve_case(case: TpcapCase, config=None) -> dict:
         expansions += result.expansions
         if result.found:
             break
-    planning_ms = (time.perf_counter() - t0) * 1e3
+    planning_ms = (time.thread_time() - t0) * 1e3
     out = {"case": case.name, "found": bool(result.found), "reason": result.reason,
            "planning_ms": round(planning_ms, 3), "expansions": expansions, "tries": tries}
     if not result.found:

@@ -133,7 +133,7 @@ class _Expanded:
 class HybridPlan:
     """A Hybrid A* plan in the place of a run's :class:`~parking.planner.WorldPlan`.
 
-    ``length_m`` and ``pgt_s`` (planning wall clock, the PGT) as a WorldPlan has them;
+    ``length_m`` and ``pgt_s`` (planning CPU time, the PGT) as a WorldPlan has them;
     ``cells.expanded`` counts the search's expansions; ``smoothed_m`` is empty (the
     plan is drawn from the run's segments); ``result`` is the planner's own result.
     """

@@ -52,7 +52,7 @@ REPEATED = (14, "backward")
 
 
 #: The metrics every compared tree computes from the drive (later ones add readings of the plan, such as
-#: Eq. 10 on the planned path, which the loop does not touch); the wall-clock PGT is left out.
+#: Eq. 10 on the planned path, which the loop does not touch); PGT, a time measured on the computer, is left out.
 DIGEST_METRICS = ("td_cm", "td_manhattan_cm", "f_d", "f_t", "tt_min", "energy_j", "braking_j",
                   "final_position_error_m", "final_heading_error_deg", "contacts", "line_crossings")
 

@@ -55,7 +55,7 @@ TD_UNIT_READING = "label_slip"
 #: The unit of each of our columns (the book's table caption and the Reproduction notes say the same).
 UNITS = {"td_cm": "m (Eq. 10: a sum of distances; named after the paper's column, see TD_UNIT_READING)",
          "f_d": "m (Eq. 10 sum)", "f_d_path": "m (Eq. 10 sum)", "driven_cm": "cm", "td_manhattan_cm": "cm",
-         "tt_min": "min (simulated)", "pgt_ms": "ms (wall clock)", "f_t": "s (Eq. 11 sum)", "energy_j": "J",
+         "tt_min": "min (simulated)", "pgt_ms": "ms (CPU time)", "f_t": "s (Eq. 11 sum)", "energy_j": "J",
          "paper_td_cm": "as printed, labelled cm", "paper_tt_min": "min", "paper_pgt_min": "min"}
 #: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
 RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
