@@ -54,7 +54,6 @@ from .gridsearch import (
     _SQRT2,
     Plan,
     _as_cell,
-    _before,
     _check_algorithm,
     _check_connectivity,
     _check_D,
@@ -74,24 +73,104 @@ __all__ = ["plan"]
 #
 # Padded layout, heap entries and keys: see the notes in parking.gridsearch.
 #
-# The heap push and pop are written out inline here, the same code as
-# gridsearch._heap_push/_heap_pop (which the JPS kernel calls): measured with
-# numba 0.68.1 on the lot's 14 queries and 15 queries each of three Moving AI
-# maps (same results), calling those helpers made the A* kernel 19-37% slower,
-# and with njit(inline="always") copies of them still 2-7% slower. Re-measure
-# before sharing them.
+# The A* open list is a binary min-heap with decrease-key: ``pos`` holds each
+# open node's heap index (-1 while it waits in the pending slot), so a node
+# whose g drops has its one entry moved up instead of a second entry pushed.
+# Keys are unique (f, float32 h, cell) and both kinds of queue pop the open
+# node of the smallest key, so the search expands the same nodes in the same
+# order as the lazy-deletion heap this replaced (same paths, costs and
+# expansions). On Moving AI maps the lazy heap popped 0.2-0.8 outdated entries
+# per expansion, each a full sift-down through a heap of hundreds to thousands
+# of entries; the sift-downs were the larger part of the kernel's time.
+#
+# The search loop ``_astar_run`` is a function of its own that never rebinds
+# an array: numba (0.68) counts references to arrays that a loop may rebind
+# (the heap when it grows), and those atomic increments and decrements took
+# about a fifth of the time per expansion. When the heap may overflow in the
+# next expansion, ``_astar_run`` returns and ``_astar`` grows the heap and
+# resumes it. The heap is addressed as a flat int64 array (entry i in words
+# 2i and 2i + 1), which spares a multiply per access.
+#
+# The heap code is written out inline here rather than calling
+# gridsearch._heap_push/_heap_pop (the JPS kernel's lazy heap): measured with
+# numba 0.68.1, calling such helpers from the A* loop made it 19-37% slower.
+
+
+@njit(inline="always")
+def _lt(a0, a1, b0, b1):
+    """Whether the key (a0, a1) precedes (b0, b1)."""
+    return a0 < b0 or (a0 == b0 and a1 < b1)
 
 
 @njit(cache=True)
-def _astar(mark, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, connectivity, D):
+def _astar(mark, g, parent, pos, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, connectivity, D):
     """A* on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
 
     ``mark`` holds its type's largest value on blocked cells (``mark[0]``, a ring cell); a cell is open in this search
     when its mark equals ``search``, closed when it equals ``search + 1``,
-    unseen when smaller. g (float64) and parent (int32) are read only where the
-    mark says open or closed. ``heap`` is the open list's array (any contents).
-    Inputs are assumed valid (checked by ``plan``). Returns
-    (path (N, 2) int64, cost, expanded, found, heap), heap possibly grown.
+    unseen when smaller. g (float64), parent (int32) and pos (int32, the heap
+    index) are read only where the mark says open or closed. ``heap`` is the
+    open list's (n, 2) int64 array (any contents). Inputs are assumed valid
+    (checked by ``plan``). Returns (path (N, 2) int64, cost, expanded, found,
+    heap), heap possibly grown.
+    """
+    D2 = math.sqrt(2.0) * D
+    f_buf = np.empty(1, dtype=np.float64)
+    f_bits = f_buf.view(np.int64)
+    h_buf = np.empty(1, dtype=np.float32)
+    h_bits = h_buf.view(np.int32)
+
+    start = (start_r + 1) * Wp + start_c + 1
+    goal = (goal_r + 1) * Wp + goal_c + 1
+    g[start] = 0.0
+    parent[start] = -1
+    pos[start] = -1
+    mark[start] = search
+    h0 = _h(h_code, start_r, start_c, goal_r, goal_c, D, D2)
+    f_buf[0] = h0
+    h_buf[0] = h0
+    # The start waits in the pending slot; the heap is empty.
+    size, pending, p0, p1, expanded = np.uint64(0), True, f_bits[0], (np.int64(h_bits[0]) << 32) | start, 0
+    while True:
+        status, size, pending, p0, p1, expanded = _astar_run(
+            mark, g, parent, pos, heap.reshape(-1), size, pending, p0, p1, expanded, search, Wp, goal,
+            goal_r, goal_c, h_code, connectivity, D)
+        if status != 2:
+            break
+        grown = np.empty((2 * heap.shape[0], 2), dtype=np.int64)
+        grown[:size] = heap[:size]
+        heap = grown
+
+    if status == 0:
+        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False, heap
+    n_path = 1
+    node = goal
+    while parent[node] != -1:
+        node = parent[node]
+        n_path += 1
+    path = np.empty((n_path, 2), dtype=np.int64)
+    node = goal
+    for j in range(n_path - 1, -1, -1):
+        row_p = node // Wp
+        path[j, 0] = row_p - 1
+        path[j, 1] = node - row_p * Wp - 1
+        node = parent[node]
+    return path, g[goal], expanded, True, heap
+
+
+@njit(cache=True)
+def _astar_run(mark, g, parent, pos, hp, size, pending, p0, p1, expanded, search, Wp, goal, goal_r, goal_c, h_code,
+               connectivity, D):
+    """The search loop of :func:`_astar`, from the given open list until it ends or the heap is nearly full.
+
+    ``hp`` is the heap as a flat array (entry i in words 2i, 2i + 1) holding
+    ``size`` entries; (p0, p1) the key in the pending slot, if ``pending``.
+    The pending slot holds at most one open node, outside the heap: a new node
+    that would be popped next anyway waits there instead of a push and a pop
+    (e.g. along corridors). Each pop takes the smaller of the pending key and
+    the heap's top. Returns (status, size, pending, p0, p1, expanded) with
+    status 0 (open list empty: no path), 1 (goal closed) or 2 (fewer than 8
+    free heap slots before an expansion: grow the heap and call again).
     """
     D2 = math.sqrt(2.0) * D
     zero = np.uint64(0)
@@ -100,6 +179,7 @@ def _astar(mark, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, 
     blocked = mark[0]  # the padding ring's first cell is always blocked
     is_open = search
     is_closed = search + 1
+    cap = np.uint64(hp.shape[0] >> 1)
 
     # Neighbour offsets: N, S, W, E, then NW, NE, SW, SE.
     n_moves = 4 if connectivity == 4 else 8
@@ -114,76 +194,62 @@ def _astar(mark, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, 
     h_buf = np.empty(1, dtype=np.float32)
     h_bits = h_buf.view(np.int32)
 
-    cap = np.uint64(heap.shape[0])
-    size = zero
-
-    start = (start_r + 1) * Wp + start_c + 1
-    goal = (goal_r + 1) * Wp + goal_c + 1
-    g[start] = 0.0
-    parent[start] = -1
-    mark[start] = is_open
-    h0 = _h(h_code, start_r, start_c, goal_r, goal_c, D, D2)
-    f_buf[0] = h0
-    h_buf[0] = h0
-
-    # Pending slot: at most one entry that precedes every heap entry. A successor
-    # that would be popped next anyway waits here instead of a push + pop. The
-    # pop order is exactly that of a plain heap (keys are unique: a node is
-    # re-pushed only with a strictly smaller f).
-    pending = True
-    p0 = f_bits[0]
-    p1 = (np.int64(h_bits[0]) << 32) | start
-
-    expanded = 0
-    found = False
     while pending or size > zero:
-        if pending:
+        if size + np.uint64(8) > cap:
+            return 2, size, pending, p0, p1, expanded
+        if pending and (size == zero or _lt(p0, p1, hp[0], hp[1])):
             node = p1 & low32
             pending = False
         else:
-            node = heap[0, 1] & low32
+            node = hp[1] & low32
             size -= one
             if size > zero:
                 # Pop (Floyd): walk the hole down along smaller children to a
                 # leaf, then sift the former last entry up from there.
-                l0 = heap[size, 0]
-                l1 = heap[size, 1]
+                l0 = hp[size << one]
+                l1 = hp[(size << one) | one]
                 i = zero
                 while True:
                     child = i + i + one
                     if child >= size:
                         break
+                    c0 = hp[child << one]
+                    c1 = hp[(child << one) | one]
                     right = child + one
-                    if right < size and _before(heap, right, heap[child, 0], heap[child, 1]):
-                        child = right
-                    heap[i, 0] = heap[child, 0]
-                    heap[i, 1] = heap[child, 1]
+                    if right < size:
+                        r0 = hp[right << one]
+                        r1 = hp[(right << one) | one]
+                        if _lt(r0, r1, c0, c1):
+                            child = right
+                            c0 = r0
+                            c1 = r1
+                    hp[i << one] = c0
+                    hp[(i << one) | one] = c1
+                    pos[c1 & low32] = i
                     i = child
                 while i > zero:
                     up = (i - one) >> one
-                    if _before(heap, up, l0, l1):
+                    u0 = hp[up << one]
+                    u1 = hp[(up << one) | one]
+                    if _lt(u0, u1, l0, l1):
                         break
-                    heap[i, 0] = heap[up, 0]
-                    heap[i, 1] = heap[up, 1]
+                    hp[i << one] = u0
+                    hp[(i << one) | one] = u1
+                    pos[u1 & low32] = i
                     i = up
-                heap[i, 0] = l0
-                heap[i, 1] = l1
+                hp[i << one] = l0
+                hp[(i << one) | one] = l1
+                pos[l1 & low32] = i
 
         u_node = np.uint64(node)
-        if mark[u_node] == is_closed:  # outdated entry (lazy deletion)
-            continue
         mark[u_node] = is_closed
         expanded += 1
         if node == goal:
-            found = True
-            break
+            return 1, size, pending, p0, p1, expanded
 
         r = node // Wp - 1
         c = node - (r + 1) * Wp - 1
         g_node = g[u_node]
-        # The shape of this loop was tuned by measurement: seemingly equivalent
-        # rewrites (a `continue` instead of the to_heap flag, an int64 copy of nb)
-        # ran 20-40% slower with numba 0.68. Re-measure after editing.
         for k in range(n_moves):
             nb = np.uint64(node + move_off[k])
             st = mark[nb]
@@ -196,64 +262,53 @@ def _astar(mark, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, 
                 if mark[np.uint64(node + move_dr[k] * Wp)] == blocked:
                     continue
             g_new = g_node + move_cost[k]
-            if st == is_open and g_new >= g[nb]:
+            was_open = st == is_open
+            if was_open and g_new >= g[nb]:
                 continue
             g[nb] = g_new
             parent[nb] = node
             mark[nb] = is_open
             h_nb = _h(h_code, r + move_dr[k], c + move_dc[k], goal_r, goal_c, D, D2)
-            f_nb = g_new + h_nb
-            f_buf[0] = f_nb
+            f_buf[0] = g_new + h_nb
             h_buf[0] = h_nb
             k0 = f_bits[0]
             k1 = (np.int64(h_bits[0]) << 32) | np.int64(nb)
-
-            to_heap = True
-            if pending:
-                if k0 < p0 or (k0 == p0 and k1 < p1):
-                    # The new entry goes first: it becomes pending, the old one is pushed.
-                    k0, p0 = p0, k0
-                    k1, p1 = p1, k1
-            elif size == zero or not _before(heap, zero, k0, k1):
-                pending = True
-                p0 = k0
-                p1 = k1
-                to_heap = False
-            if to_heap:
-                if size == cap:
-                    cap = cap + cap
-                    grown = np.empty((cap, 2), dtype=np.int64)
-                    grown[:size] = heap[:size]
-                    heap = grown
-                # Push: sift the hole up from the end.
-                i = size
+            if was_open:
+                at = pos[nb]
+                if at < 0:  # in the pending slot, whose key may only shrink
+                    p0 = k0
+                    p1 = k1
+                    continue
+                i = np.uint64(at)  # decrease-key: sift its entry up from where it is
+            else:
+                if pending:
+                    if _lt(k0, k1, p0, p1):
+                        # The new node goes first: it becomes pending, the old one is pushed.
+                        pos[nb] = -1
+                        k0, p0 = p0, k0
+                        k1, p1 = p1, k1
+                elif size == zero or not _lt(hp[0], hp[1], k0, k1):
+                    pending = True
+                    p0 = k0
+                    p1 = k1
+                    pos[nb] = -1
+                    continue
+                i = size  # push: sift a hole up from the end
                 size += one
-                while i > zero:
-                    up = (i - one) >> one
-                    if _before(heap, up, k0, k1):
-                        break
-                    heap[i, 0] = heap[up, 0]
-                    heap[i, 1] = heap[up, 1]
-                    i = up
-                heap[i, 0] = k0
-                heap[i, 1] = k1
-
-    if not found:
-        return np.empty((0, 2), dtype=np.int64), np.inf, expanded, False, heap
-
-    n_path = 1
-    node = goal
-    while parent[node] != -1:
-        node = parent[node]
-        n_path += 1
-    path = np.empty((n_path, 2), dtype=np.int64)
-    node = goal
-    for j in range(n_path - 1, -1, -1):
-        row_p = node // Wp
-        path[j, 0] = row_p - 1
-        path[j, 1] = node - row_p * Wp - 1
-        node = parent[node]
-    return path, g[goal], expanded, True, heap
+            while i > zero:
+                up = (i - one) >> one
+                u0 = hp[up << one]
+                u1 = hp[(up << one) | one]
+                if _lt(u0, u1, k0, k1):
+                    break
+                hp[i << one] = u0
+                hp[(i << one) | one] = u1
+                pos[u1 & low32] = i
+                i = up
+            hp[i << one] = k0
+            hp[(i << one) | one] = k1
+            pos[k1 & low32] = i
+    return 0, size, pending, p0, p1, expanded
 
 
 # --------------------------------------------------------------------------- public
@@ -308,7 +363,7 @@ def plan(
                 start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, D_value, exit_early)
         else:
             path, cost, expanded, found, ctx.heap = _astar(
-                ctx.mark, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
+                ctx.mark, ctx.g, ctx.parent, ctx.pos, ctx.heap, search, ctx.Wp,
                 start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, connectivity, D_value)
         closed = None
         if keep_closed:

@@ -48,7 +48,8 @@ use the cell index rather than an insertion counter as the last key for the same
 reason; both are deterministic.)
 
 Search context (:class:`SearchContext`): the kernels keep g (float64), the
-parent flat index (int32) and a one-byte search mark (uint8) per cell of the
+parent flat index (int32), for A* the heap index (int32, see below) and a
+one-byte search mark (uint8) per cell of the
 grid padded with a ring of blocked cells. Blocked cells carry the largest mark
 (255) for good; a free cell is open in the current search when its mark equals
 the search number, closed when it equals the number + 1, unseen when smaller,
@@ -112,7 +113,7 @@ _CONNECTIVITIES = (4, 8)
 _ALGORITHMS = ALGORITHMS
 _SQRT2 = math.sqrt(2.0)
 _MAX_CELLS = 2**31 - 1  # padded flat indices must fit int32 parents and 32 key bits
-_WORKSPACE_MAX_CELLS = 2**22  # keep a per-thread context for grids up to 4.2 M cells (~55 MB)
+_WORKSPACE_MAX_CELLS = 2**22  # keep a per-thread context for grids up to 4.2 M cells (~72 MB)
 _MARK_DTYPE = np.uint8  # search marks, one byte a cell; blocked cells carry the dtype's largest value
 _BLOCKED = int(np.iinfo(_MARK_DTYPE).max)  # the mark of a blocked cell (and of the padding ring), never reset
 _LAST_SEARCH = _BLOCKED - 3  # marks are cleared and numbering restarts before the counter gets here
@@ -133,7 +134,11 @@ class SearchContext:
       of the free cells are cleared once and the numbering restarts.
     * ``g`` (float64) and ``parent`` (int32): read only where the mark says open
       or closed, so never cleared.
-    * ``heap``: the open list's array, kept (and grown) across queries.
+    * ``pos`` (int32): for A*, an open node's index in the heap (-1 while it
+      waits in the kernel's pending slot), for decrease-key; read only where
+      the mark says open.
+    * ``heap``: the open list's (n, 2) int64 array, kept (and grown) across
+      queries.
     * For jump point search, built on its first use: ``row_bits`` and
       ``col_bits``, the blocked cells of the padded grid as 64-bit words per row
       and per column (bit c of row r's words is cell (r, c)), so that a straight
@@ -170,15 +175,16 @@ class SearchContext:
         n = (H + 2) * (W + 2)
         self.n_cells = n
         if old is not None and old._capacity >= n:
-            mark, g, parent, heap = old._mark_buf, old._g_buf, old._parent_buf, old.heap
+            mark, g, parent, pos, heap = old._mark_buf, old._g_buf, old._parent_buf, old._pos_buf, old.heap
         else:
             mark = np.empty(n, dtype=_MARK_DTYPE)
             g = np.empty(n, dtype=np.float64)
             parent = np.empty(n, dtype=np.int32)
+            pos = np.empty(n, dtype=np.int32)
             heap = np.empty((4096, 2), dtype=np.int64)
-        self._mark_buf, self._g_buf, self._parent_buf = mark, g, parent
+        self._mark_buf, self._g_buf, self._parent_buf, self._pos_buf = mark, g, parent, pos
         self._capacity = mark.size
-        self.mark, self.g, self.parent = mark[:n], g[:n], parent[:n]
+        self.mark, self.g, self.parent, self.pos = mark[:n], g[:n], parent[:n], pos[:n]
         self.heap = heap
         _fill_marks(occ, self.mark, _MARK_DTYPE(_BLOCKED))
         self.search = 0
