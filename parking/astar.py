@@ -102,6 +102,14 @@ def _lt(a0, a1, b0, b1):
     return a0 < b0 or (a0 == b0 and a1 < b1)
 
 
+@njit(inline="always")
+def _first(hp, a, b):
+    """1 if heap entry a precedes entry b, else 0 (uint64, computed without branches)."""
+    a0 = hp[a << np.uint64(1)]
+    b0 = hp[b << np.uint64(1)]
+    return np.uint64((a0 < b0) | ((a0 == b0) & (hp[(a << np.uint64(1)) | np.uint64(1)] < hp[(b << np.uint64(1)) | np.uint64(1)])))
+
+
 @njit(cache=True)
 def _astar(mark, g, parent, pos, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, connectivity, D):
     """A* on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
@@ -175,6 +183,8 @@ def _astar_run(mark, g, parent, pos, hp, size, pending, p0, p1, expanded, search
     D2 = math.sqrt(2.0) * D
     zero = np.uint64(0)
     one = np.uint64(1)
+    two = np.uint64(2)
+    three = np.uint64(3)
     low32 = np.int64(0xFFFFFFFF)
     blocked = mark[0]  # the padding ring's first cell is always blocked
     is_open = search
@@ -204,31 +214,34 @@ def _astar_run(mark, g, parent, pos, hp, size, pending, p0, p1, expanded, search
             node = hp[1] & low32
             size -= one
             if size > zero:
-                # Pop (Floyd): walk the hole down along smaller children to a
-                # leaf, then sift the former last entry up from there.
+                # Pop (Floyd): walk the hole down along the smallest children to
+                # a leaf, then sift the former last entry up from there.
                 l0 = hp[size << one]
                 l1 = hp[(size << one) | one]
                 i = zero
                 while True:
-                    child = i + i + one
+                    child = (i << two) + one
                     if child >= size:
                         break
+                    if child + three < size:
+                        # The smallest of four children without a branch: which
+                        # one it is is a coin toss the branch predictor loses.
+                        m = child + _first(hp, child + one, child)
+                        n = child + two + _first(hp, child + three, child + two)
+                        child = m + (n - m) * _first(hp, n, m)
+                    else:
+                        j = child + one
+                        while j < size:
+                            child += (j - child) * _first(hp, j, child)
+                            j += one
                     c0 = hp[child << one]
                     c1 = hp[(child << one) | one]
-                    right = child + one
-                    if right < size:
-                        r0 = hp[right << one]
-                        r1 = hp[(right << one) | one]
-                        if _lt(r0, r1, c0, c1):
-                            child = right
-                            c0 = r0
-                            c1 = r1
                     hp[i << one] = c0
                     hp[(i << one) | one] = c1
                     pos[c1 & low32] = i
                     i = child
                 while i > zero:
-                    up = (i - one) >> one
+                    up = (i - one) >> two
                     u0 = hp[up << one]
                     u1 = hp[(up << one) | one]
                     if _lt(u0, u1, l0, l1):
@@ -296,7 +309,7 @@ def _astar_run(mark, g, parent, pos, hp, size, pending, p0, p1, expanded, search
                 i = size  # push: sift a hole up from the end
                 size += one
             while i > zero:
-                up = (i - one) >> one
+                up = (i - one) >> two
                 u0 = hp[up << one]
                 u1 = hp[(up << one) | one]
                 if _lt(u0, u1, k0, k1):
