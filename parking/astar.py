@@ -10,9 +10,10 @@ their admissibility, the move rule (4- or 8-connected, diagonal steps cost
 sqrt(2) * D and may not cut a blocked corner), the heap keys and tie-breaking,
 the search context (node arrays reused across queries) and the input checks.
 
-A* in this kernel: the open list is the binary min-heap of
-:mod:`parking.gridsearch`, ordered by (f, float32 h, cell), with lazy deletion
-(outdated heap entries are skipped when popped). Neighbours are generated in the
+A* in this kernel: the open list is a 4-ary min-heap with decrease-key,
+ordered by the keys (f, float32 h, cell) of :mod:`parking.gridsearch` (ties on
+f go to the smaller h, i.e. the larger g); each open node has one entry, moved
+up when its g drops. Neighbours are generated in the
 fixed order N, S, W, E, NW, NE, SW, SE, and a node's parent is replaced only on a
 strictly smaller g. With an admissible heuristic (each admissible one here is
 also consistent) a closed node is never reopened and the returned cost is
@@ -23,9 +24,10 @@ Implementation: the kernel ``_astar`` is a numba function compiled once and
 cached on disk by ``cache=True`` (the first call in a fresh environment compiles
 for several seconds, later processes load the cache). It works on the padded
 grid of a :class:`~parking.gridsearch.SearchContext` (search marks instead of
-cleared arrays, see :mod:`parking.gridsearch`); a one-entry "pending" slot in
-front of the heap saves a push + pop for successors that would be popped next
-anyway, e.g. along corridors. :func:`plan` accepts the context in place of the
+cleared arrays, see :mod:`parking.gridsearch`); a one-entry "pending" slot
+beside the heap saves a push + pop for successors that would be popped next
+anyway, e.g. along corridors. The notes above the kernel say why it is shaped
+as it is (measured with numba 0.68). :func:`plan` accepts the context in place of the
 grid; given an array it uses a per-thread context kept while the array's cells
 stay the same. Checked settings are remembered per argument set, so a trivial
 query on a context costs a few microseconds in all.

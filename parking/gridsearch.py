@@ -37,8 +37,10 @@ so a closed node is never reopened and the returned cost is optimal. With an
 inadmissible pair closed nodes are still not reopened (each node is expanded at
 most once), so the path is legal but possibly longer than optimal.
 
-Tie-breaking (deterministic): the open list of both kernels is a binary min-heap
-ordered by the key (f, h, cell): lowest f = g + h first; among equal f the smaller
+Tie-breaking (deterministic): the open list of both kernels is a min-heap
+(A*: 4-ary with decrease-key, see :mod:`parking.astar`; JPS: the binary heap
+with outdated entries of ``_heap_push``/``_heap_pop`` below) ordered by the key
+(f, h, cell): lowest f = g + h first; among equal f the smaller
 h (equivalently the larger g, i.e. the node closer to the goal) first, which keeps
 the search from fanning out over the many equal-f nodes of open grids; among
 equal f and h the smaller flat cell index, i.e. the smaller (row, col) in
@@ -416,9 +418,9 @@ def _heap_push(heap, size, k0, k1):
 def _heap_pop(heap, size):
     """Remove and return the top (k0, k1) of a heap of ``size`` >= 1 entries.
 
-    Floyd's variant, as in ``parking.astar._astar``. The caller decrements
-    ``size``. (The A* kernel keeps its push and pop inline: calling these two
-    helpers from it measured 19-37% slower, see the notes in parking.astar.)
+    Floyd's variant of the binary heap. The caller decrements ``size``. (The A*
+    kernel has a heap of its own, 4-ary with decrease-key, written inline: see
+    the notes in parking.astar.)
     """
     zero = np.uint64(0)
     one = np.uint64(1)
