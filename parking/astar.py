@@ -75,7 +75,9 @@ __all__ = ["plan"]
 #
 # Padded layout, heap entries and keys: see the notes in parking.gridsearch.
 #
-# The A* open list is a binary min-heap with decrease-key: ``pos`` holds each
+# The A* open list is a 4-ary min-heap with decrease-key (children of entry i:
+# 4i + 1 .. 4i + 4; the pop picks the smallest child without a branch, see
+# ``_first``): ``pos`` holds each
 # open node's heap index (-1 while it waits in the pending slot), so a node
 # whose g drops has its one entry moved up instead of a second entry pushed.
 # Keys are unique (f, float32 h, cell) and both kinds of queue pop the open
@@ -93,9 +95,15 @@ __all__ = ["plan"]
 # resumes it. The heap is addressed as a flat int64 array (entry i in words
 # 2i and 2i + 1), which spares a multiply per access.
 #
-# The heap code is written out inline here rather than calling
-# gridsearch._heap_push/_heap_pop (the JPS kernel's lazy heap): measured with
-# numba 0.68.1, calling such helpers from the A* loop made it 19-37% slower.
+# The heap code is written out inline here rather than in helpers like
+# gridsearch._heap_push/_heap_pop (the JPS kernel's binary heap with outdated
+# entries): those return the heap they may grow, so a loop calling them rebinds
+# it, and calling them from the former A* loop measured 19-37% slower. Measured
+# with numba 0.68.1 on the Moving AI maps, side by side with the kernel before:
+# a 4-ary heap choosing its child with branches was 5-10% slower than the
+# binary one; without branches it is faster than either; one interleaved
+# record per cell for g, parent and pos instead of three arrays made no clear
+# difference (within +-5%).
 
 
 @njit(inline="always")
@@ -107,9 +115,10 @@ def _lt(a0, a1, b0, b1):
 @njit(inline="always")
 def _first(hp, a, b):
     """1 if heap entry a precedes entry b, else 0 (uint64, computed without branches)."""
-    a0 = hp[a << np.uint64(1)]
-    b0 = hp[b << np.uint64(1)]
-    return np.uint64((a0 < b0) | ((a0 == b0) & (hp[(a << np.uint64(1)) | np.uint64(1)] < hp[(b << np.uint64(1)) | np.uint64(1)])))
+    one = np.uint64(1)
+    a0 = hp[a << one]
+    b0 = hp[b << one]
+    return np.uint64((a0 < b0) | ((a0 == b0) & (hp[(a << one) | one] < hp[(b << one) | one])))
 
 
 @njit(cache=True)
