@@ -65,7 +65,7 @@ from .gridsearch import (
     _h,
     heuristic_admissible,
 )
-from .jps import _jps
+from .jps import _search as _jump_search
 
 __all__ = ["plan"]
 
@@ -275,8 +275,9 @@ def plan(
     D: cost of a straight step (> 0); a diagonal step costs sqrt(2) * D.
     keep_closed: also return the mask of expanded cells as ``Plan.closed``
         (with ``"jps"``: of the closed jump points).
-    algorithm: ``"astar"`` or ``"jps"`` (Jump Point Search, ``connectivity=8``
-        only; same optimal cost, see the module docstring).
+    algorithm: ``"astar"``, ``"jps"`` (Jump Point Search) or ``"jps_plus"`` (JPS+,
+        jumps precomputed per grid); the last two need ``connectivity=8`` and
+        find the same optimal cost (see :mod:`parking.jps`).
 
     An unreachable goal is not an error: the Plan has found=False, an empty
     (0, 2) path and cost inf. Invalid input raises ValueError.
@@ -301,11 +302,9 @@ def plan(
         )
     with ctx.lock:
         search = ctx.next_search()
-        if algorithm == "jps":
-            row_bits, col_bits = ctx.jump_bits()
-            path, cost, expanded, found, ctx.heap = _jps(
-                ctx.mark, row_bits, col_bits, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
-                start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, D_value, exit_early)
+        if algorithm != "astar":  # "jps" or "jps_plus": parking.jps, with its per-grid tables in the context
+            path, cost, expanded, found = _jump_search(ctx, algorithm, search, start_rc, goal_rc, h_code, D_value,
+                                                       exit_early)
         else:
             path, cost, expanded, found, ctx.heap = _astar(
                 ctx.mark, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,

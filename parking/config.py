@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 #: Heuristic names the grid planner accepts (the kernels' order; see parking.gridsearch).
 HEURISTICS = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
-ALGORITHMS = ("astar", "jps")
+#: Grid search algorithms (parking.plan): A*, Jump Point Search and JPS+ (both in parking.jps).
+ALGORITHMS = ("astar", "jps", "jps_plus")
 OURS = "ours"
 DATASHEET = "Adept MobileRobots Pioneer 3-DX datasheet"
 
@@ -83,7 +84,7 @@ class PlannerConfig:
 
     heuristic: str = _p("diagonal", source="the paper's heuristic for 8 directions of movement (Section 2)")
     connectivity: int = _p(8, source="the paper's 8 directions of movement (Section 2)")
-    algorithm: str = _p("astar", source="the paper's A* (Section 2); 'jps' finds the same cost")
+    algorithm: str = _p("astar", source="the paper's A* (Section 2); 'jps' and 'jps_plus' find the same cost")
     weight_data: float = _p(0.1, source="the paper (Eq. 6)")
     weight_smooth: float = _p(0.65, source="the paper (Eq. 7)")
     # Margin added to the swing radius so that a path exactly on the edge of
@@ -94,8 +95,8 @@ class PlannerConfig:
         _choice(self, "heuristic", HEURISTICS)
         _choice(self, "connectivity", (4, 8))
         _choice(self, "algorithm", ALGORITHMS)
-        if self.algorithm == "jps" and self.connectivity != 8:
-            raise ValueError("PlannerConfig.algorithm 'jps' needs connectivity 8")
+        if self.algorithm != "astar" and self.connectivity != 8:
+            raise ValueError(f"PlannerConfig.algorithm {self.algorithm!r} needs connectivity 8")
         _check(self, non_negative=("clearance_m", "weight_data", "weight_smooth"))
 
     def inflation_radius_m(self, robot: Pioneer3DX = Pioneer3DX()) -> float:

@@ -519,9 +519,9 @@ def _check_connectivity(connectivity) -> int:
 def _check_algorithm(algorithm, connectivity: int) -> str:
     if not isinstance(algorithm, str) or algorithm not in _ALGORITHMS:
         raise ValueError(f"algorithm must be one of {_ALGORITHMS}, got {algorithm!r}")
-    if algorithm == "jps" and connectivity != 8:
+    if algorithm != "astar" and connectivity != 8:
         raise ValueError(
-            f"algorithm 'jps' needs connectivity=8, got connectivity={connectivity!r}"
+            f"algorithm {algorithm!r} needs connectivity=8, got connectivity={connectivity!r}"
         )
     return algorithm
 
