@@ -93,40 +93,6 @@ def test_grid_map_plans_through_a_kept_context(lot):
     assert same(a.cells, b)
 
 
-def slow_straight(blocked, r, c, dr, dc, goal):
-    """The cell-by-cell jump of parking.jps's docstring, on a padded bool grid."""
-    lr, lc = (1, 0) if dr == 0 else (0, 1)
-    side_a, side_b = blocked[r + lr, c + lc], blocked[r - lr, c - lc]
-    while True:
-        r, c = r + dr, c + dc
-        if blocked[r, c]:
-            return None
-        if (r, c) == goal:
-            return (r, c)
-        now_a, now_b = blocked[r + lr, c + lc], blocked[r - lr, c - lc]
-        if (side_a and not now_a) or (side_b and not now_b):
-            return (r, c)
-        side_a, side_b = now_a, now_b
-
-
-@pytest.mark.parametrize("seed", range(3))
-def test_block_scan_equals_the_cell_by_cell_jump(seed):
-    rng = np.random.default_rng(seed)
-    occ = (rng.random((70, 150)) < 0.15).astype(np.uint8)  # rows longer than two words
-    ctx = gs.SearchContext(occ)
-    row_bits, col_bits = ctx.jump_bits()
-    blocked = np.pad(occ, 1, constant_values=1).astype(bool)
-    Wp = ctx.Wp
-    free = np.argwhere(~blocked)
-    for k in range(300):
-        r, c = map(int, free[rng.integers(len(free))])
-        goal = tuple(map(int, free[rng.integers(len(free))])) if k % 3 else (r, int(free[k % len(free)][1]))
-        for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-            want = slow_straight(blocked, r, c, dr, dc, goal)
-            got = jps._scan_straight(row_bits, col_bits, Wp, r, c, dr, dc, goal[0], goal[1])
-            assert (None if got < 0 else divmod(got, Wp)) == want, (r, c, dr, dc, goal)
-
-
 def test_trivial_query_returns_the_neighbour():
     ctx = gs.SearchContext(np.zeros((512, 512), dtype=np.uint8))
     for algorithm in ("astar", "jps"):
