@@ -5,7 +5,7 @@
         and its (inflated) occupancy grid as PNG files.
 
     python -m parking plan --slot 8 [--way parallel] [--heuristic diagonal] [--connectivity 8]
-                           [--algorithm astar|jps] [--smooth] [--csv path.csv]
+                           [--algorithm astar|jps|jps_plus] [--smooth] [--csv path.csv]
         plan from the lot's entrance to where the slot's manoeuvre begins, in
         configuration space, and report the path's length, the nodes expanded
         and the time.

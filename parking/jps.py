@@ -144,8 +144,11 @@ def _inlined(kernel, **replace):
 
     The heap of parking.gridsearch is used this way, not called: a call that
     passes the heap array pays numba's reference counting on it, and its
-    comparison ``_before`` runs O(log n) times per push and pop; as calls they
-    took about half of a JPS+ expansion (numba 0.68).
+    comparison ``_before`` runs O(log n) times per push and pop. Inlined, JPS
+    measured 10-20% faster on the Moving AI maps (numba 0.68). The same holds
+    for the jumps, which is why they are inlined too and all four stop lines
+    are one array: the scans called with five arrays instead of two made JPS
+    about 1.3 times slower.
     """
     fn = kernel.py_func
     code = types.FunctionType(fn.__code__, {**fn.__globals__, **replace}, fn.__name__, fn.__defaults__)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .astar import plan as plan_cells
-from .config import ManoeuvreConfig, MissionConfig, PlannerConfig
+from .config import ALGORITHMS, ManoeuvreConfig, MissionConfig, PlannerConfig
 from .gridmap import GridMap
 from .gridsearch import Plan, SearchContext, path_length
 from .manoeuvres import plan_manoeuvre
@@ -134,6 +134,6 @@ def warm_kernels() -> None:
     global _WARM
     if not _WARM:
         tiny = GridMap(np.zeros((8, 8), dtype=np.uint8))
-        for algorithm in ("astar", "jps"):
+        for algorithm in ALGORITHMS:
             plan_route(tiny, tiny.to_world((1, 1)), tiny.to_world((6, 5)), PlannerConfig(algorithm=algorithm))
         _WARM = True

@@ -441,3 +441,14 @@ def test_the_paper_lot_queries_match_astar():
             p = plan(ctx, problem.start, q.goal, algorithm=algorithm)
             assert p.found and p.cost == pytest.approx(ref_cost, rel=1e-12), (q.slot, algorithm)
             assert_legal_path(problem.grid.occupancy, p, problem.start, q.goal)
+
+
+def test_planner_config_cli_and_route_accept_jps_plus(capsys):
+    from parking.__main__ import main
+    from parking.config import ALGORITHMS, PlannerConfig
+
+    assert ALGORITHMS == ("astar", "jps", "jps_plus")
+    with pytest.raises(ValueError, match="PlannerConfig.algorithm 'jps_plus' needs connectivity 8"):
+        PlannerConfig(algorithm="jps_plus", connectivity=4)
+    assert main(["plan", "--slot", "3", "--algorithm", "jps_plus"]) == 0
+    assert "(jps_plus, diagonal, " in capsys.readouterr().out

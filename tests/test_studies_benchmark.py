@@ -164,10 +164,12 @@ def test_sota_table_on_known_numbers():
     import pandas as pd
 
     rows = []
-    for alg, us, exp in (("astar", (1000.0, 3000.0), (10, 30)), ("jps", (10.0, 30.0), (1, 3))):
+    for alg, us, exp, prep in (("astar", (1000.0, 3000.0), (10, 30), 0.5), ("jps", (10.0, 30.0), (1, 3), 2.0),
+                               ("jps_plus", (4.0, 6.0), (1, 3), 40.0)):
         for i in range(2):
             rows.append({"map": "AR0011SR", "row": i, "algorithm": alg, "us": us[i], "expanded": exp[i],
-                         "cost": 1.0, "optimal_length": 1.0, "optimal": True})
+                         "cost": 1.0, "optimal_length": 1.0, "optimal": i == 0 or alg != "jps_plus",
+                         "prepare_ms": prep})
     summary, table = bm.sota_table(pd.DataFrame(rows))
     s = summary.iloc[0]
     assert s["rows run"] == 2
@@ -176,6 +178,11 @@ def test_sota_table_on_known_numbers():
     assert s["ours / warthog A*"] == pytest.approx(2000.0 / 1500.0)  # warthog A* on AR0011SR: 1,500 us
     assert s["ours / warthog JPS"] == pytest.approx(20.0 / 10.9)
     assert table.iloc[0]["ours / warthog A*"] == "1.33x" and table.iloc[0]["ours JPS optimal"] == "2/2"
+    # JPS+ beside warthog's JPS, with its own preprocessing; no "before" figure of its own.
+    assert s["ours JPS+ / warthog JPS"] == pytest.approx(5.0 / 10.9) and s["ours JPS+ ns per expansion"] == 2500.0
+    assert s["ours JPS+ preprocessing ms"] == 40.0 and s["ours JPS preprocessing ms"] == 2.0
+    assert table.iloc[0]["ours JPS+ optimal"] == "1/2" and "ours before JPS+ us (quoted)" not in table.columns
+    assert table.iloc[0]["ours JPS+ / warthog JPS"] == "0.46x"
 
 
 def test_sota_rows_and_the_quoted_figures():
@@ -187,3 +194,22 @@ def test_sota_rows_and_the_quoted_figures():
     assert round(w.loc["AR0011SR", "ours before JPS us"] / w.loc["AR0011SR", "warthog JPS us"], 1) == 15.9
     assert round(w.loc["maze512-4-0", "ours before A* us"] / w.loc["maze512-4-0", "warthog A* us"], 2) == 0.97
     assert set(w.index) == {p.name[:-4] for p in paths.MOVINGAI.glob("*.map")}
+
+
+def test_sweep_and_sota_check_every_algorithm_on_one_map():
+    maps, scenarios, errors = bm.load_movingai()
+    assert not errors
+    name = "AR0011SR"
+    one = {name: maps[name]}
+    sweep = bm.movingai_sweep(one, {name: scenarios[name]}, run_all=False, row_step=400)
+    rows = len(scenarios[name][::400])
+    assert len(sweep["sweep"]) == rows and sweep["mismatches"].empty
+    t = sweep["table"].iloc[0]
+    for col in ("match optimal", "JPS match optimal", "JPS+ match optimal"):
+        assert t[col] == f"{rows}/{rows}"
+    sota = bm.grid_search_sota(one, {name: scenarios[name]}, row_step=600, repeats=1)
+    assert set(sota.algorithm) == {"astar", "jps", "jps_plus"} and sota.optimal.all()
+    assert (sota.prepare_ms > 0).all()
+    summary, table = bm.sota_table(sota)
+    assert summary.iloc[0]["rows run"] == len(bm.sota_rows(scenarios[name], 600))
+    assert "ours JPS+ / warthog JPS" in table.columns and "ours JPS+ preprocessing ms" in table.columns

@@ -16,7 +16,10 @@ in one run, and compares with the paper's path generation times (Table 1).
 * Studies: :func:`lot_problem` / :func:`lot_queries` / :func:`lot_summary` /
   :func:`lot_jps` / :func:`paper_comparison` / :func:`lot_peers`;
   :func:`load_movingai` / :func:`movingai_sweep` / :func:`movingai_peers`;
-  :func:`scaling_study`; :func:`targets`; :func:`record`.
+  :func:`scaling_study`; :func:`grid_search_sota` / :func:`sota_table` (beside
+  warthog's quoted times) and :func:`planner_at` / :func:`jps_before_after` /
+  :func:`before_after_table` (our JPS beside the JPS of an earlier commit);
+  :func:`targets`; :func:`record`.
 """
 
 from __future__ import annotations
@@ -333,6 +336,7 @@ def warm_up() -> None:
         for c in (4, 8):
             ours(tiny, (0, 0), (7, 7), h, c)
     ours(tiny, (0, 0), (7, 7), "diagonal", 8, "jps")
+    ours(tiny, (0, 0), (7, 7), "diagonal", 8, "jps_plus")
     pyastar4(pyastar_weights(tiny), (0, 0), (7, 7))
     mcp(mcp_costs(tiny), (0, 0), (7, 7), True)
     networkx8(grid_graph(tiny), (0, 0), (7, 7))
@@ -586,7 +590,7 @@ def movingai_rows(scenarios, run_all: bool, row_step: int):
 
 
 def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) -> dict:
-    """Every (or every k-th) scenario row with ours, A* and JPS (diagonal, 8), against the optimal lengths.
+    """Every (or every k-th) scenario row with ours, A*, JPS and JPS+ (diagonal, 8), against the optimal lengths.
 
     One timed call per row and algorithm. Returns {"sweep", "mismatches", "sweep_s", "summary", "table"}.
     """
@@ -603,20 +607,25 @@ def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) ->
                 pj = plan(occ, sc.start, sc.goal, heuristic="diagonal", connectivity=8, algorithm="jps")
                 ns_jps = time.perf_counter_ns() - t0
                 ok_jps = within(pj.cost, sc.optimal_length)
-                rows.append((name, ns, p.expanded, ok, ns_jps, ok_jps))
-                if not (ok and ok_jps):
+                t0 = time.perf_counter_ns()
+                pp = plan(occ, sc.start, sc.goal, heuristic="diagonal", connectivity=8, algorithm="jps_plus")
+                ns_plus = time.perf_counter_ns() - t0
+                ok_plus = within(pp.cost, sc.optimal_length)
+                rows.append((name, ns, p.expanded, ok, ns_jps, ok_jps, ns_plus, ok_plus))
+                if not (ok and ok_jps and ok_plus):
                     mismatches.append({"map": name, "row": index, "start": str(sc.start), "goal": str(sc.goal),
                                        "optimal_length": sc.optimal_length, "ours": p.cost, "ours JPS": pj.cost,
-                                       "error": ""})
+                                       "ours JPS+": pp.cost, "error": ""})
             except Exception as exc:  # noqa: BLE001 - recorded
-                rows.append((name, math.nan, 0, False, math.nan, False))
+                rows.append((name, math.nan, 0, False, math.nan, False, math.nan, False))
                 mismatches.append({"map": name, "row": index, "start": str(sc.start), "goal": str(sc.goal),
                                    "optimal_length": sc.optimal_length, "ours": math.nan, "ours JPS": math.nan,
-                                   "error": error_text(exc)})
+                                   "ours JPS+": math.nan, "error": error_text(exc)})
     sweep_s = time.perf_counter() - t_start
-    sweep = pd.DataFrame(rows, columns=["map", "ns", "expanded", "match", "ns_jps", "match_jps"])
+    sweep = pd.DataFrame(rows, columns=["map", "ns", "expanded", "match", "ns_jps", "match_jps", "ns_jps_plus",
+                                        "match_jps_plus"])
     mismatch_table = pd.DataFrame(mismatches, columns=["map", "row", "start", "goal", "optimal_length", "ours",
-                                                       "ours JPS", "error"])
+                                                       "ours JPS", "ours JPS+", "error"])
 
     def sweep_summary(df):
         name = df["map"].iloc[0]
@@ -633,13 +642,16 @@ def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) ->
             "JPS match optimal": f"{int(df.match_jps.sum())}/{len(df)}",
             "JPS median ms": df.ns_jps.median() / 1e6,
             "JPS total s": df.ns_jps.sum() / 1e9,
+            "JPS+ match optimal": f"{int(df.match_jps_plus.sum())}/{len(df)}",
+            "JPS+ median ms": df.ns_jps_plus.median() / 1e6,
+            "JPS+ total s": df.ns_jps_plus.sum() / 1e9,
         })
 
     summary = sweep.groupby("map", sort=True)[sweep.columns.tolist()].apply(sweep_summary).reset_index()
     table = summary.copy()
     for col, fmt in (("median ms", "{:.3f}"), ("max ms", "{:.1f}"), ("median expanded", "{:.0f}"),
                      ("ns per expanded node", "{:.0f}"), ("total s", "{:.1f}"), ("JPS median ms", "{:.3f}"),
-                     ("JPS total s", "{:.1f}")):
+                     ("JPS total s", "{:.1f}"), ("JPS+ median ms", "{:.3f}"), ("JPS+ total s", "{:.1f}")):
         table[col] = table[col].map(fmt.format)
     return {"sweep": sweep, "mismatches": mismatch_table, "sweep_s": sweep_s, "summary": summary, "table": table}
 
@@ -982,47 +994,71 @@ def sota_rows(scenarios, row_step: int, first_row: int = 1):
     return list(range(first_row, len(scenarios), row_step))
 
 
+#: The algorithms of the state-of-the-art table: (parking.plan's name, label, warthog's figure it is set beside).
+SOTA_ALGORITHMS = (("astar", "A*", "A*"), ("jps", "JPS", "JPS"), ("jps_plus", "JPS+", "JPS"))
+
+
 def grid_search_sota(maps, scenarios, row_step: int = 7, repeats: int = 3) -> pd.DataFrame:
-    """Our A* and JPS per Moving AI map beside warthog's quoted times: one row per (map, query).
+    """Our A*, JPS and JPS+ per Moving AI map beside warthog's quoted times: one row per (map, query, algorithm).
 
     Each query runs through the public face, ``parking.plan`` with the map's
     :class:`~parking.gridsearch.SearchContext` (built once per map, outside the
-    timing), A* and JPS alternately, ``repeats`` calls each; a query's time is
-    the median of its calls. Costs are checked against the optimal lengths.
+    timing, with the jump tables of JPS and JPS+), the three algorithms in turn,
+    ``repeats`` calls each; a query's time is the median of its calls. Costs are
+    checked against the optimal lengths. ``prepare_ms`` is the per-map
+    preprocessing each algorithm needs, timed once: for A* the context (node
+    arrays and marks), for JPS its stop bits, for JPS+ its jump table
+    (:func:`parking.jps.prepare`; both on top of the context).
     """
     from ..gridsearch import SearchContext
+    from ..jps import prepare
 
+    for algorithm in ("jps", "jps_plus"):  # compile the builders outside the timing
+        prepare(SearchContext(np.zeros((4, 4), dtype=np.uint8)), algorithm)
     rows = []
     for name, occ in maps.items():
+        t0 = time.perf_counter()
         ctx = SearchContext(occ)
+        prepare_ms = {"astar": (time.perf_counter() - t0) * 1e3}
+        for algorithm in ("jps", "jps_plus"):
+            prepare_ms[algorithm] = prepare(ctx, algorithm) * 1e3
         for index in sota_rows(scenarios[name], row_step):
             sc = scenarios[name][index]
-            for algorithm in ("astar", "jps"):
+            for algorithm, _, _ in SOTA_ALGORITHMS:
                 plan(ctx, sc.start, sc.goal, algorithm=algorithm)  # warm: caches, branch predictors
                 p, ns = _median_call_ns(lambda: plan(ctx, sc.start, sc.goal, algorithm=algorithm), repeats)
                 rows.append({"map": name, "row": index, "algorithm": algorithm, "us": ns / 1e3,
                              "expanded": p.expanded, "cost": p.cost, "optimal_length": sc.optimal_length,
-                             "optimal": within(p.cost, sc.optimal_length)})
+                             "optimal": within(p.cost, sc.optimal_length), "prepare_ms": prepare_ms[algorithm]})
     return pd.DataFrame(rows)
 
 
+def _ratio_column(label: str, theirs: str) -> str:
+    return f"ours / warthog {label}" if label == theirs else f"ours {label} / warthog {theirs}"
+
+
 def sota_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(numbers, formatted table): mean us per query and expansions per map, beside warthog's quoted figures."""
+    """(numbers, formatted table): mean us per query, expansions and preprocessing per map, beside warthog's
+    quoted figures (JPS+ beside warthog's JPS)."""
     out = []
     for name, df in queries.groupby("map", sort=True):
-        entry = {"map": name, "rows run": len(df) // 2}
+        entry = {"map": name, "rows run": df["row"].nunique()}
         quoted = WARTHOG.set_index("map").loc[name] if name in set(WARTHOG["map"]) else None
-        for algorithm, label in (("astar", "A*"), ("jps", "JPS")):
+        for algorithm, label, theirs in SOTA_ALGORITHMS:
             d = df[df.algorithm == algorithm]
+            if d.empty:
+                continue
             us = float(d.us.mean())
             entry[f"ours {label} us"] = us
             entry[f"ours {label} expanded"] = float(d.expanded.mean())
             entry[f"ours {label} ns per expansion"] = us * 1e3 / float(d.expanded.mean())
             entry[f"ours {label} optimal"] = f"{int(d.optimal.sum())}/{len(d)}"
+            entry[f"ours {label} preprocessing ms"] = float(d.prepare_ms.iloc[0])
             if quoted is not None:
-                entry[f"ours before {label} us (quoted)"] = float(quoted[f"ours before {label} us"])
-                entry[f"warthog {label} us (quoted)"] = float(quoted[f"warthog {label} us"])
-                entry[f"ours / warthog {label}"] = us / float(quoted[f"warthog {label} us"])
+                if label == theirs:
+                    entry[f"ours before {label} us (quoted)"] = float(quoted[f"ours before {label} us"])
+                    entry[f"warthog {label} us (quoted)"] = float(quoted[f"warthog {label} us"])
+                entry[_ratio_column(label, theirs)] = us / float(quoted[f"warthog {theirs} us"])
         out.append(entry)
     summary = pd.DataFrame(out)
     table = summary.copy()
@@ -1031,13 +1067,15 @@ def sota_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
             table[col] = table[col].map(lambda v: f"{v:,.1f}" if v < 100 else f"{v:,.0f}")
         elif col.endswith("expanded") or col.endswith("ns per expansion"):
             table[col] = table[col].map(lambda v: f"{v:,.0f}")
-        elif col.startswith("ours / warthog"):
+        elif col.endswith("preprocessing ms"):
+            table[col] = table[col].map(lambda v: f"{v:,.1f}")
+        elif "/ warthog " in col:
             table[col] = table[col].map(lambda v: f"{v:.2f}x")
     order = ["map", "rows run"]
-    for label in ("A*", "JPS"):
+    for _, label, theirs in SOTA_ALGORITHMS:
         order += [f"warthog {label} us (quoted)", f"ours before {label} us (quoted)", f"ours {label} us",
-                  f"ours / warthog {label}", f"ours {label} expanded", f"ours {label} ns per expansion",
-                  f"ours {label} optimal"]
+                  _ratio_column(label, theirs), f"ours {label} expanded", f"ours {label} ns per expansion",
+                  f"ours {label} optimal", f"ours {label} preprocessing ms"]
     return summary, table[[c for c in order if c in table.columns]]
 
 
@@ -1057,15 +1095,15 @@ def trivial_queries(repeats: int = 2000, size: int = 512) -> pd.DataFrame:
     s = (size // 2, size // 2)
     rows = []
     for goal, where in (((s[0], s[1] + 1), "east neighbour"), ((s[0] + 1, s[1] + 1), "south-east neighbour")):
-        for algorithm in ("astar", "jps"):
+        for algorithm, label, _ in SOTA_ALGORITHMS:
             for face, grid in (("SearchContext", ctx), ("plain array", occ)):
                 fn = (lambda grid=grid, algorithm=algorithm, goal=goal: plan(grid, s, goal, algorithm=algorithm))
                 fn()
                 p, ns = _median_call_ns(fn, repeats)
-                rows.append({"query": where, "planner": f"ours {'A*' if algorithm == 'astar' else 'JPS'}",
+                rows.append({"query": where, "planner": f"ours {label}",
                              "face": f"parking.plan({face})", "us": ns / 1e3, "expanded": p.expanded,
-                             "before us (quoted)": TRIVIAL_BEFORE_US[algorithm] if where == "east neighbour"
-                             else math.nan})
+                             "before us (quoted)": TRIVIAL_BEFORE_US.get(algorithm, math.nan)
+                             if where == "east neighbour" else math.nan})
     fn = (lambda: pyastar4(weights, s, (s[0], s[1] + 1)))
     fn()
     _, ns = _median_call_ns(fn, repeats)
@@ -1080,3 +1118,95 @@ def trivial_table(trivial: pd.DataFrame) -> pd.DataFrame:
     table["expanded"] = table.expanded.map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
     table["before us (quoted)"] = table["before us (quoted)"].map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
     return table.rename(columns={"us": "median us"})
+
+
+# --------------------------------------------------------------------------- jump point search before and after
+
+#: The grid-search modules a commit's ``parking.plan`` needs (astar imports gridsearch and jps, gridsearch config).
+_PLAN_MODULES = ("__init__", "astar", "gridsearch", "jps", "config")
+
+
+def planner_at(commit: str, dest):
+    """``parking.plan`` as it was at ``commit``: its grid-search modules (:data:`_PLAN_MODULES`, ``__init__``
+    emptied) unpacked under ``dest`` as a package of another name and imported. Returns the module astar.
+
+    The kernels compile on first use (numba caches them under ``dest``); the
+    package shares nothing with the installed one, so both run in one process.
+    """
+    import importlib
+    import shutil
+    import sys
+    from pathlib import Path
+
+    from .simspeed import tree_at
+
+    root = tree_at(commit, Path(dest) / "tree")
+    name = f"parking_at_{commit}"
+    package = Path(dest) / "packages" / name
+    package.mkdir(parents=True, exist_ok=True)
+    for module in _PLAN_MODULES[1:]:
+        source = root / "parking" / f"{module}.py"
+        if not source.is_file():
+            raise ValueError(f"commit {commit!r} has no parking/{module}.py")
+        shutil.copy(source, package / f"{module}.py")
+    (package / "__init__.py").write_text("")
+    shutil.rmtree(root)
+    if str(package.parent) not in sys.path:
+        sys.path.insert(0, str(package.parent))
+    return importlib.import_module(f"{name}.astar")
+
+
+def jps_before_after(maps, scenarios, before, row_step: int = 7, repeats: int = 3) -> pd.DataFrame:
+    """JPS as it was (``before``: a module astar from :func:`planner_at`) beside ours and JPS+, query by query.
+
+    The same rows as :func:`grid_search_sota`, each through its own public
+    ``plan`` with a search context per map (built, with its tables, outside the
+    timing); the three in turn per query, one warm-up call each, then the median
+    of ``repeats`` calls. One row per (map, query, planner).
+    """
+    from ..gridsearch import SearchContext
+    from ..jps import prepare
+
+    rows = []
+    for name, occ in maps.items():
+        contexts = {"JPS before": before.SearchContext(occ), "JPS": SearchContext(occ), "JPS+": SearchContext(occ)}
+        prepare(contexts["JPS"], "jps")
+        prepare(contexts["JPS+"], "jps_plus")
+        faces = {"JPS before": (before.plan, "jps"), "JPS": (plan, "jps"), "JPS+": (plan, "jps_plus")}
+        for index in sota_rows(scenarios[name], row_step):
+            sc = scenarios[name][index]
+            for label, (face, algorithm) in faces.items():
+                ctx = contexts[label]
+                face(ctx, sc.start, sc.goal, algorithm=algorithm)
+                p, ns = _median_call_ns(lambda: face(ctx, sc.start, sc.goal, algorithm=algorithm), repeats)
+                rows.append({"map": name, "row": index, "planner": label, "us": ns / 1e3, "expanded": p.expanded,
+                             "optimal": within(p.cost, sc.optimal_length)})
+    return pd.DataFrame(rows)
+
+
+def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(numbers, formatted table) per map: mean us per query and ns per expansion of each planner, and the ratios to JPS before
+    (each query's time over its time before, the median of those ratios; below 1 is faster)."""
+    out = []
+    for name, df in queries.groupby("map", sort=True):
+        wide = df.pivot(index="row", columns="planner", values="us")
+        entry = {"map": name, "rows run": len(wide)}
+        for label in ("JPS before", "JPS", "JPS+"):
+            d = df[df.planner == label]
+            entry[f"{label} us"] = float(d.us.mean())
+            entry[f"{label} expanded"] = float(d.expanded.mean())
+            entry[f"{label} ns per expansion"] = float(d.us.mean()) * 1e3 / float(d.expanded.mean())
+            entry[f"{label} optimal"] = f"{int(d.optimal.sum())}/{len(d)}"
+        for label in ("JPS", "JPS+"):
+            entry[f"{label} / before (median)"] = float((wide[label] / wide["JPS before"]).median())
+        out.append(entry)
+    summary = pd.DataFrame(out)
+    table = summary.copy()
+    for col in table.columns:
+        if col.endswith(" us"):
+            table[col] = table[col].map(lambda v: f"{v:,.1f}" if v < 100 else f"{v:,.0f}")
+        elif col.endswith("expanded") or col.endswith("ns per expansion"):
+            table[col] = table[col].map(lambda v: f"{v:,.0f}")
+        elif col.endswith("(median)"):
+            table[col] = table[col].map(lambda v: f"{v:.2f}x")
+    return summary, table
