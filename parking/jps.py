@@ -317,13 +317,16 @@ def _search(ctx, algorithm, search, start_rc, goal_rc, h_code, D, exit_early):
         prepare(ctx, algorithm)
         tables = ctx._jump_tables
     built = tables[algorithm][0]
+    travel = tables.get("travel")
+    if travel is None:  # the direction each node was entered along, written with its parent
+        travel = tables["travel"] = np.empty(ctx.n_cells, dtype=np.uint8)
     if algorithm == "jps":
         path, cost, expanded, found, ctx.heap = _jps(
-            ctx.mark, built, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
+            ctx.mark, built, travel, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
             start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, D, exit_early)
     else:
         path, cost, expanded, found, ctx.heap = _jps_plus(
-            ctx.mark, built, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
+            ctx.mark, built, travel, ctx.g, ctx.parent, ctx.heap, search, ctx.Wp,
             start_rc[0], start_rc[1], goal_rc[0], goal_rc[1], h_code, D, exit_early)
     return path, cost, expanded, found
 
@@ -383,85 +386,95 @@ def _jump_down(stop, line, pos, goal_line, goal_pos):
 
 @njit(cache=True, inline="always")
 def _jump_straight(mark, stops, Wp, pr, pc, k, goal_pr, goal_pc):
-    """Jump from padded cell (pr, pc) along straight direction k (N, S, W, E); flat index of the jump point
-    or -1."""
+    """Jump from padded cell (pr, pc) along straight direction k (N, S, W, E): the number of steps to the jump
+    point, or -1 when there is none."""
     if k == 0:
-        x = _jump_down(stops[0], pc, pr, goal_pc, goal_pr) * Wp + pc
-    elif k == 1:
-        x = _jump_up(stops[1], pc, pr, goal_pc, goal_pr) * Wp + pc
-    elif k == 2:
-        x = pr * Wp + _jump_down(stops[2], pr, pc, goal_pr, goal_pc)
-    else:
-        x = pr * Wp + _jump_up(stops[3], pr, pc, goal_pr, goal_pc)
-    return -1 if mark[x] == mark[0] else x
+        t = _jump_down(stops[0], pc, pr, goal_pc, goal_pr)
+        return -1 if mark[t * Wp + pc] == mark[0] else pr - t
+    if k == 1:
+        t = _jump_up(stops[1], pc, pr, goal_pc, goal_pr)
+        return -1 if mark[t * Wp + pc] == mark[0] else t - pr
+    if k == 2:
+        t = _jump_down(stops[2], pr, pc, goal_pr, goal_pc)
+        return -1 if mark[pr * Wp + t] == mark[0] else pc - t
+    t = _jump_up(stops[3], pr, pc, goal_pr, goal_pc)
+    return -1 if mark[pr * Wp + t] == mark[0] else t - pc
 
 
 @njit(cache=True)
 def _scan_straight(mark, stops, Wp, pr, pc, k, goal_pr, goal_pc):
-    """:func:`_jump_straight` as a function of its own (for the tests)."""
-    return _jump_straight(mark, stops, Wp, pr, pc, k, goal_pr, goal_pc)
+    """:func:`_jump_straight` as a function of its own (for the tests): the jump point's flat index or -1."""
+    steps = _jump_straight(mark, stops, Wp, pr, pc, k, goal_pr, goal_pc)
+    if steps < 0:
+        return -1
+    dr, dc = _direction(k)
+    return (pr + steps * dr) * Wp + pc + steps * dc
+
+
+@njit(cache=True, inline="always")
+def _direction(k):
+    """(dr, dc) of direction k of _DR/_DC."""
+    if k < 4:
+        return (-1 if k == 0 else (1 if k == 1 else 0)), (0 if k < 2 else (-1 if k == 2 else 1))
+    return (-1 if k < 6 else 1), (-1 if (k & 1) == 0 else 1)
 
 
 @njit(cache=True, inline="always")
 def _scan_diagonal(mark, stops, Wp, pr, pc, dr, dc, goal_pr, goal_pc):
     """Jump from padded cell (pr, pc) diagonally along (dr, dc).
 
-    Returns the flat index of the first jump point (the goal or a cell from
-    which a straight jump along (dr, 0) or along (0, dc) finds one), or -1 when
-    the next diagonal step is illegal (``mark[0]``, a ring cell, is the blocked
-    mark).
+    Returns the number of diagonal steps to the first jump point (the goal or a
+    cell from which a straight jump along (dr, 0) or along (0, dc) finds one),
+    or -1 when the next diagonal step is illegal first (``mark[0]``, a ring
+    cell, is the blocked mark).
     """
     blocked = mark[0]
     off_r = dr * Wp
     y = pr * Wp + pc
+    n = 0
     while True:
         if mark[y + off_r] == blocked or mark[y + dc] == blocked:
             return -1
         y += off_r + dc
         pr += dr
         pc += dc
+        n += 1
         if mark[y] == blocked:
             return -1
         if pr == goal_pr and pc == goal_pc:
-            return y
+            return n
         t = (_jump_up(stops[1], pc, pr, goal_pc, goal_pr) if dr > 0
              else _jump_down(stops[0], pc, pr, goal_pc, goal_pr))
         if mark[t * Wp + pc] != blocked:
-            return y
+            return n
         t = (_jump_up(stops[3], pr, pc, goal_pr, goal_pc) if dc > 0
              else _jump_down(stops[2], pr, pc, goal_pr, goal_pc))
         if mark[pr * Wp + t] != blocked:
-            return y
+            return n
 
 
 # --------------------------------------------------------------------------- the search
 
 
 @njit(cache=True, inline="always")
-def _directions(mark, blocked, Wp, node, par):
-    """The bit mask (over _DR/_DC) of the directions to scan from ``node`` reached from ``par`` (flat indices):
-    the pruning rules of the module docstring, with the direction of travel the sign of node - par."""
-    if par == -1:
+def _directions(mark, blocked, Wp, node, k_in):
+    """The bit mask (over _DR/_DC) of the directions to scan from ``node``, entered along direction ``k_in``
+    (255 for the start): the pruning rules of the module docstring."""
+    if k_in == 255:
         return 0xFF  # start: every legal move
-    r = node // Wp
-    c = node - r * Wp
-    pr = par // Wp
-    pc = par - pr * Wp
-    dr = int(r > pr) - int(r < pr)
-    dc = int(c > pc) - int(c < pc)
-    if dr != 0 and dc != 0:  # diagonal: its two components and itself; no forced neighbours
-        return (1 << (0 if dr < 0 else 1)) | (1 << (2 if dc < 0 else 3)) | (1 << _diagonal_index(dr, dc))
+    dr, dc = _direction(k_in)
+    if k_in >= 4:  # diagonal: its two components and itself; no forced neighbours
+        return (1 << (0 if dr < 0 else 1)) | (1 << (2 if dc < 0 else 3)) | (1 << k_in)
     # Straight: the natural direction, plus for each side s with x + s free and
     # x - d + s blocked the side s and the diagonal d + s.
     back = -(dr * Wp + dc)
+    mask = 1 << k_in
     if dr == 0:
-        mask = 1 << (2 if dc < 0 else 3)
         if mark[node - Wp] != blocked and mark[node + back - Wp] == blocked:
             mask |= (1 << 0) | (1 << _diagonal_index(-1, dc))
         if mark[node + Wp] != blocked and mark[node + back + Wp] == blocked:
             mask |= (1 << 1) | (1 << _diagonal_index(1, dc))
     else:
-        mask = 1 << (0 if dr < 0 else 1)
         if mark[node - 1] != blocked and mark[node + back - 1] == blocked:
             mask |= (1 << 2) | (1 << _diagonal_index(dr, -1))
         if mark[node + 1] != blocked and mark[node + back + 1] == blocked:
@@ -506,7 +519,7 @@ def _trace(parent, goal, Wp):
 
 
 @njit(cache=True, inline="always")
-def _jump_search(plus, mark, stops, table, g, parent, heap, search, Wp, start_r, start_c,
+def _jump_search(plus, mark, stops, table, travel, g, parent, heap, search, Wp, start_r, start_c,
                  goal_r, goal_c, h_code, D, exit_early):
     """The search loop of JPS (``plus`` False: jumps scan the stop bits) and JPS+ (``plus`` True: jumps read
     ``table``); arguments and result as :func:`_jps`."""
@@ -529,6 +542,7 @@ def _jump_search(plus, mark, stops, table, g, parent, heap, search, Wp, start_r,
     goal = goal_pr * Wp + goal_pc
     g[start] = 0.0
     parent[start] = -1
+    travel[start] = 255
     mark[start] = is_open
     h0 = _h(h_code, start_r, start_c, goal_r, goal_c, D, D2)
     f_buf[0] = h0
@@ -551,22 +565,17 @@ def _jump_search(plus, mark, stops, table, g, parent, heap, search, Wp, start_r,
             found = True
             break
 
-        pr = node // Wp
+        pr = np.int64(np.uint32(node) // np.uint32(Wp))  # 32-bit division: flat indices are below 2**31
         pc = node - pr * Wp
         g_node = g[node]
         f_bits[0] = k0
         f_node = f_buf[0]
-        mask = _directions(mark, blocked, Wp, node, parent[node])
+        mask = _directions(mark, blocked, Wp, node, travel[node])
 
         for k in range(8):
             if not (mask >> k) & 1:
                 continue
-            if k < 4:
-                dr = -1 if k == 0 else (1 if k == 1 else 0)
-                dc = 0 if k < 2 else (-1 if k == 2 else 1)
-            else:
-                dr = -1 if k < 6 else 1
-                dc = -1 if (k & 1) == 0 else 1
+            dr, dc = _direction(k)
             if plus:
                 d = table[node, k]
                 if k < 4:
@@ -585,15 +594,14 @@ def _jump_search(plus, mark, stops, table, g, parent, heap, search, Wp, start_r,
                     steps = d
                 else:
                     continue
-                jp = node + steps * (dr * Wp + dc)
             else:
                 if k < 4:
-                    jp = _jump_straight(mark, stops, Wp, pr, pc, k, goal_pr, goal_pc)
+                    steps = _jump_straight(mark, stops, Wp, pr, pc, k, goal_pr, goal_pc)
                 else:
-                    jp = _scan_diagonal(mark, stops, Wp, pr, pc, dr, dc, goal_pr, goal_pc)
-                if jp < 0:
+                    steps = _scan_diagonal(mark, stops, Wp, pr, pc, dr, dc, goal_pr, goal_pc)
+                if steps < 0:
                     continue
-                steps = max(abs(jp // Wp - pr), abs(jp - (jp // Wp) * Wp - pc))
+            jp = node + steps * (dr * Wp + dc)
             st = mark[np.uint64(jp)]
             if st == is_closed:
                 continue
@@ -602,14 +610,15 @@ def _jump_search(plus, mark, stops, table, g, parent, heap, search, Wp, start_r,
                 continue
             g[jp] = g_new
             parent[jp] = node
+            travel[jp] = k
             mark[np.uint64(jp)] = is_open
             if exit_early and jp == goal and g_new <= f_node:
                 mark[np.uint64(jp)] = is_closed
                 expanded += 1
                 found = True
                 break
-            jr = jp // Wp - 1
-            jc = jp - (jr + 1) * Wp - 1
+            jr = pr - 1 + steps * dr
+            jc = pc - 1 + steps * dc
             h_nb = _h(h_code, jr, jc, goal_r, goal_c, D, D2)
             f_buf[0] = g_new + h_nb
             h_buf[0] = h_nb
@@ -624,7 +633,7 @@ def _jump_search(plus, mark, stops, table, g, parent, heap, search, Wp, start_r,
 
 
 @njit(cache=True)
-def _jps(mark, stops, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code,
+def _jps(mark, stops, travel, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code,
          D, exit_early):
     """Jump Point Search on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
 
@@ -641,13 +650,14 @@ def _jps(mark, stops, g, parent, heap, search, Wp, start_r, start_c, goal_r, goa
     search stops there without scanning the remaining directions. The result,
     including ``expanded`` and the closed marks, is that of the full search.
     """
-    return _jump_search(False, mark, stops, np.zeros((1, 8), dtype=np.int32), g, parent,
+    return _jump_search(False, mark, stops, np.zeros((1, 8), dtype=np.int32), travel, g, parent,
                         heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, D, exit_early)
 
 
 @njit(cache=True)
-def _jps_plus(mark, table, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, D, exit_early):
+def _jps_plus(mark, table, travel, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, D,
+              exit_early):
     """JPS+ on the padded grid of a search context: :func:`_jps` with the jumps read from ``table``
     (:func:`_build_jump_table`) instead of scanned."""
-    return _jump_search(True, mark, np.zeros((4, 1, 1), dtype=np.uint64), table, g, parent, heap, search, Wp, start_r,
-                        start_c, goal_r, goal_c, h_code, D, exit_early)
+    return _jump_search(True, mark, np.zeros((4, 1, 1), dtype=np.uint64), table, travel, g, parent, heap, search,
+                        Wp, start_r, start_c, goal_r, goal_c, h_code, D, exit_early)
