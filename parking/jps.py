@@ -91,11 +91,13 @@ Search. The open list, keys and tie-breaking are those of the A* kernel in
 ordered by f, then float32 h, then flat cell index, pushed and popped by its
 ``_heap_push`` and ``_heap_pop``; one node state per cell, no reopening of
 closed nodes; a parent is replaced only on a strictly smaller g), and the node
-arrays are those of the same search context. There is no "pending" slot in
-front of the heap as in the A* kernel: JPS pushes few entries, so it would save
-little. The direction of
-travel into a node is not stored: it is the sign of the offset from its parent
-(start: no parent, all moves). As in the original JPS, a cell has one search
+arrays are those of the same search context; JPS and JPS+ share this search
+loop. There is no "pending" slot in front of the heap as in the A* kernel (not
+tried; on the random maps the open list is most of an expansion). The direction of
+travel into a node (the direction of the jump that last set its parent; the
+start has none and scans all moves) is kept per cell with its parent, in an
+array of the context written only where the parent is. As in the original JPS,
+a cell has one search
 state whichever direction it is reached from (the pruning at its expansion uses
 the direction from its parent at that time); tests/test_jps.py checks the
 resulting costs against a plain Dijkstra on random grids and against the Moving

@@ -452,3 +452,13 @@ def test_planner_config_cli_and_route_accept_jps_plus(capsys):
         PlannerConfig(algorithm="jps_plus", connectivity=4)
     assert main(["plan", "--slot", "3", "--algorithm", "jps_plus"]) == 0
     assert "(jps_plus, diagonal, " in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", MAPS)
+def test_jps_plus_every_movingai_row_is_optimal(name):
+    # Every row of every file (19,240 in all), through one context per map, as the benchmark runs it.
+    grid = read_map(DATA / name)
+    ctx = SearchContext(grid)
+    for s in read_scenarios(DATA / f"{name}.scen"):
+        p = plan(ctx, s.start, s.goal, algorithm="jps_plus")
+        assert abs(p.cost - s.optimal_length) <= 1e-4 * s.optimal_length + 0.01, (name, s, p.cost)
