@@ -163,6 +163,11 @@ _heap_push_inline = _inlined(_heap_push, _before=_before_inline)
 
 __all__ = ["prepare"]  # the kernels are private; the public entry point is parking.plan
 
+# Stand-ins for the table the JPS kernel does not read and the stop bits the JPS+ kernel does not read (numba
+# compiles global arrays in as constants, so neither is allocated per query).
+_NO_TABLE = np.zeros((1, 8), dtype=np.int32)
+_NO_STOPS = np.zeros((4, 1, 1), dtype=np.uint64)
+
 # Directions in the order of parking.astar: N, S, W, E, NW, NE, SW, SE.
 _DR = (-1, 1, 0, 0, -1, -1, 1, 1)
 _DC = (0, 0, -1, 1, -1, 1, -1, 1)
@@ -652,7 +657,7 @@ def _jps(mark, stops, travel, g, parent, heap, search, Wp, start_r, start_c, goa
     search stops there without scanning the remaining directions. The result,
     including ``expanded`` and the closed marks, is that of the full search.
     """
-    return _jump_search(False, mark, stops, np.zeros((1, 8), dtype=np.int32), travel, g, parent,
+    return _jump_search(False, mark, stops, _NO_TABLE, travel, g, parent,
                         heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, D, exit_early)
 
 
@@ -661,5 +666,5 @@ def _jps_plus(mark, table, travel, g, parent, heap, search, Wp, start_r, start_c
               exit_early):
     """JPS+ on the padded grid of a search context: :func:`_jps` with the jumps read from ``table``
     (:func:`_build_jump_table`) instead of scanned."""
-    return _jump_search(True, mark, np.zeros((4, 1, 1), dtype=np.uint64), table, travel, g, parent, heap, search,
+    return _jump_search(True, mark, _NO_STOPS, table, travel, g, parent, heap, search,
                         Wp, start_r, start_c, goal_r, goal_c, h_code, D, exit_early)

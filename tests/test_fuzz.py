@@ -970,7 +970,8 @@ def test_plan_gives_named_error_or_correct_plan(data, broken, keep_closed):
     connectivity = draw(st.sampled_from([4, 8, 8, 8.0]) if "connectivity" not in broken else
                         st.sampled_from([0, 1, 2, 6, 9, -8, 8.5, "8", None, True, ()]), "connectivity")
     if "algorithm" not in broken:
-        algorithm = draw(st.sampled_from(["astar", "jps"]) if connectivity == 8 else st.just("astar"), "algorithm")
+        algorithm = draw(st.sampled_from(["astar", "jps", "jps_plus"]) if connectivity == 8 else st.just("astar"),
+                         "algorithm")
     else:
         algorithm = draw(st.sampled_from(["A*", "dijkstra", "", None, 0, "ASTAR", "jps"]), "algorithm")
     D = draw(st.one_of(st.just(1.0), st.floats(0.01, 100), st.integers(1, 5)) if "D" not in broken else
@@ -989,8 +990,8 @@ def test_plan_gives_named_error_or_correct_plan(data, broken, keep_closed):
     conn_ok = not isinstance(connectivity, bool) and isinstance(connectivity, (int, float)) and connectivity in (4, 8)
     if not conn_ok:
         problems.add("connectivity")
-    if not (isinstance(algorithm, str) and algorithm in ("astar", "jps")) or (
-            algorithm == "jps" and conn_ok and connectivity != 8):
+    if not (isinstance(algorithm, str) and algorithm in ("astar", "jps", "jps_plus")) or (
+            algorithm in ("jps", "jps_plus") and conn_ok and connectivity != 8):
         problems.add("algorithm")
     if isinstance(D, bool) or not isinstance(D, (int, float)) or not (math.isfinite(D) and D > 0):
         problems.add("D")
@@ -1084,7 +1085,7 @@ def metric_point(draw, grid: parking.GridMap, blocked, valid: bool):
 
 @fuzz(200)
 @given(data=st.data(), mpp=st.floats(0.005, 0.5), off=st.floats(-2, 2), smooth=st.booleans(),
-       algorithm=st.sampled_from(["astar", "jps"]),
+       algorithm=st.sampled_from(["astar", "jps", "jps_plus"]),
        broken=st.one_of(st.just(frozenset()), st.frozensets(st.sampled_from(["start", "goal"]), min_size=1)))
 def test_plan_route_in_metres_named_error_or_correct(data, mpp, off, smooth, algorithm, broken):
     grid_arr, blocked = data.draw(grids())
@@ -1174,7 +1175,7 @@ def cli_argv(draw, files):
         "plan": {**common, "--slot": number,
                  "--heuristic": pick(st.sampled_from(HEURISTICS), GARBAGE),
                  "--connectivity": pick(st.just("8"), st.one_of(st.just("4"), number)),
-                 "--algorithm": pick(st.sampled_from(["astar", "jps"]), GARBAGE),
+                 "--algorithm": pick(st.sampled_from(["astar", "jps", "jps_plus"]), GARBAGE),
                  "--smooth": None, "--csv": st.sampled_from(files["csvs"])},
         "park": {**common, "--slot": number, "--way": pick(st.sampled_from(parking.WAYS), GARBAGE),
                  "--seed": seed, "--turn-radius": radius, "--json": None},
