@@ -27,7 +27,8 @@ from .validation import reason
 
 #: Heuristic names the grid planner accepts (the kernels' order; see parking.gridsearch).
 HEURISTICS = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
-ALGORITHMS = ("astar", "jps")
+#: Grid search algorithms (parking.plan): A*, Jump Point Search and JPS+ (both in parking.jps).
+ALGORITHMS = ("astar", "jps", "jps_plus")
 #: Where a forward parking's planned path ends (ManoeuvreConfig.forward_path).
 FORWARD_PATHS = ("into_slot", "to_mouth")
 OURS = "ours"
@@ -128,12 +129,12 @@ class Pioneer3DX:
 class PlannerConfig:
     """How the grid is searched and the path smoothed (Section 2), and how obstacles are grown.
 
-    Jump point search (``algorithm='jps'``) needs ``connectivity=8``.
+    Jump point search and JPS+ (``algorithm='jps'`` or ``'jps_plus'``) need ``connectivity=8``.
     """
 
     heuristic: Heuristic = _p("diagonal", source="the paper's heuristic for 8 directions of movement (Section 2)")
     connectivity: Literal[4, 8] = _p(8, source="the paper's 8 directions of movement (Section 2)")
-    algorithm: Algorithm = _p("astar", source="the paper's A* (Section 2); 'jps' finds the same cost")
+    algorithm: Algorithm = _p("astar", source="the paper's A* (Section 2); 'jps' and 'jps_plus' find the same cost")
     weight_data: NonNegative = _p(0.1, source="the paper (Eq. 6)")
     weight_smooth: NonNegative = _p(0.65, source="the paper (Eq. 7)")
     # Margin added to the swing radius so that a path exactly on the edge of
@@ -142,8 +143,8 @@ class PlannerConfig:
 
     @model_validator(mode="after")
     def _jps_needs_8_directions(self):
-        if self.algorithm == "jps" and self.connectivity != 8:
-            raise ValueError(f"algorithm 'jps' needs connectivity 8; got {self.connectivity}")
+        if self.algorithm != "astar" and self.connectivity != 8:
+            raise ValueError(f"algorithm {self.algorithm!r} needs connectivity 8; got {self.connectivity}")
         return self
 
     def inflation_radius_m(self, robot: Pioneer3DX = Pioneer3DX()) -> float:
