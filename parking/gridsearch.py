@@ -141,11 +141,9 @@ class SearchContext:
       the mark says open.
     * ``heap``: the open list's (n, 2) int64 array, kept (and grown) across
       queries.
-    * For jump point search, built on its first use: ``row_bits`` and
-      ``col_bits``, the blocked cells of the padded grid as 64-bit words per row
-      and per column (bit c of row r's words is cell (r, c)), so that a straight
-      jump scans 64 cells per step (the block-based scanning of Harabor and
-      Grastien's JPS+ / warthog's jps2).
+    * ``jump_tables``: what jump point search and JPS+ need of the grid (their
+      stop bits and jump distances, :func:`parking.jps.prepare`), built on
+      first use and kept with the context, which never changes its grid.
 
     The grid is copied on construction: later changes to the caller's array do
     not reach the context (make a new one). A context is not for concurrent use;
@@ -190,8 +188,7 @@ class SearchContext:
         self.heap = heap
         _fill_marks(occ, self.mark, _MARK_DTYPE(_BLOCKED))
         self.search = 0
-        self.row_bits = None
-        self.col_bits = None
+        self.jump_tables = {}
         self.lock = threading.Lock()
 
     def __reduce__(self):  # pickled as its grid; the receiver builds its own buffers and lock
@@ -204,12 +201,6 @@ class SearchContext:
             self.search = 0
         self.search += 2
         return self.search
-
-    def jump_bits(self):
-        """(row_bits, col_bits) for jump point search, built on first use."""
-        if self.row_bits is None:
-            self.row_bits, self.col_bits = _build_bits(self.mark, self.shape[0] + 2, self.Wp)
-        return self.row_bits, self.col_bits
 
     def closed_mask(self) -> np.ndarray:
         """The (H, W) bool mask of the cells closed by the last search."""
@@ -278,26 +269,6 @@ def _same_grid(a, b):
         if fa[i] != fb[i]:
             return False
     return True
-
-
-def _build_bits(mark, Hp: int, Wp: int):
-    """Blocked cells of the padded grid as 64-bit words: per row (Hp, nw) and per column (Wp, nh).
-
-    Bit b of word w of line i is cell 64 w + b of that line. Every line has one
-    spare word of ones at its end, and the bits past the grid's edge are ones,
-    so a scan always stops inside the array.
-    """
-    blocked = (mark == mark[0]).reshape(Hp, Wp)
-
-    def pack(lines):
-        n_lines, length = lines.shape
-        words = (length + 63) // 64 + 1
-        padded = np.ones((n_lines, words * 64), dtype=bool)
-        padded[:, :length] = lines
-        packed = np.packbits(padded, axis=1, bitorder="little")
-        return np.ascontiguousarray(packed).view("<u8").astype(np.uint64)
-
-    return pack(blocked), pack(np.ascontiguousarray(blocked.T))
 
 
 @dataclass(frozen=True, eq=False)

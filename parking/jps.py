@@ -299,7 +299,7 @@ def prepare(context, algorithm: str) -> float:
     time of that build). ``parking.plan`` calls it on first use; call it ahead
     to keep the build out of a timed query.
     """
-    tables = context.__dict__.setdefault("_jump_tables", {})
+    tables = context.jump_tables
     if algorithm not in tables:
         t0 = time.perf_counter()
         if algorithm == "jps":
@@ -319,10 +319,9 @@ def _search(ctx, algorithm, search, start_rc, goal_rc, h_code, D, exit_early):
     Returns (path, cost, expanded, found) as the A* kernel does, and keeps the
     (possibly grown) heap in the context.
     """
-    tables = ctx.__dict__.get("_jump_tables")
-    if tables is None or algorithm not in tables:
+    tables = ctx.jump_tables
+    if algorithm not in tables:
         prepare(ctx, algorithm)
-        tables = ctx._jump_tables
     built = tables[algorithm][0]
     travel = tables.get("travel")
     if travel is None:  # the direction each node was entered along, written with its parent

@@ -367,7 +367,7 @@ def test_block_scan_equals_the_cell_by_cell_jump(seed):
     occ = (rng.random((70, 150)) < 0.15).astype(np.uint8)  # rows longer than two words
     ctx = SearchContext(occ)
     jps.prepare(ctx, "jps")
-    stops = ctx._jump_tables["jps"][0]
+    stops = ctx.jump_tables["jps"][0]
     blocked = np.pad(occ, 1, constant_values=1).astype(bool)
     Wp = ctx.Wp
     free = np.argwhere(~blocked)
@@ -415,7 +415,7 @@ def test_jump_table_equals_the_cell_by_cell_walk(seed):
     ctx = SearchContext(occ)
     seconds = jps.prepare(ctx, "jps_plus")
     assert seconds > 0 and jps.prepare(ctx, "jps_plus") == seconds  # built once, kept in the context
-    table = ctx._jump_tables["jps_plus"][0].reshape(occ.shape[0] + 2, occ.shape[1] + 2, 8)
+    table = ctx.jump_tables["jps_plus"][0].reshape(occ.shape[0] + 2, occ.shape[1] + 2, 8)
     blocked = np.pad(occ, 1, constant_values=1).astype(bool)
     want = slow_jump_table(blocked)
     assert np.array_equal(table[~blocked], want[~blocked])
