@@ -92,6 +92,31 @@ def cross_track_m(points, polyline) -> np.ndarray:
     return out
 
 
+#: The PNG text key (and GIF comment) under which a saved figure records the size of its smallest
+#: text, so that the book's browser check (tools/check_book_browser.py) can tell how large that text is shown.
+FIGURE_TEXT_KEY = "parking-figure-text"
+
+
+def smallest_font_pt(fig) -> float:
+    """The size (pt) of the smallest visible, non-empty text in a matplotlib figure (tick labels included).
+
+    The figure is drawn first, so that the tick labels exist. A figure with no text gives 0.
+    """
+    from matplotlib.text import Text
+
+    fig.draw_without_rendering()
+    sizes = [t.get_fontsize() for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
+    return float(min(sizes)) if sizes else 0.0
+
+
+def figure_text_record(fig, dpi: float) -> str:
+    """What a saved figure records of its text: ``{"smallest_font_pt": ..., "dpi": ...}`` as JSON."""
+    import json
+
+    return json.dumps({"smallest_font_pt": round(smallest_font_pt(fig), 2), "dpi": float(dpi)})
+
+
 def segment_names(run) -> list[str]:
     """Names of a run's route segments by index, as in ``run.trajectory.segment``: the path, then the manoeuvre."""
     return ["path"] + [seg.name for seg in run.manoeuvre.segments]
@@ -112,7 +137,7 @@ def draw_lot(lot: Lot, occupied=(), ax=None, numbers: bool = True, title: str | 
     if numbers:
         for slot in lot.slots:
             cx, cy = slot.centre_m
-            ax.text(cx, cy, str(slot.number), ha="center", va="center", fontsize=7, color="black", zorder=2,
+            ax.text(cx, cy, str(slot.number), ha="center", va="center", fontsize=8, color="black", zorder=2,
                     clip_on=True, bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.7))
     pts = np.vstack([np.vstack(lot.walls), lot.entrance_polygon_m])
     pad = 0.05
@@ -169,14 +194,16 @@ def draw_run(run, lot: Lot, ax=None, every_s: float = 2.0, title: str | None = N
     return ax
 
 
-def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(4.0, 4.0), dpi: int = 72,
-                zoom_m: float | None = None, hold: int = 8):
+def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(3.0, 3.0), dpi: int = 96,
+                zoom_m: float | None = None, hold: int = 8, fontsize: float = 10):
     """Write an animated GIF of a run to ``path`` (PillowWriter) and return the path.
 
     ``frames`` poses evenly spaced in simulated time (the last one is the final pose); the robot's
     footprint moves over the lot, the trajectory so far is drawn behind it. ``zoom_m``: show only a
     square of this half-width round the target slot's centre. The final pose is held for ``hold``
-    more frames before the GIF loops. Small by default: a few hundred KB.
+    more frames before the GIF loops. Small by default: a few hundred KB. Each frame's label (the time
+    and the part of the route) is set in ``fontsize`` pt; the GIF's comment records it, as
+    :func:`parking.workflow.results.save_figure` does for a PNG (:func:`figure_text_record`), for the book's legibility check.
     """
     import os
     from pathlib import Path
@@ -196,7 +223,7 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(4
     fig, ax = plt.subplots(figsize=figsize)
     draw_lot(lot, run.occupied, ax=ax, numbers=False)
     ax.set_axis_off()
-    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.92)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.9)
     if len(run.plan.smoothed_m):
         ax.plot(*np.asarray(run.plan.smoothed_m).T, color="black", lw=0.7, ls="--")
     if zoom_m:
@@ -207,7 +234,7 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(4
     body = _footprint_patch((x[0], y[0], theta[0]), run.config.robot, fc="tab:blue", ec="navy", lw=0.8, alpha=0.8)
     ax.add_patch(body)
     (nose,) = ax.plot([], [], color="white", lw=1.2)
-    label = fig.text(0.5, 0.995, "", ha="center", va="top", fontsize=7)  # not a title: no layout pass per frame
+    label = fig.text(0.5, 0.995, "", ha="center", va="top", fontsize=fontsize)  # not a title: no layout per frame
     half = run.config.robot.length_m / 2
 
     def update(k):
@@ -216,14 +243,20 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(4
         body.set_xy(footprint_world((x[i], y[i], theta[i]), run.config.robot))
         nose.set_data([x[i], x[i] + half * np.cos(theta[i])], [y[i], y[i] + half * np.sin(theta[i])])
         seg = int(tr.segment.iloc[i])
-        label.set_text(f"slot {run.slot}, {run.way}: t = {t[i] - t[0]:4.1f} s, "
-                       f"{names[seg] if seg < len(names) else 'parked'}")
+        label.set_text(f"t = {t[i] - t[0]:4.1f} s: {names[seg] if seg < len(names) else 'parked'}")
         return trail, body, nose, label
 
+    class _Writer(PillowWriter):  # PillowWriter, with the text record as the GIF's comment
+        def finish(self):
+            self._frames[0].save(self.outfile, save_all=True, append_images=self._frames[1:],
+                                 duration=int(1000 / self.fps), loop=0, comment=record)
+
+    update(0)
+    record = figure_text_record(fig, dpi)
     anim = FuncAnimation(fig, update, frames=len(idx), blit=False)
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")  # written whole, then moved into place
     try:
-        anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
+        anim.save(tmp, writer=_Writer(fps=fps), dpi=dpi)
         os.replace(tmp, path)
     finally:
         plt.close(fig)
@@ -309,7 +342,7 @@ def draw_tuning(runs, parkings, kp_values, kd_values, default_kp: float,
                 ax.set_ylabel(measure.replace(" (cm)", "\n(cm)"), fontsize=8)
         axes[0, col].set_title(f"slot {slot}, {way}", fontsize=10)
         axes[-1, col].set_xlabel("heading kp (1/s)")
-    axes[0, 0].legend(fontsize=7)
+    axes[0, 0].legend(fontsize=8)
     return fig
 
 

@@ -1,10 +1,16 @@
-"""Check a built book: every page loads its scripts, styles and images locally.
+"""Check a built book: every page loads its scripts, styles and images locally, and reads well.
 
 Fails when an HTML page refers to a resource on another host (a CDN) or to a
 local file that is not there. Links (<a href>) to other sites are allowed: a
-reader may follow them, the page does not need them to render.
+reader may follow them, the page does not need them to render. Also fails
+
+* on an image whose alt text is empty or is a file name (``alt_problems``);
+* on an executed notebook page (``notebooks/``) with a code cell that is not
+  folded, a pandas table cut with "..." or "…", an absolute path under /tmp, or
+  a number printed with 12 or more decimals (``notebook_page_problems``).
 """
 
+import re
 import sys
 from html.parser import HTMLParser
 from pathlib import Path
@@ -22,6 +28,96 @@ class _Resources(HTMLParser):
             self.urls.append(a["src"])
         if tag == "link" and a.get("href") and (a.get("rel") or "") in ("stylesheet", "preload", "icon"):
             self.urls.append(a["href"])
+
+
+class _Page(HTMLParser):
+    """The images (src, alt), the code cells and the text of a page's cell outputs."""
+
+    def __init__(self):
+        super().__init__()
+        self.images, self.cells, self.cut_cells, self.output_text = [], [], 0, []
+        self._stack = []  # (tag, classes) of the open elements
+        self._cell_text = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        classes = set((a.get("class") or "").split())
+        if tag == "img":
+            self.images.append((a.get("src") or "", a.get("alt")))
+            return
+        if tag in ("br", "hr", "meta", "link", "input", "col", "source", "wbr"):
+            return
+        if tag == "div" and "cell" in classes:
+            self.cells.append(classes)
+        if tag in ("td", "th") and self._in_output():
+            self._cell_text = []
+        self._stack.append((tag, classes))
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell_text is not None:
+            if "".join(self._cell_text).strip() in ("...", "\u2026"):
+                self.cut_cells += 1
+            self._cell_text = None
+        for k in range(len(self._stack) - 1, -1, -1):
+            if self._stack[k][0] == tag:
+                del self._stack[k:]
+                break
+
+    def handle_data(self, data):
+        if self._cell_text is not None:
+            self._cell_text.append(data)
+        if self._in_output():
+            self.output_text.append(data)
+
+    def _in_output(self):
+        return any("cell_output" in classes for _, classes in self._stack)
+
+
+# A file name or path as alt text: what Sphinx writes when a figure has no :alt:.
+FILE_NAME_ALT = re.compile(r"^\S*\.(png|gif|svg|jpe?g|pdf|webp)$|^\S*/\S*$|_images/", re.IGNORECASE)
+# Pandas' text repr of a cut frame: a row of "..." only, or its "[N rows x M columns]" footer.
+CUT_TEXT = re.compile(r"^\s*(\.\.\.|\u2026)(\s+(\.\.\.|\u2026))+\s*$|^\[\d+ rows x \d+ columns\]$", re.MULTILINE)
+LONG_DECIMALS = re.compile(r"(?<![\w.])-?\d+\.\d{12,}")
+
+
+def alt_problems(images) -> list[str]:
+    """Images ((src, alt) pairs) whose alt text is missing, empty or a file name rather than a description."""
+    problems = []
+    for src, alt in images:
+        text = (alt or "").strip()
+        name = Path(urlsplit(src).path).name
+        if not text:
+            problems.append(f"image {src!r} has no alt text")
+        elif FILE_NAME_ALT.search(text) or text == name or text == Path(name).stem:
+            problems.append(f"image {src!r} has a file name for its alt text ({text!r}), not a description")
+    return problems
+
+
+def notebook_page_problems(page) -> list[str]:
+    """What a reader should not meet on an executed notebook's page (a parsed ``_Page``)."""
+    problems = []
+    unfolded = sum(1 for classes in page.cells if not {"tag_hide-input", "tag_remove-input", "tag_remove-cell"} & classes)
+    if unfolded:
+        problems.append(f"{unfolded} code cell(s) not folded (no hide-input tag)")
+    text = "".join(page.output_text)
+    cut = page.cut_cells + len(CUT_TEXT.findall(text))
+    if cut:
+        problems.append(f"{cut} cut table(s) in the output: a pandas frame shown with '...' instead of in full")
+    for path in sorted(set(re.findall(r"/tmp/[^\s'\"<>]*", text)))[:3]:
+        problems.append(f"an absolute build path is printed: {path}")
+    for number in sorted(set(LONG_DECIMALS.findall(text)))[:3]:
+        problems.append(f"a number is printed with floating-point noise: {number}")
+    return problems
+
+
+def page_problems(root: Path, page: Path) -> list[str]:
+    """The reading checks of one built page: alt texts everywhere, and the notebook checks in notebooks/."""
+    parsed = _Page()
+    parsed.feed(page.read_text(encoding="utf-8"))
+    problems = alt_problems(parsed.images)
+    if page.relative_to(root).parts[0] == "notebooks":
+        problems += notebook_page_problems(parsed)
+    return [f"{page.relative_to(root)}: {p}" for p in problems]
 
 
 def main(root: str) -> None:
@@ -42,9 +138,11 @@ def main(root: str) -> None:
             target = (page.parent / unquote(parts.path)).resolve()
             if not target.exists():
                 problems.append(f"{page.relative_to(root)}: missing local resource {url}")
+        problems += page_problems(root, page)
     if problems:
         sys.exit("book check failed:\n  " + "\n  ".join(problems))
-    print(f"book check: {len(pages)} pages, every script, style and image is local and present")
+    print(f"book check: {len(pages)} pages, every script, style and image is local and present, every image has "
+          f"a description, and the notebook pages are folded, uncut, free of build paths and float noise")
 
 
 if __name__ == "__main__":

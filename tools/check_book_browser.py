@@ -13,12 +13,15 @@ would for a reader) it checks that
   requests included);
 * no table is clipped: a table wider than the text column must sit in a
   scrolling wrapper (an ancestor with ``overflow-x: auto`` or ``scroll``);
-* no raster figure is shrunk below a legible size: 10 pt text in it (the
-  smallest matplotlib draws by default) stays at least 7 px on the screen. At
-  72 dpi, 10 pt is 10 px and the image must be shown at ``MIN_IMAGE_SCALE``
-  (0.7) of its natural width or more; an image that records a higher
-  resolution (matplotlib writes it into the PNG) has larger text and may be
-  shrunk in proportion (0.46 at the 110 dpi of ``save_figure``);
+* every raster figure is shown at a legible size (``figure_size_problems``):
+  the smallest text in it comes out at ``MIN_TEXT_PX`` (9) CSS pixels or more
+  as the page shows the image, and the image is not enlarged beyond its
+  natural width (which blurs it). Each figure records the size of its
+  smallest text and its resolution (``parking.workflow.results.save_figure``
+  in a PNG's text chunk, ``parking.plotting.animate_run`` in a GIF's comment):
+  text of ``s`` pt at ``dpi`` is ``s * dpi / 72`` px in the file and that
+  times rendered / natural width on the page. A figure that records nothing
+  fails: its text cannot be measured;
 * no two pages share a title.
 
     python tools/check_book_browser.py book/_build/html
@@ -45,24 +48,56 @@ from selenium.webdriver.chrome.service import Service
 CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 TIMEOUT_S = 20
-# Rendered / natural width of a raster image: 10 px text in a figure stays >= 7 px on screen.
-MIN_IMAGE_SCALE = 0.7
+# The smallest text of a figure, as the page shows it (CSS px), and the most a raster may be enlarged.
+MIN_TEXT_PX = 9.0
+MAX_ENLARGEMENT = 1.02
 BASE_DPI = 72
+FIGURE_TEXT_KEY = "parking-figure-text"  # parking.plotting.FIGURE_TEXT_KEY
 
 
 @functools.lru_cache(maxsize=None)
-def _min_scale(path: Path) -> float:
-    """The smallest legible rendered/natural width of a raster image: 0.7 at 72 dpi, less at more."""
+def figure_text(path: Path) -> tuple[float, float] | None:
+    """(smallest font in pt, dpi) that a figure file records, or None when it records nothing."""
+    import json
+
     from PIL import Image
 
     try:
         with Image.open(path) as image:
-            dpi = float((image.info.get("dpi") or (BASE_DPI, BASE_DPI))[0])
+            raw = image.info.get(FIGURE_TEXT_KEY) or image.info.get("comment")
     except OSError:
-        dpi = BASE_DPI
-    return MIN_IMAGE_SCALE * BASE_DPI / max(dpi, BASE_DPI)
+        return None
+    if isinstance(raw, bytes):
+        raw = raw.decode("utf-8", "replace")
+    try:
+        record = json.loads(raw) if raw else None
+        return float(record["smallest_font_pt"]), float(record.get("dpi") or BASE_DPI)
+    except (ValueError, KeyError, TypeError):
+        return None
 
-PAGE_STATE_JS = """
+
+def figure_size_problems(src: str, natural_px: float, rendered_px: float, text: tuple[float, float] | None) -> list[str]:
+    """What is wrong with how a raster figure is shown: its text too small to read, or the image blown up.
+
+    ``text`` is :func:`figure_text`'s record of the file.
+    """
+    if text is None:
+        return [f"image {src!r} records no text size (save it with parking.workflow.results.save_figure): "
+                f"its legibility cannot be checked"]
+    problems = []
+    scale = rendered_px / natural_px
+    font_pt, dpi = text
+    shown_px = font_pt * dpi / BASE_DPI * scale
+    if font_pt > 0 and shown_px < MIN_TEXT_PX:
+        problems.append(f"image {src!r}: its smallest text ({font_pt:g} pt at {dpi:g} dpi) is shown at "
+                        f"{shown_px:.1f} px (image {rendered_px:.0f} of {natural_px:.0f} px wide); legible needs "
+                        f">= {MIN_TEXT_PX:g} px: make the figure narrower or its text larger")
+    if scale > MAX_ENLARGEMENT:
+        problems.append(f"image {src!r} is enlarged to {scale:.2f} of its natural width ({rendered_px:.0f} of "
+                        f"{natural_px:.0f} px), which blurs it")
+    return problems
+
+PAGE_STATE_JS = r"""
 const images = Array.from(document.images);
 // Sphinx marks each equation 'math notranslate'; MathJax's own output also has spans of class 'math'.
 const maths = Array.from(document.querySelectorAll('div.math.notranslate, span.math.notranslate'));
@@ -78,8 +113,9 @@ return {
   mathjax_busy: hub ? (hub.queue.pending > 0 || hub.queue.running > 0) : null,
   links: Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href')),
   // A directive MyST failed to parse shows up as its own source text.
-  // Raster images shown smaller than they are (SVGs scale without loss).
-  images_scaled: images.filter(i => i.complete && i.naturalWidth > 0 && !/\.svg($|[?#])/i.test(i.currentSrc || i.src))
+  // The book's raster figures (Sphinx copies them to _images/; SVGs scale without loss), as shown.
+  images_scaled: images.filter(i => i.complete && i.naturalWidth > 0 && /(^|[/])_images[/]/.test(i.getAttribute('src'))
+                               && !/\.svg($|[?#])/i.test(i.currentSrc || i.src))
       .map(i => ({src: i.getAttribute('src'), natural: i.naturalWidth,
                   rendered: i.getBoundingClientRect().width})),
   // A table is clipped when it is wider than the text column and no ancestor lets it scroll.
@@ -194,11 +230,7 @@ def check_page(driver, root: Path, base_url: str, page: Path) -> tuple[list[str]
         problems.append(f"{state['raw_directives']} directive(s) rendered as text (a table or figure did not parse)")
     for image in state["images_scaled"]:
         path = root / unquote(urlsplit(urljoin(driver.current_url, image["src"])).path[len(urlsplit(base_url).path):])
-        need = _min_scale(path)
-        if image["rendered"] < need * image["natural"]:
-            problems.append(f"image {image['src']!r} shown at {image['rendered'] / image['natural']:.2f} of its "
-                            f"natural width ({image['rendered']:.0f} of {image['natural']} px; legible needs "
-                            f">= {need:.2f})")
+        problems += figure_size_problems(image["src"], image["natural"], image["rendered"], figure_text(path))
     for table in state["clipped_tables"]:
         problems.append(f"table {table['name']!r} is clipped: {table['width']:.0f} px wide in a "
                         f"{table['room']:.0f} px column, with no scrolling wrapper")
@@ -245,7 +277,8 @@ def main(root: str) -> int:
         print("the rendered book has problems:\n  " + "\n  ".join(problems), file=sys.stderr)
         return 1
     print(f"checked {len(pages)} pages in headless Chromium: {images} images loaded, {maths} equations typeset, "
-          f"every link inside the book resolves, no console error, no clipped table, no shrunk figure, "
+          f"every link inside the book resolves, no console error, no clipped table, "
+          f"every figure's text at {MIN_TEXT_PX:g} px or more, "
           f"{len(titles)} distinct titles")
     return 0
 

@@ -46,11 +46,33 @@ def write_text(text: str, path) -> Path:
     return Path(path)
 
 
-def save_figure(fig, *paths) -> None:
-    """Save a matplotlib figure as PNG at a fixed DPI to each path (atomically), then close it."""
+def facts_path(tables_dir, name: str) -> Path:
+    """Where a chapter's facts go: ``facts/NAME.json`` beside the tables (``book/generated/facts/``)."""
+    return Path(tables_dir).parent / "facts" / f"{name}.json"
+
+
+def write_facts(facts: dict, tables_dir, name: str) -> Path:
+    """The numbers and verdicts a chapter's text quotes, as JSON (:func:`facts_path`), atomically.
+
+    The book fills its MyST substitutions ``{{ NAME_key }}`` from these files when it is built
+    (``book/_ext/findings.py``), so no sentence types a number the results could contradict.
+    """
+    import json
+
+    return write_text(json.dumps(facts, indent=1, ensure_ascii=False, sort_keys=True) + "\n", facts_path(tables_dir, name))
+
+
+def save_figure(fig, *paths, dpi: float = 110) -> None:
+    """Save a matplotlib figure as PNG at a fixed DPI to each path (atomically), then close it.
+
+    The PNG records the size of the figure's smallest text (``parking.plotting.FIGURE_TEXT_KEY``).
+    """
     import matplotlib.pyplot as plt
 
+    from ..plotting import FIGURE_TEXT_KEY, figure_text_record
+
+    record = figure_text_record(fig, dpi)
     for path in paths:
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, bbox_inches="tight", metadata={"Software": None})
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", metadata={"Software": None, FIGURE_TEXT_KEY: record})
     plt.close(fig)

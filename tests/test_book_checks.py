@@ -1,0 +1,123 @@
+"""The book's reading checks (tools/check_book.py, tools/check_book_browser.py) on pages and figures made here.
+
+Each check must fail on the defect it is for (a cut pandas table, a /tmp path, float noise, an unfolded
+code cell, an alt text that is a file name, a figure whose smallest text is shown too small or that is
+blown up) and pass on a page or figure without it.
+"""
+
+import importlib.util
+import json
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pytest  # noqa: E402
+from PIL import Image  # noqa: E402
+
+from parking.paths import ROOT  # noqa: E402
+from parking.plotting import FIGURE_TEXT_KEY, smallest_font_pt  # noqa: E402
+from parking.workflow.results import save_figure  # noqa: E402
+
+
+def _tool(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+check_book = _tool("check_book")
+try:
+    browser = _tool("check_book_browser")
+except ImportError:  # selenium missing: the browser check's pure functions are not testable here
+    browser = None
+
+
+def _page(html):
+    page = check_book._Page()
+    page.feed(html)
+    return page
+
+
+CELL = '<div class="cell {tags} docutils container"><div class="cell_input">x = 1</div>{out}</div>'
+OUT = '<div class="cell_output docutils container">{}</div>'
+
+
+def test_a_clean_notebook_page_passes():
+    html = CELL.format(tags="tag_hide-input", out=OUT.format("<table><tr><td>0.297</td><td>1</td></tr></table>"))
+    assert check_book.notebook_page_problems(_page(html)) == []
+
+
+@pytest.mark.parametrize("output, problem", [
+    ("<table><tr><th>a</th><th>...</th></tr><tr><td>1</td><td>...</td></tr></table>", "cut table"),
+    ("<table><tr><td>\u2026</td></tr></table>", "cut table"),
+    ("<pre>   a  ...   z\n0  1  ...  9\n\n[5 rows x 30 columns]</pre>", "cut table"),
+    ("<pre>wrote /tmp/pytest-1/run/book/generated/tables/x.csv</pre>", "absolute build path"),
+    ("<pre>0.29700000000000004</pre>", "floating-point noise"),
+])
+def test_a_defect_in_an_output_fails(output, problem):
+    html = CELL.format(tags="tag_hide-input", out=OUT.format(output))
+    found = check_book.notebook_page_problems(_page(html))
+    assert len(found) == 1 and problem in found[0], found
+
+
+def test_an_ellipsis_in_prose_or_an_unfolded_cell():
+    # "..." in a sentence of the output is not a cut table; a cell without hide-input is unfolded.
+    html = CELL.format(tags="", out=OUT.format("<pre>running the trials...</pre>"))
+    found = check_book.notebook_page_problems(_page(html))
+    assert found == ["1 code cell(s) not folded (no hide-input tag)"]
+
+
+def test_a_long_decimal_inside_a_word_or_a_short_one_passes():
+    html = CELL.format(tags="tag_remove-input", out=OUT.format("<pre>v1.123456789012345x 0.297 1e-12</pre>"))
+    assert check_book.notebook_page_problems(_page(html)) == []
+
+
+@pytest.mark.parametrize("src, alt, bad", [
+    ("_images/figure4.png", "_images/figure4.png", True),      # Sphinx's default: the path
+    ("../_images/figure4.png", "figure4.png", True),
+    ("_images/figure4.png", "figure4", True),
+    ("_images/x.png", "", True),
+    ("_images/x.png", None, True),
+    ("_images/dag.svg", "The pipeline's jobs: one per run of experiments/runs.yaml.", False),
+    ("_images/figure4.png", "Three panels against time: x, y and the position error.", False),
+])
+def test_alt_text_must_describe_the_image(src, alt, bad):
+    assert bool(check_book.alt_problems([(src, alt)])) == bad
+
+
+def test_a_figure_records_its_smallest_text(tmp_path):
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot([0, 1], [0, 1], label="a line")
+    ax.legend(fontsize=7)
+    assert smallest_font_pt(fig) == 7
+    save_figure(fig, tmp_path / "f.png", dpi=100)
+    with Image.open(tmp_path / "f.png") as image:
+        assert json.loads(image.info[FIGURE_TEXT_KEY]) == {"smallest_font_pt": 7.0, "dpi": 100.0}
+
+
+@pytest.mark.skipif(browser is None, reason="selenium is not installed")
+def test_figure_size_check_reads_png_and_gif_records(tmp_path):
+    fig, ax = plt.subplots(figsize=(16, 3.6))  # a wide figure with 7 pt text, as the book once had
+    ax.set_title("t", fontsize=7)
+    save_figure(fig, tmp_path / "wide.png")
+    record = browser.figure_text(tmp_path / "wide.png")
+    assert record == (7.0, 110.0)
+    natural = Image.open(tmp_path / "wide.png").width
+    # At the book's 932 px column, 7 pt at 110 dpi comes out at 7 * 110 / 72 * 932 / natural px, under 9.
+    found = browser.figure_size_problems("wide.png", natural, 932, record)
+    assert len(found) == 1 and "smallest text (7 pt at 110 dpi)" in found[0]
+    assert browser.figure_size_problems("wide.png", natural, natural, record) == []  # shown at full size: 11.7 px
+    # A GIF records its text in its comment, as parking.plotting.animate_run writes it.
+    frames = [Image.new("RGB", (288, 288), c) for c in ("white", "black")]
+    frames[0].save(tmp_path / "a.gif", save_all=True, append_images=frames[1:],
+                   comment=json.dumps({"smallest_font_pt": 7, "dpi": 72}))
+    gif = browser.figure_text(tmp_path / "a.gif")
+    assert gif == (7.0, 72.0)
+    assert browser.figure_size_problems("a.gif", 288, 221, gif)  # the issue's 221 px GIF: 5.4 px text
+    assert browser.figure_size_problems("a.gif", 288, 288, gif)  # 7 px even at full size
+    # Nothing recorded: the check cannot tell, and says so; enlarged beyond its pixels: blurred.
+    Image.new("RGB", (10, 10)).save(tmp_path / "plain.png")
+    assert "records no text size" in browser.figure_size_problems("p", 10, 10, browser.figure_text(tmp_path / "plain.png"))[0]
+    assert "enlarged" in browser.figure_size_problems("p", 500, 600, (12.0, 110.0))[0]
