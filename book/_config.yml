@@ -47,8 +47,12 @@ sphinx:
     bibstyle: _ext
     apiref: _ext
     codesize: _ext
+    findings: _ext
   config:
     intersphinx_mapping: {}
+    # Links to a section of another page ([text](table1.md#the-papers-claims)), as the findings on the
+    # first page make: an anchor that does not exist fails the build.
+    myst_heading_anchors: 3
     # Relative to _static, hence the '..': the file is at the site root.
     mathjax_path: ../mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full
     html_extra_path: [_extra]

@@ -29,3 +29,29 @@ def test_figure4_stops_at_the_mouth_only_when_the_path_ends_there(lot, forward_p
     assert row.slot == 1 and row.success and row.paper_tt_min == 0.38       # Table 1, slot 1 forward
     assert (row.longest_pause_s > 1.0) == paused                            # the turn on the spot takes > 1 s
     assert (row.path_end_s == row.in_slot_s) == (forward_path == "into_slot")
+
+
+def _segmented(ends):
+    """A run whose route parts end at ``ends`` (s): segment k runs up to ends[k]."""
+    t, seg = [], []
+    for k, end in enumerate(ends):
+        start = ends[k - 1] if k else 0.0
+        t += [start + 0.05, end]
+        seg += [k, k]
+    traj = pd.DataFrame(dict(t_s=t, segment=seg))
+    manoeuvre = SimpleNamespace(segments=[SimpleNamespace(name=n) for n in ("turn on the spot", "drive in")])
+    return SimpleNamespace(trajectory=traj, manoeuvre=manoeuvre)
+
+
+def test_phase_labels_name_the_part_that_ends_and_merge_close_lines():
+    assert figures45.phase_labels(_segmented([5.0, 7.0, 10.0])) == [(5.0, "path ends"), (7.0, "turn on the spot ends")]
+    # 5.0 and 5.2 lie within 4 % of the run's 10 s: one label for both.
+    assert figures45.phase_labels(_segmented([5.0, 5.2, 10.0])) == [(5.0, "path ends, then turn on the spot")]
+
+
+def test_facts_set_our_tt_beside_the_papers():
+    summary = pd.DataFrame([dict(figure="figure4", slot=1, tt_min=0.125, paper_tt_min=0.38, final_error_m=0.0071)])
+    f = figures45.facts(summary)
+    assert (f["figure4_tt_min"], f["figure4_paper_tt_min"], f["figure4_tt_ratio"], f["figure4_final_error_cm"]) == \
+        ("0.12", "0.38", "3.0", "0.7")
+    assert f["claims"][0]["verdict"] == "not testable" and "TT 0.12 min, paper 0.38 min" in f["claims"][0]["numbers"]

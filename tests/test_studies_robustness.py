@@ -268,3 +268,10 @@ def test_trials_run_on_a_dask_client(tmp_path, lot):
         assert rb.run_trials(specs, tmp_path, client=client) == 4
     assert rb.run_trials(specs, tmp_path) == 0   # all there: nothing reruns
     assert list(rb.collect(tmp_path, specs).trial) == [0, 1, 2, 3]
+
+
+def test_contacts_sentence_says_what_the_trials_did():
+    none = pd.DataFrame(columns=["variant", "noise_scale", "contacts"])
+    assert rb.contacts_sentence(none) == "no trial in any set or at any noise scale touched a wall or a car"
+    hit = pd.DataFrame(dict(variant=["noise", "noise"], noise_scale=[8.0, 4.0], contacts=[2, 1]))
+    assert rb.contacts_sentence(hit) == "2 trials touched a wall or a car (3 contacts; set noise; noise scale x4, x8)"

@@ -85,3 +85,20 @@ def test_scenario3_summary_by_hand():
     assert s.loc["forward", "contacts"] == 2 and s.loc["forward", "full_lot_reported"] == 1
     assert s.loc["forward", "total_tt_min"] == 0.75 and s.loc["forward", "slots_in_order"] == "2,1"
     assert s.loc["backward", "slots_in_order"] == "1" and s.loc["backward", "attempts"] == 2
+
+
+def test_facts_give_each_scenarios_claim_its_verdict(lot):
+    numbers = [s.number for s in lot.slots]
+    kinds = {s.number: s.kind for s in lot.slots}
+    s3 = [dict(scenario="3", perpendicular_way="forward", slot=n, success=True, contacts=0,
+               way="forward" if kinds[n] == "perpendicular" else "parallel") for n in numbers]
+    t = pd.DataFrame([dict(scenario="1", free=[1, 5, 10], slot=1.0, success=True, contacts=0),
+                      dict(scenario="2", free=[11, 12, 13], slot=12.0, success=True, contacts=0), *s3])
+    rows = scenarios.facts(t, lot)["claims"]
+    assert [r["verdict"] for r in rows] == ["holds", "fails", "holds"]
+    assert rows[1]["claim"].startswith("Scenario 2: with slots 11, 12, 13 free, the robot parks in slot 11")
+    assert rows[1]["numbers"] == "ours chooses slot 12 and parks without contact (success)"
+    assert rows[2]["numbers"] == "14 of 14 parked with the perpendicular slots forward, 0 contacts"
+    # A parking in the wrong order, or the wrong way, fails scenario 3.
+    t.loc[t.index[2], "way"] = "backward"
+    assert scenarios.facts(t, lot)["claims"][2]["verdict"] == "fails"

@@ -285,3 +285,31 @@ def test_to_mouth_keeps_the_earlier_reading(lot):
 def test_forward_quicker_counts_by_hand():
     # Hand table: forward 0.25 < backward 0.30 at slot 1; 0.20 == 0.20 at slot 2 is not quicker.
     assert table1.forward_quicker(_hand_table()) == 1
+
+
+def test_facts_count_what_the_claims_decide(lot):
+    t = _hand_table().assign(pgt_ms=[60.0, 120.0, 30.0, 60.0, 6.0, 6.0], driven_cm=[110, 100, 100, 100, 50, 60],
+                             f_t=[30, 20, 25, 19, 40, 45], energy_j=[1.0, 1.0, 2.0, 0.5, 1, 1],
+                             success=[True, True, True, False, True, True])
+    c = table1.claims(t, lot, td_column="f_d", tie_tolerance=0.01, same_column="driven_cm")
+    f = table1.facts(t, c, 0.01, td_column="f_d", same_column="driven_cm")
+    rows = {r["claim"].split(" (")[0]: r for r in f["claims"]}
+    quick = rows["Forward parking takes less time than backward"]
+    assert quick["verdict"] == "fails" and quick["numbers"] == "forward quicker at 1 of 2 perpendicular slots; paper: 2 of 2"
+    assert rows["Backward parking travels a shorter distance on its path"]["numbers"] == \
+        "backward TD shorter at 0 of 2; paper: 2 of 2"                   # within the 1 % tie: not shorter
+    assert rows["Backward paths take less time to generate"]["numbers"].startswith(
+        "backward search smaller (nodes expanded) at 0 of 2; paper: shorter PGT at 1 of 2")
+    same = rows["Forward and backward parking travel about the same distance in all"]
+    assert same["verdict"] == "fails" and same["numbers"].startswith("the backward parkings drive 0 to 10 % farther")
+    assert table1._range_pct(pd.Series([-3.4, 5.0])) == "the backward parkings drive from 3 % less to 5 % farther"
+    assert table1._range_pct(pd.Series([-3.4, -1.0])) == "the backward parkings drive 1 to 3 % less far"
+    assert rows["No collision in any parking, of all three ways"]["verdict"] == "fails"
+    energy = rows["Backward parking costs more energy than forward, since it takes longer"]
+    assert energy["verdict"] == "holds" and "larger backward at 2 of 2 slots" in energy["numbers"] \
+        and energy["numbers"].endswith("larger backward at 1 of 2")
+    # The paper's PGT (min) over ours (ms): 60000 / 60, 60000 * 3 / 120, ... ; median of the six.
+    ratios = sorted(60e3 * t.paper_pgt_min / t.pgt_ms)
+    assert f["pgt_ratio_median"] == f"{(ratios[2] + ratios[3]) / 2:,.0f}" and f["pgt_ratio_min"] == f"{ratios[0]:,.0f}"
+    assert (f["parkings"], f["succeeded"], f["contacts"]) == ("6", "5", "1")
+    assert {r["verdict"] for r in f["claims"]} <= {"holds", "fails"}

@@ -8,7 +8,8 @@ written only when its content changes, so Sphinx rebuilds only what changed.
 
 The notebooks' copies (never the executed notebooks) are made fit to read on
 the way (``polish``): code cells collapsed (tag ``hide-input``), the figures the
-run saved shown at the end of its page, the machine's paths and floating-point
+run saved shown at the end of its page (with the alt text their chapter gives
+them), the machine's paths and floating-point
 noise taken out of the printed outputs, and a page title that says which run it
 is when one notebook ran several times.
 
@@ -106,6 +107,20 @@ def _chapter_figures(notebook: str) -> set[str]:
     return found
 
 
+FIGURE_BLOCK = re.compile(r"^(`{3,}|:{3,})\{figure\}\s*(\S+)\n((?::[\w-]+:.*\n)*)", re.MULTILINE)
+
+
+def chapter_alts() -> dict[str, str]:
+    """The alt text (``:alt:``) the chapters give each generated figure, by file name."""
+    alts = {}
+    for page in sorted(BOOK.glob("*.md")):
+        for _, target, options in FIGURE_BLOCK.findall(page.read_text(encoding="utf-8")):
+            alt = re.search(r"^:alt:\s*(.+)$", options, re.MULTILINE)
+            if alt and "generated/figures/" in target:
+                alts.setdefault(Path(target).name, alt.group(1).strip())
+    return alts
+
+
 def run_figures(nb: dict, figures: Path) -> list[str]:
     """The figures a run saved: names in its code (f-strings filled with its parameters), found in ``figures``.
 
@@ -180,12 +195,16 @@ def polish(notebooks: dict) -> dict:
             cell["source"] = source.replace(heading, f"{heading} (run `{path.stem}`)", 1)
             cell["source"] += f"\n\nThis page is the run `{path.stem}` of `experiments/runs.yaml`, with parameters `{run}`."
         figures = run_figures(nb, BOOK / "generated" / "figures")
+        alts = chapter_alts() if figures else {}
         if figures:
             lines = ["## Figures this run saved", "",
                      "The notebook saves its figures to files rather than showing them; these are the files it wrote "
                      "(in `book/generated/figures/`).", ""]
             for name in figures:
-                lines += [f"```{{figure}} ../generated/figures/{name}", f":alt: {name}", "", f"`{name}`", "```", ""]
+                # The chapter's description of the figure; without one Sphinx falls back to the file's path,
+                # which tools/check_book.py refuses.
+                alt = [f":alt: {alts[name]}"] if name in alts else []
+                lines += [f"```{{figure}} ../generated/figures/{name}", *alt, "", f"`{name}`", "```", ""]
             nb["cells"].append({"cell_type": "markdown", "id": "book-figures", "metadata": {},
                                 "source": "\n".join(lines)})
         pages[path] = (json.dumps(nb, indent=1, ensure_ascii=False) + "\n").encode("utf-8")

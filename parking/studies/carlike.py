@@ -479,7 +479,7 @@ def draw_tpcap(results, columns: int = 4, every_m: float = 1.5):
     from ..tpcap import TPCAP_VEHICLE
 
     rows = -(-len(results) // columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 3.0 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(2.6 * columns, 2.5 * rows), squeeze=False)
     for ax, r in zip(axes.ravel(), results):
         case = r["case_data"]
         ox, oy = case.start[0], case.start[1]
@@ -506,7 +506,7 @@ def draw_tpcap(results, columns: int = 4, every_m: float = 1.5):
             title = f"{r['case']}: not found"
         ax.set_title(title, fontsize=8)
         ax.set_aspect("equal")
-        ax.tick_params(labelsize=6)
+        ax.tick_params(labelsize=8)
     for ax in axes.ravel()[len(results):]:
         ax.axis("off")
     fig.tight_layout()
@@ -521,13 +521,13 @@ def draw_lot_runs(records, lot: Lot, columns: int = 4):
 
     records = [r for r in records if r.run is not None]
     rows = max(1, -(-len(records) // columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(3.0 * columns, 3.2 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.2 * columns, 4.4 * rows), squeeze=False)
     for ax, r in zip(axes.ravel(), records):
         status = "parked" if r.success else "failed"
         draw_run(r.run, lot, ax=ax, every_s=3.0, numbers=False, legend=False,
                  title=f"{r.labels['planner']} R={r.labels['radius_m']:g}: {r.slot} {r.way}, {status}")
-        ax.title.set_fontsize(7)
-        ax.tick_params(labelsize=6)
+        ax.title.set_fontsize(8)
+        ax.tick_params(labelsize=8)
     for ax in axes.ravel()[len(records):]:
         ax.axis("off")
     fig.tight_layout()

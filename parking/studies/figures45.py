@@ -8,7 +8,8 @@ give the quantities the captions name, from the scenario's run:
 * :func:`figure_records`: the two scenario runs, one record each;
 * :func:`segment_ends`: when each part of the route ends (the dotted lines);
 * :func:`summary`: one row per figure, the book's table;
-* :func:`shape`: the features of the curves the book describes.
+* :func:`shape`: the features of the curves the book describes;
+* :func:`draw`: the figure, with the parts of the route labelled and our TT beside the paper's.
 """
 
 from __future__ import annotations
@@ -114,3 +115,76 @@ def shape(run) -> dict:
     along = path[(path.x_m - goal_x).abs() > 0.3]
     return dict(path_y_span_m=_span(along.y_m), x_beyond_target_m=float(traj.x_m.max() - goal_x),
                 final_x_offset_m=float(abs(traj.x_m.iloc[-1] - goal_x)))
+
+
+def phase_labels(run, merge_s: float | None = None) -> list[tuple[float, str]]:
+    """The dotted lines of a figure and their labels: (time in s, "<part> ends") for each part but the last.
+
+    Lines closer than ``merge_s`` (default 4 % of the run) share one label: "path ends, then square up".
+    """
+    from ..plotting import segment_names
+
+    ends = segment_ends(run)
+    names = segment_names(run)
+    merge_s = 0.04 * float(ends.max()) if merge_s is None else merge_s
+    out: list[tuple[float, list[str]]] = []
+    for seg, t in ends.iloc[:-1].items():
+        name = names[seg] if seg < len(names) else "parked"
+        if out and t - out[-1][0] < merge_s:
+            out[-1][1].append(name)
+        else:
+            out.append((float(t), [name]))
+    return [(t, f"{parts[0]} ends" + (", then " + ", ".join(parts[1:]) if parts[1:] else "")) for t, parts in out]
+
+
+def draw(record: RunRecord, paper_tt_min: float | None = None):
+    """Our Figure 4 or 5: x, y and the position error against time (:func:`parking.plotting.draw_position_error`).
+
+    Dotted lines mark where each part of the route ends, labelled (:func:`phase_labels`); a legend names
+    the curves and the lines; the error panel gives our TT beside the paper's Table 1 TT of the same
+    parking (``paper_tt_min``, when there is one). No title: the book's caption says which figure it is.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..plotting import draw_position_error
+
+    run = record.run
+    fig = draw_position_error(run)
+    axes = fig.axes
+    for k, (t, label) in enumerate(phase_labels(run)):  # above the top panel, each label one line higher
+        for ax in axes:
+            ax.axvline(t, color="0.4", ls=":", lw=1.0)
+        axes[0].annotate(label, (t, 1.0), xycoords=("data", "axes fraction"), xytext=(2, 3 + 12 * k),
+                         textcoords="offset points", ha="right", va="bottom", fontsize=9, color="0.25")
+    tt = f"TT: ours {run.metrics.tt_min:.2f} min (simulated)"
+    if paper_tt_min is not None and paper_tt_min == paper_tt_min:
+        tt += f"\npaper {paper_tt_min:.2f} min (its Table 1, slot {record.slot} {record.way})"
+    axes[2].text(0.98, 0.94, tt, transform=axes[2].transAxes, ha="right", va="top", fontsize=9,
+                 bbox=dict(boxstyle="round,pad=0.3", fc="white", ec="0.7"))
+    handles = [plt.Line2D([], [], color="C0", lw=1.2), plt.Line2D([], [], color="0.5", ls="--", lw=0.8),
+               plt.Line2D([], [], color="0.4", ls=":", lw=1.0)]
+    fig.legend(handles, ["robot (axle centre)", "slot's target", "a part of the route ends"],
+               loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig
+
+
+def facts(summary_frame: pd.DataFrame, where: str = "figures.md#beside-the-paper") -> dict:
+    """The numbers the chapter and the book's findings quote: per figure our TT beside the paper's, the final error.
+
+    Keys ``<figure>_tt_min``, ``<figure>_paper_tt_min``, ``<figure>_tt_ratio`` (the paper's over ours),
+    ``<figure>_final_error_cm``; ``claims`` has the one row the findings table gives Figures 4 and 5.
+    """
+    out, parts = {}, []
+    for _, r in summary_frame.iterrows():
+        out[f"{r.figure}_tt_min"] = f"{r.tt_min:.2f}"
+        out[f"{r.figure}_paper_tt_min"] = f"{r.paper_tt_min:.2f}"
+        out[f"{r.figure}_tt_ratio"] = f"{r.paper_tt_min / r.tt_min:.1f}"
+        out[f"{r.figure}_final_error_cm"] = f"{100 * r.final_error_m:.1f}"
+        out[f"{r.figure}_slot"] = str(int(r.slot))
+        parts.append(f"{r.figure.replace('figure', 'Figure ')}: TT {r.tt_min:.2f} min, paper {r.paper_tt_min:.2f} min; "
+                     f"final error {100 * r.final_error_m:.1f} cm")
+    out["claims"] = [dict(claim="Figures 4 and 5: x, y and the position error while the robot parks forward in "
+                                "scenarios 1 and 2 (Section 4)", verdict="not testable", where=where,
+                          numbers="our copy of the paper has the captions, not the curves; ours: " + "; ".join(parts))]
+    return out

@@ -634,13 +634,97 @@ def sonar_table(config: MissionConfig = MissionConfig()) -> pd.DataFrame:
 
 
 # ---------------------------------------------------------------------------------------------------------------
+# The numbers the chapter's text quotes.
+
+def _num(x, digits: int = 2) -> str:
+    """A number as the chapter prints it: at most ``digits`` decimals, no trailing zeros."""
+    text = f"{float(x):.{digits}f}"
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+def _plural(n: int, one: str, many: str | None = None) -> str:
+    return f"{n} {one if n == 1 else (many or one + 's')}"
+
+
+def contacts_sentence(touched_trials: pd.DataFrame, where: str = "in any set or at any noise scale") -> str:
+    """What the chapter says of the trials that touched a wall or a car (:func:`touched`), from the trials."""
+    if touched_trials.empty:
+        return " ".join(filter(None, ("no trial", where, "touched a wall or a car")))
+    t = touched_trials
+    scales = ", ".join(scale_name(v) for v in sorted(set(t.noise_scale)))
+    sets = ", ".join(sorted(set(t.variant.fillna("default").replace("", "default"))))
+    return (f"{_plural(len(t), 'trial')} touched a wall or a car ({_plural(int(t.contacts.sum()), 'contact')}; "
+            f"set {sets}; noise scale {scales})")
+
+
+def facts(tables: dict, lot: Lot, noise_scales, slot_noise_scale, config: MissionConfig = MissionConfig(),
+          single_source_trials: int | None = None) -> dict:
+    """The numbers and generated sentences of the Robustness chapter, from the trials themselves.
+
+    ``tables`` is :func:`run_sets`'s. Every value is a string, as the chapter prints it; the book puts
+    them into its text as ``{{ robustness_<key> }}`` (``parking.workflow.results.write_facts``).
+    """
+    largest, loud = max(noise_scales), scale_name(slot_noise_scale)
+    numbers = [s.number for s in lot.slots]
+    default = tables["default"]
+    d = summarise(default, "default")
+    noise_sets = {s: tables[f"noise_{scale_name(s)}"] for s in noise_scales}
+    every = [default, *noise_sets.values(), *(tables[f"{v}_{scale_name(largest)}"] for v in SINGLE_SOURCES),
+             tables["lying"], tables["lying_first"], tables[f"slots_{loud}"]]
+    hit = touched(every)
+    out = {
+        "default_trials": f"{len(default):,}", "default_with_free": f"{d['trials'] - d['lot full']:,}",
+        "default_parked": f"{d['parked']:,}", "default_rate": _num(d["success rate (%)"], 1),
+        "default_interval": d["95 % interval (%)"].replace("–", " to "),
+        "default_contacts_sentence": contacts_sentence(touched([default]), ""),  # "In the default set ..."
+        "default_max_position_cm": _num(d["max position error (cm)"]),
+        "default_max_heading_deg": _num(d["max heading error (deg)"]),
+        "tolerance_position_cm": _num(100 * config.max_position_error_m),
+        "tolerance_heading_deg": _num(config.max_heading_error_deg),
+        "contacts_all": str(int(hit.contacts.sum())), "touched_trials": str(len(hit)),
+        "contacts_sentence": contacts_sentence(hit),
+        "trials_all": f"{sum(len(t) for t in every):,}",
+        "largest_scale": scale_name(largest),
+    }
+    failing = [(s, reasons(df)) for s, df in noise_sets.items() if reasons(df)["failed"] > 0]
+    if failing:
+        scale, row = failing[0]
+        out.update(first_failing_scale=scale_name(scale), first_failing_failed=str(row["failed"]),
+                   first_failing_position_only=str(row["only the position tolerance"]))
+    clean = noise_sets[min(noise_scales)]
+    n = single_source_trials or min(len(tables[f"{v}_{scale_name(largest)}"]) for v in SINGLE_SOURCES)
+    out["clean_position_cm"] = _num(summarise(clean.head(n), "")["median position error (cm)"])
+    out["clean_tt_min"] = _num(summarise(clean.head(n), "")["median TT (min)"])
+    for v in SINGLE_SOURCES:
+        one = summarise(tables[f"{v}_{scale_name(largest)}"], v)
+        key = v.split("_")[0]
+        out[f"{key}_only_position_cm"] = _num(one["median position error (cm)"])
+        out[f"{key}_only_tt_min"] = _num(one["median TT (min)"])
+    chosen = chosen_slot(default).value_counts()
+    out["slot1_pct"] = _num(100 * chosen.get(numbers[0], 0) / len(default), 0)
+    out["slot2_pct"] = _num(100 * chosen.get(numbers[1], 0) / len(default), 0)
+    slot_set = tables[f"slots_{loud}"]
+    hard = per_slot(slot_set, sent_to(slot_set, numbers))
+    by_kind = (100 * hard.success).groupby([lot.slot(int(n)).kind for n in hard.index]).mean()
+    for kind, rate in by_kind.items():
+        out[f"{kind}_success_pct"] = _num(rate, 0)
+    for name, key in (("lying", "lying"), ("lying_first", "lying_first")):
+        row = lying_row(tables[name], name)
+        out[f"{key}_sent"] = str(row["trials sent into a car"])
+        out[f"{key}_found"] = str(row["cars found by the sonar"])
+        out[f"{key}_trials"] = str(row["trials"])
+    return out
+
+
+# ---------------------------------------------------------------------------------------------------------------
 # The chapter's figures.
 
 def noise_figure(noise: pd.DataFrame, min_success: float, config: MissionConfig = MissionConfig()):
     """Success (with its interval), final position and heading errors and travel time against the noise scale."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 4, figsize=(16, 3.6))
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.4))  # two by two: legible at the width of the book's page
+    axes = axes.ravel()
     x = noise["noise scale"].to_numpy(dtype=float)
     rate = noise["success rate (%)"].to_numpy()
     axes[0].errorbar(x, rate, yerr=[rate - noise.ci_low, noise.ci_high - rate], fmt="o-", capsize=3,
@@ -676,7 +760,7 @@ def slots_figure(lot: Lot, default: pd.DataFrame, slot_set: pd.DataFrame, slot_n
     chosen = default[default.slot.notna()]
     panels = (("default noise: the slot chosen", chosen, chosen_slot(default)),
               (f"noise {scale_name(slot_noise_scale)}: the slot sent to", slot_set, sent_to(slot_set, numbers)))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 3.8),
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8),
                              gridspec_kw={"width_ratios": [chosen_slot(default).nunique(), len(numbers)]})
     for ax, (label, df, by) in zip(axes, panels):
         present = sorted(set(by))
@@ -699,7 +783,7 @@ def faults_figure(lot: Lot, cases, results):
 
     from ..plotting import draw_run
 
-    fig, axes = plt.subplots(1, len(cases), figsize=(4.8 * len(cases), 5.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(cases), figsize=(3.6 * len(cases), 4.6), squeeze=False)
     for ax, (free, lies, _), result in zip(axes[0], cases, results):
         for k, attempt in enumerate(result.attempts):
             draw_run(attempt, lot, ax=ax, every_s=0, numbers=(k == 0), legend=False)
@@ -713,8 +797,8 @@ def faults_figure(lot: Lot, cases, results):
                plt.Line2D([], [], color="tab:orange", lw=1.6), plt.Line2D([], [], color="tab:red", lw=1.6),
                plt.Line2D([], [], color="tab:red", marker="x", ls="none", ms=9, mew=2.5)]
     fig.legend(handles, ["planned (smoothed)", "driven", "driven in reverse", "attempt stopped by the sonar",
-                         "sonar emergency stop"], loc="lower center", ncol=5, fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+                         "sonar emergency stop"], loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     return fig
 
 

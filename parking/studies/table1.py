@@ -377,3 +377,79 @@ def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
         "driven_forward_cm": pairs.driven_cm.forward.values, "driven_backward_cm": pairs.driven_cm.backward.values,
         "driven_difference_pct": (100 * (pairs.driven_cm.backward / pairs.driven_cm.forward - 1)).values,
     })
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The findings the book's first page and this chapter's text quote.
+
+def verdict(ok: bool) -> str:
+    """A claim's verdict on our results: "holds" or "fails"."""
+    return "holds" if ok else "fails"
+
+
+def _range_pct(diff: pd.Series) -> str:
+    """How far the backward parkings drive against the forward ones, from relative differences (%)."""
+    low, high = round(float(diff.min())), round(float(diff.max()))
+    if low >= 0:
+        return f"the backward parkings drive {low} to {high} % farther"
+    if high <= 0:
+        return f"the backward parkings drive {-high} to {-low} % less far"
+    return f"the backward parkings drive from {-low} % less to {high} % farther"
+
+
+def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float = 0.0, td_column: str = "td_cm",
+          same_column: str = "driven_cm", where: str = "table1.md#the-papers-claims") -> dict:
+    """The numbers behind each claim of :func:`claims` and the headline comparisons, as the book prints them.
+
+    ``claims_frame`` is :func:`claims`' output for the same ``table`` (its rows in that order). Returns
+    ``claims`` (one row per paper claim for the book's findings table: the claim and where the paper makes
+    it, our verdict, the numbers, and the chapter section that shows it) and the headline values.
+    """
+    c = claims_frame.reset_index(drop=True)
+    tied = tie(table, tie_tolerance, (td_column, "tt_min"))
+    f, b = _pairs(tied, "tt_min")
+    pf, pb = _pairs(tied, "paper_tt_min")
+    n = len(f)
+    rows = [dict(claim="Forward parking takes less time than backward (Section 4, Table 1)",
+                 verdict=verdict(c.ours[0]), where=where,
+                 numbers=f"forward quicker at {int((f < b).sum())} of {n} perpendicular slots; "
+                         f"paper: {int((pf < pb).sum())} of {n}")]
+    f, b = _pairs(tied, td_column)
+    pf, pb = _pairs(tied, "paper_td_cm")
+    rows.append(dict(claim="Backward parking travels a shorter distance on its path (Section 4, Table 1)",
+                     verdict=verdict(c.ours[1]), where=where,
+                     numbers=f"backward TD shorter at {int((b < f).sum())} of {n}; paper: {int((pb < pf).sum())} of {n}"))
+    f, b = _pairs(table, "expanded")
+    pf, pb = _pairs(table, "paper_pgt_min")
+    rows.append(dict(claim="Backward paths take less time to generate (Section 4)", verdict=verdict(c.ours[5]),
+                     where=where, numbers=f"backward search smaller (nodes expanded) at {int((b < f).sum())} of {n}; "
+                                          f"paper: shorter PGT at {int((pb < pf).sum())} of {n}"))
+    f, b = _pairs(table, same_column)
+    diff = 100 * (b - f) / f
+    rows.append(dict(claim="Forward and backward parking travel about the same distance in all (Sections 3.3 and 4)",
+                     verdict=verdict(c.ours[4]), where=where,
+                     numbers=f"{_range_pct(diff)} than the forward ones (the claim allows {tie_tolerance:.0%}); "
+                             f"the paper prints no such distance"))
+    contacts = int(table.contacts.fillna(0).sum())
+    rows.append(dict(claim="No collision in any parking, of all three ways (Abstract, Conclusion)",
+                     verdict=verdict(c.ours[3]), where=where,
+                     numbers=f"{contacts} contacts with walls or cars in {len(table)} parkings"))
+    if {"f_t", "energy_j"} <= set(table.columns):
+        f, b = _pairs(table, "f_t")
+        ef, eb = _pairs(table, "energy_j")
+        rows.append(dict(claim="Backward parking costs more energy than forward, since it takes longer (Section 4, "
+                               "Eq. 10-11, Conclusion)", verdict=verdict(bool((f < b).all())),
+                         where="beyond.md#ways-of-parking-and-energy",
+                         numbers=f"F_t (Eq. 11), the paper's measure, larger backward at {int((f < b).sum())} of {len(f)} "
+                                 f"slots; the simulated mechanical energy, with no losses to count, larger backward "
+                                 f"at {int((ef < eb).sum())} of {len(ef)}"))
+    ratio = (60e3 * table.paper_pgt_min / table.pgt_ms).dropna()
+    return {
+        "claims": rows,
+        "parkings": str(len(table)), "succeeded": str(int(table.success.sum())), "contacts": str(contacts),
+        "pgt_ratio_median": f"{ratio.median():,.0f}", "pgt_ratio_min": f"{ratio.min():,.0f}",
+        "pgt_ratio_max": f"{ratio.max():,.0f}",
+        "tt_ratio_median": f"{(table.paper_tt_min / table.tt_min).median():.1f}",
+        "pgt_median_ms": f"{table.pgt_ms.median():.2f}", "paper_pgt_median_min": f"{table.paper_pgt_min.median():.2f}",
+        "tt_median_min": f"{table.tt_min.median():.2f}", "paper_tt_median_min": f"{table.paper_tt_min.median():.2f}",
+    }

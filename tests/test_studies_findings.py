@@ -1,0 +1,58 @@
+"""parking.studies.findings: the book's first-page findings, from facts files made here."""
+
+import json
+
+import pytest
+
+from parking.studies import findings
+from parking.workflow.results import facts_path, write_facts
+
+ROBUSTNESS = dict(default_parked="999", default_with_free="1,000", default_rate="99.9", default_interval="99.4 to 100",
+                  contacts_all="0", trials_all="1,316")
+TABLE1 = dict(pgt_ratio_median="26,734", pgt_ratio_min="7,847", pgt_ratio_max="818,011", parkings="22",
+              succeeded="22", contacts="0", tt_ratio_median="4.2", pgt_median_ms="4.40", paper_pgt_median_min="1.96",
+              tt_median_min="0.30", paper_tt_median_min="1.36",
+              claims=[dict(claim="Forward quicker (Section 4)", verdict="holds", numbers="8 of 8",
+                           where="table1.md#the-papers-claims")])
+FIGURES = dict(figure4_tt_min="0.12", figure5_tt_min="0.35", figure4_paper_tt_min="0.38", figure5_paper_tt_min="1.01",
+               figure4_tt_ratio="3.1", figure5_tt_ratio="2.9",
+               claims=[dict(claim="Figures 4 and 5 (Section 4)", verdict="not testable", numbers="no curves",
+                            where="figures.md#beside-the-paper")])
+SCENARIOS = dict(claims=[dict(claim="Scenario 1 | slot 1", verdict="fails", numbers="slot 5",
+                              where="table1.md#scenarios-1-and-2")])
+
+
+@pytest.fixture
+def facts_dir(tmp_path):
+    tables = tmp_path / "tables"
+    for name, facts in (("robustness", ROBUSTNESS), ("table1", TABLE1), ("figures45", FIGURES),
+                        ("scenarios", SCENARIOS)):
+        write_facts(facts, tables, name)
+    return facts_path(tables, "x").parent
+
+
+def test_every_fact_is_a_substitution_and_the_claims_a_table(facts_dir):
+    subs = findings.substitutions(facts_dir)
+    assert subs["table1_pgt_ratio_median"] == "26,734" and subs["robustness_default_rate"] == "99.9"
+    assert "table1_claims" not in subs                                   # lists go to the table, not the text
+    lines = subs["findings_claims"].splitlines()
+    assert lines[0] == "| The paper's claim (where it makes it) | Here | The numbers | Shown in |"
+    # In the order of CLAIM_SOURCES, then the untestable ones; a "|" in a cell is escaped.
+    assert lines[2] == "| Scenario 1 \\| slot 1 | **fails** | slot 5 | [Reproducing Table 1](table1.md#scenarios-1-and-2) |"
+    assert lines[3].startswith("| Forward quicker (Section 4) | **holds** | 8 of 8 | [Reproducing Table 1]")
+    assert lines[4].startswith("| Figures 4 and 5 (Section 4) | **not testable** |")
+    assert len(lines) == 2 + 3 + len(findings.UNTESTABLE)
+    headline = subs["findings_headline"]
+    assert "| 4.40 ms | 1.96 min | 26,734 (from 7,847 to 818,011) |" in headline
+    assert "999 of 1,000 random trials at the default noise (99.9 %, 95 % interval 99.4 to 100 %)" in headline
+    assert "| 0.12 and 0.35 min | 0.38 and 1.01 min | 3.1 and 2.9 |" in headline
+
+
+def test_missing_facts_or_a_bad_verdict_are_named(facts_dir):
+    (facts_dir / "figures45.json").unlink()
+    with pytest.raises(findings.FactsError, match="no facts for figures45"):
+        findings.substitutions(facts_dir)
+    bad = dict(FIGURES, claims=[dict(FIGURES["claims"][0], verdict="maybe")])
+    (facts_dir / "figures45.json").write_text(json.dumps(bad))
+    with pytest.raises(findings.FactsError, match="verdict 'maybe'"):
+        findings.substitutions(facts_dir)
