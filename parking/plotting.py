@@ -10,6 +10,7 @@ matplotlib.use("Agg")  # headless: figures are saved, never shown
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .figure_text import figure_text_record  # noqa: E402
 from .gridmap import GridMap  # noqa: E402
 from .scene import Lot  # noqa: E402
 from .topview import camera_scale  # noqa: E402
@@ -90,31 +91,6 @@ def cross_track_m(points, polyline) -> np.ndarray:
         nearest = a + u[..., None] * ab
         out[i:i + 256] = np.sqrt(((p - nearest) ** 2).sum(axis=2)).min(axis=1)
     return out
-
-
-#: The PNG text key (and GIF comment) under which a saved figure records the size of its smallest
-#: text, so that the book's browser check (tools/check_book_browser.py) can tell how large that text is shown.
-FIGURE_TEXT_KEY = "parking-figure-text"
-
-
-def smallest_font_pt(fig) -> float:
-    """The size (pt) of the smallest visible, non-empty text in a matplotlib figure (tick labels included).
-
-    The figure is drawn first, so that the tick labels exist. A figure with no text gives 0.
-    """
-    from matplotlib.text import Text
-
-    fig.draw_without_rendering()
-    sizes = [t.get_fontsize() for t in fig.findobj(Text)
-             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
-    return float(min(sizes)) if sizes else 0.0
-
-
-def figure_text_record(fig, dpi: float) -> str:
-    """What a saved figure records of its text: ``{"smallest_font_pt": ..., "dpi": ...}`` as JSON."""
-    import json
-
-    return json.dumps({"smallest_font_pt": round(smallest_font_pt(fig), 2), "dpi": float(dpi)})
 
 
 def segment_names(run) -> list[str]:
@@ -202,8 +178,9 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(3
     footprint moves over the lot, the trajectory so far is drawn behind it. ``zoom_m``: show only a
     square of this half-width round the target slot's centre. The final pose is held for ``hold``
     more frames before the GIF loops. Small by default: a few hundred KB. Each frame's label (the time
-    and the part of the route) is set in ``fontsize`` pt; the GIF's comment records it, as
-    :func:`parking.workflow.results.save_figure` does for a PNG (:func:`figure_text_record`), for the book's legibility check.
+    and the part of the route) is set in ``fontsize`` pt; the GIF's comment records it
+    (:func:`parking.figure_text.figure_text_record`), as :func:`parking.workflow.results.save_figure`
+    does for a PNG, for the book's legibility check.
     """
     import os
     from pathlib import Path

@@ -52,7 +52,7 @@ TIMEOUT_S = 20
 MIN_TEXT_PX = 9.0
 MAX_ENLARGEMENT = 1.02
 BASE_DPI = 72
-FIGURE_TEXT_KEY = "parking-figure-text"  # parking.plotting.FIGURE_TEXT_KEY
+FIGURE_TEXT_KEY = "parking-figure-text"  # parking.figure_text.FIGURE_TEXT_KEY
 
 
 @functools.lru_cache(maxsize=None)

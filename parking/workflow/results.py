@@ -65,11 +65,11 @@ def write_facts(facts: dict, tables_dir, name: str) -> Path:
 def save_figure(fig, *paths, dpi: float = 110) -> None:
     """Save a matplotlib figure as PNG at a fixed DPI to each path (atomically), then close it.
 
-    The PNG records the size of the figure's smallest text (``parking.plotting.FIGURE_TEXT_KEY``).
+    The PNG records the size of the figure's smallest text (``parking.figure_text.FIGURE_TEXT_KEY``).
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting import FIGURE_TEXT_KEY, figure_text_record
+    from ..figure_text import FIGURE_TEXT_KEY, figure_text_record
 
     record = figure_text_record(fig, dpi)
     for path in paths:
