@@ -18,6 +18,8 @@ FIGURES = dict(figure4_tt_min="0.12", figure5_tt_min="0.35", figure4_paper_tt_mi
                figure4_tt_ratio="3.1", figure5_tt_ratio="2.9",
                claims=[dict(claim="Figures 4 and 5 (Section 4)", verdict="not testable", numbers="no curves",
                             where="figures.md#beside-the-paper")])
+PLANNING = dict(claims=[dict(claim="Smoothing eases turns (Section 3.1)", verdict="holds", numbers="45° → 9°",
+                             where="planning.md#smoothing-eq-6-7")])
 SCENARIOS = dict(claims=[dict(claim="Scenario 1 | slot 1", verdict="fails", numbers="slot 5",
                               where="table1.md#scenarios-1-and-2")])
 
@@ -26,7 +28,7 @@ SCENARIOS = dict(claims=[dict(claim="Scenario 1 | slot 1", verdict="fails", numb
 def facts_dir(tmp_path):
     tables = tmp_path / "tables"
     for name, facts in (("robustness", ROBUSTNESS), ("table1", TABLE1), ("figures45", FIGURES),
-                        ("scenarios", SCENARIOS)):
+                        ("scenarios", SCENARIOS), ("planning", PLANNING)):
         write_facts(facts, tables, name)
     return facts_path(tables, "x").parent
 
@@ -38,6 +40,8 @@ def test_every_fact_is_a_substitution_and_the_claims_a_table(facts_dir):
     lines = subs["findings_claims"].splitlines()
     assert lines[0] == "| The paper's claim (where it makes it) | Here | The numbers | Shown in |"
     # In the order of CLAIM_SOURCES, then the untestable ones; a "|" in a cell is escaped.
+    assert lines[2] == "| Smoothing eases turns (Section 3.1) | **holds** | 45° → 9° | [Path planning](planning.md#smoothing-eq-6-7) |"
+    lines = lines[:2] + lines[3:]
     assert lines[2] == "| Scenario 1 \\| slot 1 | **fails** | slot 5 | [Reproducing Table 1](table1.md#scenarios-1-and-2) |"
     assert lines[3].startswith("| Forward quicker (Section 4) | **holds** | 8 of 8 | [Reproducing Table 1]")
     assert lines[4].startswith("| Figures 4 and 5 (Section 4) | **not testable** |")

@@ -111,3 +111,17 @@ def test_manhattan8_counts_every_slot(q):
 def test_bad_input_is_a_value_error(lot, call, match):
     with pytest.raises(ValueError, match=match):
         call(lot)
+
+
+def test_facts_check_the_papers_smoothing_claim():
+    import pandas as pd
+
+    rows = [dict(**{"grid constraint": g, "weight_smooth": w, "length (m)": length, "max turn (deg)": turn,
+                    "segments touching inflated cells": cut})
+            for g in (False, True) for w, length, turn, cut in ((0.0, 7.49, 45.0, 0), (0.65, 7.41, 8.82, 3))]
+    row = planning.facts(pd.DataFrame(rows), slot=8)["claims"][0]
+    assert row["verdict"] == "holds"
+    assert row["numbers"] == ("on the path to slot 8, at the paper's weights: sharpest turn 45° → 8.82°, "
+                              "length 7.49 → 7.41 m; but 3 of its segments cut into the grown obstacles")
+    rows[1]["max turn (deg)"] = 50.0
+    assert planning.facts(pd.DataFrame(rows), slot=8)["claims"][0]["verdict"] == "fails"

@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 
 #: The chapters whose facts hold claims, in the order of the findings table.
-CLAIM_SOURCES = ("scenarios", "table1", "figures45")
+CLAIM_SOURCES = ("planning", "scenarios", "table1", "figures45")
 VERDICTS = ("holds", "fails", "not testable")
 
 #: Claims the paper makes that nothing here can test, and why.
@@ -69,8 +69,8 @@ def _link(where: str, label: str) -> str:
 
 
 #: The chapters' titles, for the links of the findings tables.
-CHAPTERS = {"table1": "Reproducing Table 1", "figures": "Figures 4 and 5", "robustness": "Robustness",
-            "beyond": "Beyond the paper", "notes": "Reproduction notes"}
+CHAPTERS = {"planning": "Path planning", "table1": "Reproducing Table 1", "figures": "Figures 4 and 5",
+            "robustness": "Robustness", "beyond": "Beyond the paper", "notes": "Reproduction notes"}
 
 
 def _chapter(where: str) -> str:

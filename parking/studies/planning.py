@@ -348,3 +348,26 @@ def draw_convergence(conv: pd.DataFrame, weight_data: float = 0.1):
            ylim=(0.4, 2.0))
     ax.legend(fontsize=8)
     return fig
+
+
+def facts(smoothing_table: pd.DataFrame, slot: int, weight_smooth: float = PlannerConfig().weight_smooth,
+          where: str = "planning.md#smoothing-eq-6-7") -> dict:
+    """The paper's claim about its smoother, checked on :func:`smoothing`'s table of the path to ``slot``.
+
+    The claim (Section 3.1, Conclusion): smoothing eases the A* path's sharp turns and shortens it. It holds
+    when the paper's smoother (no grid constraint) at ``weight_smooth`` turns less sharply and is shorter
+    than the A* path (``weight_smooth`` 0). ``claims``: its row for the book's findings table.
+    """
+    free = smoothing_table[~smoothing_table["grid constraint"].astype(bool)].set_index("weight_smooth")
+    if 0.0 not in free.index or weight_smooth not in free.index:
+        raise ValueError(f"the smoothing table needs weight_smooth 0 and {weight_smooth}; it has {list(free.index)}")
+    raw, ours = free.loc[0.0], free.loc[weight_smooth]
+    ok = bool(ours["max turn (deg)"] < raw["max turn (deg)"] and ours["length (m)"] < raw["length (m)"])
+    cut = int(ours["segments touching inflated cells"])
+    numbers = (f"on the path to slot {slot}, at the paper's weights: sharpest turn {raw['max turn (deg)']:g}° → "
+               f"{ours['max turn (deg)']:g}°, length {raw['length (m)']:.2f} → {ours['length (m)']:.2f} m")
+    if cut:
+        numbers += f"; but {cut} of its segments cut into the grown obstacles"
+    return {"claims": [dict(
+        claim="Path smoothing (Eq. 6-7) eases the sharp turns of the A* path and shortens it (Section 3.1, Conclusion)",
+        verdict="holds" if ok else "fails", where=where, numbers=numbers)]}
