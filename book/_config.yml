@@ -49,6 +49,7 @@ sphinx:
     codesize: _ext
     papernumbers: _ext
     findings: _ext
+    downloads: _ext
   config:
     intersphinx_mapping: {}
     # Links to a section of another page ([text](table1.md#the-papers-claims)), as the findings on the

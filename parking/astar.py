@@ -319,6 +319,8 @@ def _astar_run(mark, g, parent, pos, hp, size, pending, p0, p1, expanded, search
                     continue
                 i = size  # push: sift a hole up from the end
                 size += one
+            # The same sift-up as the pop's, written out again: this loop must not call a function that
+            # takes the heap array (numba reference-counts array arguments; see the module docstring).
             while i > zero:
                 up = (i - one) >> two
                 u0 = hp[up << one]

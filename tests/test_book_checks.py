@@ -121,3 +121,42 @@ def test_figure_size_check_reads_png_and_gif_records(tmp_path):
     Image.new("RGB", (10, 10)).save(tmp_path / "plain.png")
     assert "records no text size" in browser.figure_size_problems("p", 10, 10, browser.figure_text(tmp_path / "plain.png"))[0]
     assert "enlarged" in browser.figure_size_problems("p", 500, 600, (12.0, 110.0))[0]
+
+
+def test_a_chapter_must_link_and_offer_the_notebooks_it_names():
+    named = "<p>Written by <code>experiments/04_table1.ipynb</code>.</p>"
+    assert len(check_book.download_problems(named)) == 2
+    linked = named + '<a href="notebooks/04_table1.html">run</a>'
+    assert check_book.download_problems(linked) == [
+        "names experiments/04_table1.ipynb but does not offer it for download"]
+    offered = linked + '<a class="reference download internal" href="_downloads/0a1b/04_table1.ipynb">nb</a>'
+    assert check_book.download_problems(offered) == []
+    # A name that is no notebook of experiments/ (the new-notebook page's example) is not asked for.
+    assert check_book.download_problems("<code>experiments/13_my_study.ipynb</code>") == []
+
+
+def _downloads():
+    spec = importlib.util.spec_from_file_location("downloads", ROOT / "book" / "_ext" / "downloads.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_downloads_section_links_notebooks_tables_and_results_outside_literal_blocks(tmp_path):
+    downloads = _downloads()
+    (tmp_path / "data" / "results").mkdir(parents=True)
+    (tmp_path / "data" / "results" / "sweep_ways.csv").write_text("x\n")
+    runs = {"07_sweeps": [("07_sweeps_heuristics", tmp_path / "none"), ("07_sweeps_ways", tmp_path)]}
+    text = ("See `experiments/07_sweeps.ipynb` and `experiments/99_gone.ipynb`.\n\n"
+            "```{csv-table} Caption\n:file: generated/tables/sweep_ways.csv\n```\n\n"
+            "````md\n`experiments/07_sweeps.ipynb`\n:file: generated/tables/example.csv\n````\n")
+    linked, section = downloads.downloads_section(text, runs)
+    assert "[`experiments/07_sweeps.ipynb`](notebooks/07_sweeps_heuristics.ipynb)" in linked
+    assert "`experiments/99_gone.ipynb`." in linked            # no such run: left as code text
+    assert linked.count("](notebooks/") == 1                  # the literal block is left alone
+    assert "{download}`07_sweeps.ipynb <../experiments/07_sweeps.ipynb>`" in section
+    assert "[07_sweeps_ways](notebooks/07_sweeps_ways.ipynb)" in section
+    assert "{download}`sweep_ways.csv <../data/results/sweep_ways.csv>`" in section
+    assert "{download}`sweep_ways.csv <generated/tables/sweep_ways.csv>`" in section
+    assert "example.csv" not in section
+    assert downloads.downloads_section("No notebook here.\n", runs) == ("No notebook here.\n", "")

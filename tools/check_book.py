@@ -7,7 +7,10 @@ reader may follow them, the page does not need them to render. Also fails
 * on an image whose alt text is empty or is a file name (``alt_problems``);
 * on an executed notebook page (``notebooks/``) with a code cell that is not
   folded, a pandas table cut with "..." or "…", an absolute path under /tmp, or
-  a number printed with 12 or more decimals (``notebook_page_problems``).
+  a number printed with 12 or more decimals (``notebook_page_problems``);
+* on a chapter that names a notebook (``experiments/NN_name.ipynb``) without
+  linking its executed page and offering the ``.ipynb`` for download
+  (``download_problems``; book/_ext/downloads.py writes both).
 """
 
 import re
@@ -110,13 +113,35 @@ def notebook_page_problems(page) -> list[str]:
     return problems
 
 
+NOTEBOOK_MENTION = re.compile(r"experiments/(\d\d_\w+)\.ipynb")
+EXPERIMENTS = Path(__file__).resolve().parent.parent / "experiments"
+
+
+def download_problems(html: str) -> list[str]:
+    """A chapter's notebooks that it names but does not link (executed page) or offer (.ipynb download)."""
+    problems = []
+    hrefs = re.findall(r'<a [^>]*href="([^"]+)"', html)
+    for stem in sorted(set(NOTEBOOK_MENTION.findall(html))):
+        if not (EXPERIMENTS / f"{stem}.ipynb").is_file():
+            continue  # an example name, such as the new-notebook page's
+        if not any(re.search(rf"(^|/)notebooks/{stem}\w*\.html", h) for h in hrefs):
+            problems.append(f"names experiments/{stem}.ipynb but does not link its executed page")
+        if not any(re.search(rf"_downloads/\w+/{stem}\.ipynb$", h) for h in hrefs):
+            problems.append(f"names experiments/{stem}.ipynb but does not offer it for download")
+    return problems
+
+
 def page_problems(root: Path, page: Path) -> list[str]:
     """The reading checks of one built page: alt texts everywhere, and the notebook checks in notebooks/."""
+    html = page.read_text(encoding="utf-8")
     parsed = _Page()
-    parsed.feed(page.read_text(encoding="utf-8"))
+    parsed.feed(html)
     problems = alt_problems(parsed.images)
-    if page.relative_to(root).parts[0] == "notebooks":
+    rel = page.relative_to(root)
+    if rel.parts[0] == "notebooks":
         problems += notebook_page_problems(parsed)
+    elif len(rel.parts) == 1 and rel.stem not in {"search", "genindex", "py-modindex", "index"}:
+        problems += download_problems(html)
     return [f"{page.relative_to(root)}: {p}" for p in problems]
 
 
@@ -142,7 +167,8 @@ def main(root: str) -> None:
     if problems:
         sys.exit("book check failed:\n  " + "\n  ".join(problems))
     print(f"book check: {len(pages)} pages, every script, style and image is local and present, every image has "
-          f"a description, and the notebook pages are folded, uncut, free of build paths and float noise")
+          f"a description, the notebook pages are folded, uncut, free of build paths and float noise, and every chapter "
+          f"links the notebooks it names and offers them for download")
 
 
 if __name__ == "__main__":
