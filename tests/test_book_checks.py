@@ -160,3 +160,26 @@ def test_the_downloads_section_links_notebooks_tables_and_results_outside_litera
     assert "{download}`sweep_ways.csv <generated/tables/sweep_ways.csv>`" in section
     assert "example.csv" not in section
     assert downloads.downloads_section("No notebook here.\n", runs) == ("No notebook here.\n", "")
+
+
+def test_notebook_numbers_must_follow_the_chapters(tmp_path, monkeypatch):
+    experiments = tmp_path / "experiments"
+    experiments.mkdir()
+    for stem in ("01_lot", "02_perf", "03_plan", "04_extra"):
+        (experiments / f"{stem}.ipynb").write_text("{}")
+    book = tmp_path / "book"
+    book.mkdir()
+    (book / "_toc.yml").write_text("parts:\n  - chapters:\n      - file: lot\n      - file: plan\n      - file: perf\n")
+    (book / "lot.md").write_text("`experiments/01_lot.ipynb`")
+    (book / "plan.md").write_text("`experiments/03_plan.ipynb`, and `experiments/01_lot.ipynb` again")
+    (book / "perf.md").write_text("`experiments/02_perf.ipynb`")
+    monkeypatch.setattr(check_book, "EXPERIMENTS", experiments)
+    problems = check_book.order_problems(book)
+    assert problems[0] == "the notebooks' numbers do not follow the chapters: in chapter order they are 01_lot, 03_plan, 02_perf"
+    assert "experiments/01_lot.ipynb is named by 2 chapters (lot, plan); one is its own" in problems
+    assert "experiments/04_extra.ipynb is named by no chapter" in problems
+    (book / "plan.md").write_text("`experiments/02_plan.ipynb`")
+    (experiments / "03_plan.ipynb").rename(experiments / "02_plan.ipynb")
+    (experiments / "02_perf.ipynb").rename(experiments / "03_perf.ipynb")
+    (book / "perf.md").write_text("`experiments/03_perf.ipynb` and `experiments/04_extra.ipynb`")
+    assert check_book.order_problems(book) == []

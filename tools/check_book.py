@@ -10,7 +10,10 @@ reader may follow them, the page does not need them to render. Also fails
   a number printed with 12 or more decimals (``notebook_page_problems``);
 * on a chapter that names a notebook (``experiments/NN_name.ipynb``) without
   linking its executed page and offering the ``.ipynb`` for download
-  (``download_problems``; book/_ext/downloads.py writes both).
+  (``download_problems``; book/_ext/downloads.py writes both);
+* when the notebooks do not follow the chapters: read in the table of
+  contents' order, the chapters must name the notebooks of experiments/ in the
+  order of their numbers, each notebook in one chapter (``order_problems``).
 """
 
 import re
@@ -131,6 +134,32 @@ def download_problems(html: str) -> list[str]:
     return problems
 
 
+def order_problems(book: Path) -> list[str]:
+    """Where the notebooks' numbers do not follow the chapters' order (book/_toc.yml, then each chapter's text)."""
+    import yaml
+
+    toc = yaml.safe_load((book / "_toc.yml").read_text(encoding="utf-8"))
+    chapters = [c["file"] for part in toc.get("parts", []) for c in part.get("chapters", []) if "file" in c]
+    seen, problems = {}, []
+    for chapter in chapters:
+        source = book / f"{chapter}.md"
+        if not source.is_file():
+            continue
+        for stem in sorted(set(NOTEBOOK_MENTION.findall(source.read_text(encoding="utf-8")))):
+            if (EXPERIMENTS / f"{stem}.ipynb").is_file():
+                seen.setdefault(stem, []).append(chapter)
+    order = [stem for chapter in chapters for stem in sorted(s for s, where in seen.items() if where[0] == chapter)]
+    if order != sorted(order):
+        problems.append("the notebooks' numbers do not follow the chapters: in chapter order they are " + ", ".join(order))
+    for stem, where in sorted(seen.items()):
+        if len(where) > 1:
+            problems.append(f"experiments/{stem}.ipynb is named by {len(where)} chapters ({', '.join(where)}); one is its own")
+    for path in sorted(EXPERIMENTS.glob("[0-9][0-9]_*.ipynb")):
+        if path.stem not in seen:
+            problems.append(f"experiments/{path.name} is named by no chapter")
+    return problems
+
+
 def page_problems(root: Path, page: Path) -> list[str]:
     """The reading checks of one built page: alt texts everywhere, and the notebook checks in notebooks/."""
     html = page.read_text(encoding="utf-8")
@@ -164,11 +193,12 @@ def main(root: str) -> None:
             if not target.exists():
                 problems.append(f"{page.relative_to(root)}: missing local resource {url}")
         problems += page_problems(root, page)
+    problems += order_problems(EXPERIMENTS.parent / "book")
     if problems:
         sys.exit("book check failed:\n  " + "\n  ".join(problems))
     print(f"book check: {len(pages)} pages, every script, style and image is local and present, every image has "
           f"a description, the notebook pages are folded, uncut, free of build paths and float noise, and every chapter "
-          f"links the notebooks it names and offers them for download")
+          f"links the notebooks it names and offers them for download, in the order of their numbers")
 
 
 if __name__ == "__main__":
