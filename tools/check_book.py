@@ -169,7 +169,8 @@ def page_problems(root: Path, page: Path) -> list[str]:
     rel = page.relative_to(root)
     if rel.parts[0] == "notebooks":
         problems += notebook_page_problems(parsed)
-    elif len(rel.parts) == 1 and rel.stem not in {"search", "genindex", "py-modindex", "index"}:
+    elif len(rel.parts) == 1 and rel.stem not in {"search", "genindex", "py-modindex", "index", "intro", "api",
+                                                  "glossary"}:  # the chapters (book/_ext/downloads.py's)
         problems += download_problems(html)
     return [f"{page.relative_to(root)}: {p}" for p in problems]
 
