@@ -35,9 +35,12 @@ runs:
   # 22 pairs, 35-60 s, with -p full True). A first run also compiles the Hybrid A* kernels (about 45 s, once).
   - notebook: 10_carlike.ipynb
     parameters: {full: false}
-  # The simulation's speed: the loop before and after its speed-up, in turns (about a minute).
+  # The simulation's speed: the loop before and after its speed-up, in turns (about 30 s). Alone: its
+  # ratio is of CPU times, and a notebook on the other core slowed one tree's turns more than the
+  # other's (a fresh clone's run measured under 2x where alone it measures 2.5x).
   - notebook: 12_simspeed.ipynb
     parameters: {before_commit: f5bac73, rounds: 3}
+    exclusive: true
   # Other lots (issue 11): 100 generated lots, one (slot, way) pair each per clearance, about a
   # minute; the book's full count is -p full True (every slot of every lot in every way).
   - notebook: 09_other_lots.ipynb
