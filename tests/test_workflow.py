@@ -621,3 +621,16 @@ def test_the_display_tables_go_through_their_transform_and_nothing_else_does(tmp
     assert (tmp_path / "data" / "results" / "t.csv").read_text() == "a_b\n1.0\n"   # results keep the code's names
     assert sorted(seen) == ["reproduce_runs.csv", "t.csv"]
     assert run()["copied"] == 0                      # the transformed copy is written only when it changes
+
+
+def test_an_exclusive_run_and_the_workflows_own_jobs(tmp_path):
+    # An exclusive run's threads are a share of the cores (as the real simulation-speed run's are): the
+    # workflow's own jobs, such as the DAG drawn for the book, must cope with it. The DAG's inner Snakemake
+    # once ran without --cores and failed on such a run, after every notebook had run.
+    d = _project(tmp_path, RUNS.replace("  - notebook: draws.ipynb\n", "  - notebook: draws.ipynb\n    exclusive: true\n"))
+    log = pipeline(d).stdout
+    assert "3 ran (3 runs)" in log
+    assert "run_lot_mine" in (d / "build" / "workflow" / "workflow_dag.svg").read_text()
+    published(d)
+    timings = pd.read_csv(d / "book" / "generated" / "tables" / "reproduce_runs.csv").set_index("run")
+    assert bool(timings.loc["draws", "exclusive"]) and not bool(timings.loc["lot_paper", "exclusive"])
