@@ -196,7 +196,7 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     v.put("tt_ratio_min", tt_ratio.min(), "{:.1f}")
     v.put("tt_ratio_max", tt_ratio.max(), "{:.1f}")
     v.put("tt_ratio_median", tt_ratio.median(), "{:.1f}")
-    pgt_ratio = u.paper_pgt_min * 60e3 / u.pgt_ms
+    pgt_ratio = t1.pgt_ratio(u)
     v.put("pgt_ratio_min", pgt_ratio.min(), "{:,.0f}")
     v.put("pgt_ratio_log10", math.floor(math.log10(pgt_ratio.min())))
     v.put("pgt_sum_ms", u.pgt_ms.sum(), "{:.0f}")

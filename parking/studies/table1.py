@@ -169,14 +169,18 @@ def _falls(slots, values) -> list[str]:
     return [f"{a} → {b}" for a, b, u, v in zip(slots, slots[1:], values, values[1:]) if not v > u]
 
 
+def pgt_ratio(table: pd.DataFrame) -> pd.Series:
+    """The paper's PGT over ours, row by row, in one unit (the paper's is in minutes, ours in milliseconds)."""
+    return 60_000 * table.paper_pgt_min / table.pgt_ms
+
+
 def comparison(table: pd.DataFrame) -> pd.DataFrame:
     """The book's Table 1: our measures beside the paper's, and ``pgt_ratio``, the paper's PGT over ours.
 
-    ``table`` is :func:`table1`'s output. Both PGTs are in the same unit for the
-    ratio (the paper's is in minutes, ours in milliseconds).
+    ``table`` is :func:`table1`'s output; ``pgt_ratio`` is :func:`pgt_ratio`.
     """
     shown = table[list(COMPARISON_COLUMNS)].copy()
-    shown.insert(shown.columns.get_loc("pgt_ms") + 1, "pgt_ratio", 60_000 * shown.paper_pgt_min / shown.pgt_ms)
+    shown.insert(shown.columns.get_loc("pgt_ms") + 1, "pgt_ratio", pgt_ratio(shown))
     return shown
 
 
@@ -456,7 +460,7 @@ def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float 
                          numbers=f"F_t (Eq. 11), the paper's measure, larger backward at {int((f < b).sum())} of {len(f)} "
                                  f"slots; the simulated mechanical energy, with no losses to count, larger backward "
                                  f"at {int((ef < eb).sum())} of {len(ef)}"))
-    ratio = (60e3 * table.paper_pgt_min / table.pgt_ms).dropna()
+    ratio = pgt_ratio(table).dropna()
     return {
         "claims": rows,
         "parkings": str(len(table)), "succeeded": str(int(table.success.sum())), "contacts": str(contacts),
