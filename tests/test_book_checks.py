@@ -142,11 +142,9 @@ def _downloads():
     return module
 
 
-def test_the_downloads_section_links_notebooks_tables_and_results_outside_literal_blocks(tmp_path):
+def test_the_downloads_section_links_notebooks_tables_and_results_outside_literal_blocks():
     downloads = _downloads()
-    (tmp_path / "data" / "results").mkdir(parents=True)
-    (tmp_path / "data" / "results" / "sweep_ways.csv").write_text("x\n")
-    runs = {"07_sweeps": [("07_sweeps_heuristics", tmp_path / "none"), ("07_sweeps_ways", tmp_path)]}
+    runs = {"07_sweeps": [("07_sweeps_heuristics", []), ("07_sweeps_ways", ["sweep_ways.csv"])]}
     text = ("See `experiments/07_sweeps.ipynb` and `experiments/99_gone.ipynb`.\n\n"
             "```{csv-table} Caption\n:file: generated/tables/sweep_ways.csv\n```\n\n"
             "````md\n`experiments/07_sweeps.ipynb`\n:file: generated/tables/example.csv\n````\n")

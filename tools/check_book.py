@@ -16,6 +16,7 @@ reader may follow them, the page does not need them to render. Also fails
   order of their numbers, each notebook in one chapter (``order_problems``).
 """
 
+import importlib.util
 import re
 import sys
 from html.parser import HTMLParser
@@ -118,6 +119,11 @@ def notebook_page_problems(page) -> list[str]:
 
 NOTEBOOK_MENTION = re.compile(r"experiments/(\d\d_\w+)\.ipynb")
 EXPERIMENTS = Path(__file__).resolve().parent.parent / "experiments"
+_spec = importlib.util.spec_from_file_location("downloads", EXPERIMENTS.parent / "book" / "_ext" / "downloads.py")
+_downloads = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_downloads)
+#: The pages that are not chapters, which book/_ext/downloads.py gives no Downloads section.
+NOT_CHAPTERS = _downloads.NOT_CHAPTERS
 
 
 def download_problems(html: str) -> list[str]:
@@ -169,8 +175,7 @@ def page_problems(root: Path, page: Path) -> list[str]:
     rel = page.relative_to(root)
     if rel.parts[0] == "notebooks":
         problems += notebook_page_problems(parsed)
-    elif len(rel.parts) == 1 and rel.stem not in {"search", "genindex", "py-modindex", "index", "intro", "api",
-                                                  "glossary"}:  # the chapters (book/_ext/downloads.py's)
+    elif len(rel.parts) == 1 and rel.stem not in {"search", "genindex", "py-modindex", "index"} | NOT_CHAPTERS:
         problems += download_problems(html)
     return [f"{page.relative_to(root)}: {p}" for p in problems]
 

@@ -35,6 +35,9 @@ import jupyter_server_mathjax
 from parking.studies import display
 from parking.workflow import publish
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import myst_blocks  # noqa: E402  (tools/: which lines are literal blocks)
+
 BOOK = Path(__file__).resolve().parent.parent / "book"
 
 
@@ -52,15 +55,9 @@ def generated_refs(text: str) -> list[str]:
     A directory (``book/generated/tables/``) or a path inside a literal block (a fence that opens no
     directive, such as an example of a chapter's source or a console session) is not a reference.
     """
-    refs, literal = [], None
-    for line in text.splitlines():
-        fence = re.match(r"\s*(`{3,}|:{3,})(\{[\w-]+\})?", line)
+    refs = []
+    for line, literal in myst_blocks.literal_flags(text):
         if literal:
-            if fence and fence.group(1) == literal and not fence.group(2):
-                literal = None
-            continue
-        if fence and not fence.group(2) and line.strip() != fence.group(1):
-            literal = fence.group(1)  # e.g. ```console or ````md: not parsed by MyST
             continue
         refs += re.findall(r"(generated/[\w./-]*\w\.\w+)", line)
     return refs

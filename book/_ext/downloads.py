@@ -21,6 +21,7 @@ checks that every chapter naming a notebook links it and offers its downloads.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 from pathlib import Path
@@ -29,42 +30,41 @@ ROOT = Path(__file__).resolve().parents[2]
 MANIFEST = ROOT / "build" / "workflow" / "book.json"
 MENTION = re.compile(r"`experiments/(\d\d_\w+)\.ipynb`")
 TABLE_FILE = re.compile(r"\s*:file:\s*(generated/tables/\S+\.csv)\s*$")
-FENCE = re.compile(r"\s*(`{3,}|:{3,})")
+#: The pages that are not chapters: they get no Downloads section (tools/check_book.py asks nothing of them).
+NOT_CHAPTERS = frozenset({"intro", "api", "glossary"})
+
+_spec = importlib.util.spec_from_file_location("myst_blocks", ROOT / "tools" / "myst_blocks.py")
+myst_blocks = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(myst_blocks)
 
 
-def _runs() -> dict[str, list[tuple[str, Path]]]:
-    """Notebook stem -> [(run name, the run's root)] for the runs the workflow last completed."""
+def _runs() -> dict[str, list[tuple[str, list[str]]]]:
+    """Notebook stem -> [(run name, the files its run wrote to data/results/)] for the runs the workflow
+    last completed."""
     import yaml
 
     if not MANIFEST.is_file():
         return {}
     roots = {r["name"]: (MANIFEST.parent / r["root"]).resolve()
              for r in json.loads(MANIFEST.read_text(encoding="utf-8"))["runs"]}
-    runs: dict[str, list[tuple[str, Path]]] = {}
+    runs: dict[str, list[tuple[str, list[str]]]] = {}
     for run in yaml.safe_load((ROOT / "experiments" / "runs.yaml").read_text(encoding="utf-8"))["runs"]:
         stem = Path(run["notebook"]).stem
         name = run.get("name", stem)
         if name in roots:
-            runs.setdefault(stem, []).append((name, roots[name]))
+            results = sorted(p.name for p in (roots[name] / "data" / "results").glob("*") if p.is_file())
+            runs.setdefault(stem, []).append((name, results))
     return runs
 
 
 def _link_mentions(text: str, runs: dict) -> tuple[str, list[str], list[str]]:
     """The text with each notebook mention outside literal blocks linked; the notebooks it names (their
     stems, in order) and the tables it shows, both outside literal blocks."""
-    out, named, tables, fence = [], [], [], None
-    for line in text.splitlines(keepends=True):
-        opened = FENCE.match(line)
-        if fence:
-            if opened and opened.group(1) == fence and line.strip() == fence:
-                fence = None
+    out, named, tables = [], [], []
+    for line, literal in myst_blocks.literal_flags(text, keepends=True):
+        if literal:
             out.append(line)
             continue
-        if opened and line.strip() != opened.group(1):
-            if not re.match(r"\s*(`{3,}|:{3,})\{", line):  # a literal block, not a directive
-                fence = opened.group(1)
-                out.append(line)
-                continue
 
         def link(m):
             stem = m.group(1)
@@ -91,8 +91,7 @@ def downloads_section(text: str, runs: dict) -> tuple[str, str]:
         pages = ", ".join(f"[{name}](notebooks/{name}.ipynb)" for name, _ in runs[stem])
         lines.append(f"- The notebook {{download}}`{stem}.ipynb <../experiments/{stem}.ipynb>` "
                      f"(executed: {pages})")
-        results = sorted({p.name for _, root in runs[stem] for p in (root / "data" / "results").glob("*")
-                          if p.is_file()})
+        results = sorted({name for _, files in runs[stem] for name in files})
         if results:
             lines.append("  and the results it writes: " + ", ".join(
                 f"{{download}}`{name} <../data/results/{name}>`" for name in results))
@@ -103,7 +102,7 @@ def downloads_section(text: str, runs: dict) -> tuple[str, str]:
 
 
 def _source_read(app, docname, source):
-    if docname.startswith("notebooks/") or docname in {"api", "glossary", "intro"}:
+    if docname.startswith("notebooks/") or docname in NOT_CHAPTERS:
         return
     text, section = downloads_section(source[0], _RUNS)
     source[0] = text + section
@@ -120,8 +119,7 @@ def _builder_inited(app):
 def _outdated(app, env, added, changed, removed):
     """Every chapter again when the runs or their result files changed since the last build: the
     Downloads sections list them, and Sphinx would otherwise reread only the pages whose text changed."""
-    key = json.dumps({stem: [(name, sorted(p.name for p in (root / "data" / "results").glob("*")))
-                             for name, root in runs] for stem, runs in sorted(_RUNS.items())})
+    key = json.dumps(_RUNS, sort_keys=True)
     if getattr(env, "parking_downloads_key", None) == key:
         return []
     env.parking_downloads_key = key
