@@ -36,6 +36,7 @@ import argparse
 import ast
 import contextlib
 import json
+import logging
 import os
 import re
 import shutil
@@ -320,6 +321,10 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
         status = 0
     except KeyboardInterrupt:
         status, message = 130, f"interrupted {name}"
+        # Ctrl-C reaches the kernel too, and when it dies first nbclient's cell task ends in DeadKernelError,
+        # which asyncio reports with a traceback ("Task exception was never retrieved") as the process exits.
+        # That death is the interrupt's own doing, already named in the message: not worth a traceback.
+        logging.getLogger("asyncio").setLevel(logging.CRITICAL)
     except PapermillExecutionError as exc:
         cell = f"cell {exc.cell_index}" + (f" `{_first_line(exc.source)}`" if _first_line(exc.source) else "")
         message = f"{exc.ename}: {exc.evalue}".strip()
