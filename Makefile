@@ -10,7 +10,8 @@ PIP_VERSION := 26.3
 # Two cores: a multithreaded BLAS only fights the other process for them.
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: reproduce test coverage setup experiments book check-book browser graphviz check-cluster clean distclean
+.PHONY: reproduce test test-slow test-all stress coverage setup experiments book check-book browser graphviz check-cluster \
+  clean distclean
 
 reproduce: experiments book
 
@@ -24,8 +25,26 @@ $(STAMP): requirements.txt constraints.txt pyproject.toml
 	PYTHONWARNINGS=ignore $(PY) -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
+# The tests, two at a time (pytest-xdist, one worker per core; a file's tests stay on one worker, so that
+# its module fixtures are built once). `make test` leaves out those marked slow (the workflow's pipeline
+# runs on stand-ins, interrupts included); `make test-slow` runs just those; `make test-all` both.
+# Each prints its 15 slowest tests.
+TEST_WORKERS ?= 2
+PYTEST = $(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile --durations=15
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PYTEST) -m "not slow"
+
+test-slow: $(STAMP)
+	$(PYTEST) -m slow
+
+test-all: $(STAMP)
+	$(PYTEST)
+
+# The main job under load, from a fresh clone of HEAD: three `make reproduce FORCE=1` with a busy loop
+# pinned on one core, their results compared, then an interrupted run and the run after it
+# (tools/stress.sh; about 25 minutes on the project's 2-core machine).
+stress:
+	bash tools/stress.sh
 
 # Line coverage of parking/, with the numba kernels run as plain Python so that
 # coverage sees inside them (NUMBA_DISABLE_JIT=1: much slower than `make test`).

@@ -30,6 +30,7 @@ dependencies:
       - selenium==4.50.0
       # tests
       - pytest==9.2.0
+      - pytest-xdist==3.9.0
       - hypothesis==6.173.2
       - scipy==1.17.1
       - pytest-cov==7.1.0

@@ -1,6 +1,9 @@
 """The pipeline (workflow/Snakefile on Snakemake): runs and parameters checked, exactly the stale jobs rerun,
 interrupts and failures leave nothing behind, the book holds what the declared runs produced.
 
+The tests that run Snakemake itself (a few seconds to a minute each) are marked ``slow``: `make test` leaves
+them out, `make test-slow`, `make test-all` and CI run them.
+
 The workflow tests run the real Snakefile on stand-ins in a temporary directory: a two-module package
 (``standin.plotting``, ``standin.model``), three small notebooks, lot files, and a runs file.
 """
@@ -221,6 +224,7 @@ def test_zero_jobs_at_a_time_is_refused_not_waited_on(tmp_path):
     assert proc.returncode == 2 and "--cores must be a positive number" in proc.stderr
 
 
+@pytest.mark.slow
 def test_a_bad_runs_file_stops_the_workflow_before_anything_runs(tmp_path):
     d = _project(tmp_path, "runs:\n  - notebook: lot.ipynb\n    name: ../../../tmp/evil_run\n")
     proc = pipeline(d, check=False)
@@ -291,6 +295,7 @@ def test_data_and_lot_files_come_from_the_references_and_the_parameters(tmp_path
 # ---------------------------------------------------------------- the workflow on stand-ins
 
 
+@pytest.mark.slow
 def test_first_run_runs_everything_and_the_second_nothing(built):
     d, log = built
     assert re.search(r"started +draws", log) and re.search(r"finished draws in [\d.]+ s", log)
@@ -310,6 +315,7 @@ def test_first_run_runs_everything_and_the_second_nothing(built):
     assert "run_lot_mine" in (d / "build" / "workflow" / "workflow_dag.svg").read_text()
 
 
+@pytest.mark.slow
 def test_a_deleted_output_reruns_only_its_job(built):
     d, _ = built
     (d / "build" / "executed" / "lot_mine.ipynb").unlink()
@@ -322,6 +328,42 @@ def test_a_deleted_output_reruns_only_its_job(built):
     assert published(d)["copied"] == 1 and (d / "data" / "results" / "draws.csv").is_file()
 
 
+@pytest.mark.slow
+def test_a_file_lost_from_a_run_reruns_its_job_and_is_not_published_meanwhile(built):
+    d, _ = built
+    pipeline(d)
+    lost = d / "build" / "runs" / "draws" / "book" / "generated" / "figures" / "fig.png"
+    lost.unlink()
+    assert would_run(d) == {"run_draws": 1, **BOOKKEEPING}
+    with pytest.raises(publish.PublishError, match=r"run draws is incomplete: .*fig\.png is missing"):
+        published(d)
+    dry = pipeline(d, "-n").stdout  # `make experiments SNAKEMAKE_ARGS=-n`: the job and why
+    assert re.search(r"would run run_draws: Missing output files: build/runs/draws/book/generated/figures/fig\.png",
+                     dry), dry
+    assert "would run run_lot" not in dry
+    pipeline(d)
+    assert lost.is_file() and would_run(d) == {}
+    published(d)
+    # A file changed in place is not published either (Snakemake sees no missing file; publishing does).
+    (d / "build" / "runs" / "lot_mine" / "data" / "results" / "lot_b.csv").write_text("v\n0\n")
+    with pytest.raises(publish.PublishError, match=r"run lot_mine is incomplete: .*lot_b\.csv changed after"):
+        published(d)
+    pipeline(d, "--forcerun", "run_lot_mine")
+    published(d)
+
+
+def test_the_summary_calls_a_due_run_that_never_started_not_run(tmp_path):
+    runs = [runner.Run(tmp_path / f"{n}.ipynb", n) for n in ("done", "old", "due")]
+    (tmp_path / "executed").mkdir()
+    for r in runs:
+        (tmp_path / "executed" / f"{r.name}.ipynb").write_text("{}")
+    since = time.time() + 10  # every executed notebook is older than this invocation
+    text = runner.summary(runs, tmp_path, since, due={"due"})
+    assert re.search(r"old +up to date", text) and re.search(r"due +not run", text), text
+    assert "2 up to date, 1 not run (3 runs)" in runner.summary(runs, tmp_path, since, due={"done"})
+
+
+@pytest.mark.slow
 def test_editing_a_lot_file_given_by_path_reruns_the_jobs_that_read_it(built):
     d, _ = built
     time.sleep(1)
@@ -333,6 +375,7 @@ def test_editing_a_lot_file_given_by_path_reruns_the_jobs_that_read_it(built):
     assert would_run(d) == {}
 
 
+@pytest.mark.slow
 def test_editing_plotting_reruns_only_the_jobs_that_draw(built):
     d, _ = built
     plotting = d / "standin" / "plotting.py"
@@ -352,6 +395,7 @@ def test_editing_plotting_reruns_only_the_jobs_that_draw(built):
     assert not cached.exists() and (d / "build" / "runs" / "draws" / "data" / "results" / "draws.csv").is_file()
 
 
+@pytest.mark.slow
 def test_changed_parameters_rerun_that_run(built):
     d, _ = built
     (d / "runs.yaml").write_text(RUNS.replace("tag: b}", "tag: b, delay: 0.01}"))
@@ -360,6 +404,7 @@ def test_changed_parameters_rerun_that_run(built):
     assert would_run(d) == {}  # back as it was: Snakemake compares the runs file's content, not only its date
 
 
+@pytest.mark.slow
 def test_an_interrupt_leaves_nothing_half_done_and_the_rerun_completes(built):
     d, _ = built
     (d / "book" / "notebooks").mkdir(parents=True, exist_ok=True)
@@ -400,13 +445,17 @@ def test_an_interrupt_leaves_nothing_half_done_and_the_rerun_completes(built):
             (d / "build" / "executed" / f"{name}.ipynb").read_bytes()
 
 
+@pytest.mark.slow
 def test_a_failure_leaves_no_result_and_the_others_go_on(tmp_path):
     d = _project(tmp_path, RUNS + "  - notebook: fails.ipynb\n")
     proc = pipeline(d, check=False)
     assert proc.returncode == 1
     out = proc.stdout
     assert 'FAILED   fails (fails.ipynb) with parameters {}' in out
-    assert "in cell 2 `from pathlib import Path`: ValueError: the answer is not 41" in out
+    # The line that raised, not the first of its cell; the logs without IPython's colour codes.
+    assert 'in cell 2, line 6: `raise ValueError(f"the answer is not {x}")`' in out
+    assert "ValueError: the answer is not 41" in out
+    assert not [p.name for p in (d / "build" / "logs").glob("*.log") if "\x1b[" in p.read_text()]
     assert re.search(r"fails +FAILED", out) and "3 ran, 1 FAILED (4 runs)" in out
     assert "Traceback" not in out and "Error in rule" not in out
     assert not (d / "build" / "runs" / "fails").exists()  # its partial.csv is gone with it
@@ -415,6 +464,7 @@ def test_a_failure_leaves_no_result_and_the_others_go_on(tmp_path):
     assert (d / "build" / "executed" / "lot_mine.ipynb").is_file()
 
 
+@pytest.mark.slow
 def test_a_removed_run_leaves_the_book(built):
     d, _ = built
     published(d)
@@ -434,6 +484,7 @@ def test_two_runs_writing_one_file_is_an_error(tmp_path):
         (tmp_path / "build" / "runs" / name / "data" / "results" / "same.csv").write_text(name)
         (tmp_path / "build" / "executed").mkdir(exist_ok=True)
         (tmp_path / "build" / "executed" / f"{name}.ipynb").write_text("{}")
+        runner.write_run_files(tmp_path / "build" / "runs" / name)
     publish.write_manifest(tmp_path / publish.MANIFEST, ["one", "two"])
     with pytest.raises(publish.PublishError, match="same.csv is written by both one and two"):
         published(tmp_path)
@@ -500,6 +551,7 @@ def _isolated_worker(tmp_path, address):
                             start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), work
 
 
+@pytest.mark.slow
 def test_trials_on_dask_need_no_shared_file_system(tmp_path):
     """Trials fan out to a worker that cannot see the project's files (a tmpfs over the checkout, in
     its own mount namespace, with the package installed apart from the checkout): it gets the lot
@@ -564,6 +616,7 @@ def test_trials_on_dask_need_no_shared_file_system(tmp_path):
             p.wait(timeout=30)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.environ.get("PARKING_SLURM"), reason="needs SLURM on localhost: `make check-cluster`")
 def test_the_pipeline_on_slurm(tmp_path):
     """`make check-cluster`: the stand-in pipeline with every notebook job submitted to SLURM."""
@@ -581,6 +634,7 @@ def test_the_book_copies_go_through_a_transform_and_are_written_only_when_they_c
     (tmp_path / "build" / "runs" / "one").mkdir(parents=True)
     (tmp_path / "build" / "executed").mkdir()
     (tmp_path / "build" / "executed" / "one.ipynb").write_text('{"cells": []}')
+    runner.write_run_files(tmp_path / "build" / "runs" / "one")
     publish.write_manifest(tmp_path / publish.MANIFEST, ["one"])
     for name in ("reproduce_runs.csv", "workflow_dag.svg"):
         (tmp_path / "build" / "workflow" / name).write_text("x")
@@ -604,6 +658,7 @@ def test_the_display_tables_go_through_their_transform_and_nothing_else_does(tmp
     (results / "t.csv").write_text("a_b\n1.0\n")
     (tmp_path / "build" / "executed").mkdir()
     (tmp_path / "build" / "executed" / "one.ipynb").write_text('{"cells": []}')
+    runner.write_run_files(tmp_path / "build" / "runs" / "one")
     publish.write_manifest(tmp_path / publish.MANIFEST, ["one"])
     for name in ("reproduce_runs.csv", "workflow_dag.svg"):
         (tmp_path / "build" / "workflow" / name).write_text("x")
@@ -623,6 +678,7 @@ def test_the_display_tables_go_through_their_transform_and_nothing_else_does(tmp
     assert run()["copied"] == 0                      # the transformed copy is written only when it changes
 
 
+@pytest.mark.slow
 def test_an_exclusive_run_and_the_workflows_own_jobs(tmp_path):
     # An exclusive run's threads are a share of the cores (as the real simulation-speed run's are): the
     # workflow's own jobs, such as the DAG drawn for the book, must cope with it. The DAG's inner Snakemake
@@ -634,3 +690,20 @@ def test_an_exclusive_run_and_the_workflows_own_jobs(tmp_path):
     published(d)
     timings = pd.read_csv(d / "book" / "generated" / "tables" / "reproduce_runs.csv").set_index("run")
     assert bool(timings.loc["draws", "exclusive"]) and not bool(timings.loc["lot_paper", "exclusive"])
+
+
+def test_a_failure_names_the_line_that_raised_from_ipythons_traceback():
+    # IPython's traceback as the kernel sends it: coloured, the cell's frame first, the package's after it.
+    trace = ("\x1b[0;31m---------------------------------------------------------------------------\x1b[0m\n"
+             "\x1b[0;31mAssertionError\x1b[0m                            Traceback (most recent call last)\n"
+             "Cell \x1b[0;32mIn[7], line 3\x1b[0m\n\x1b[1;32m      1\x1b[0m x = 1\n"
+             "\x1b[0;32m----> 3\x1b[0m \x1b[38;5;28;01massert\x1b[39;00m check(x)\n\n"
+             f"File \x1b[0;32m{ROOT}/parking/geometry.py:12\x1b[0m, in \x1b[0;36mcheck\x1b[0;34m(x)\x1b[0m\n"
+             "\x1b[0;31mAssertionError\x1b[0m: no\n")
+    source = "x = 1\n# the check the chapter states\nassert check(x), 'the chapter says so'\n"
+    assert runner.raising_line(source, trace) == (3, "assert check(x), 'the chapter says so'")
+    assert runner.where_raised(trace) == "parking/geometry.py, line 12"
+    assert "\x1b" not in runner.strip_ansi(trace) and "AssertionError: no" in runner.strip_ansi(trace)
+    # A failure in the cell itself names no module line; a traceback without a cell frame, no cell line.
+    in_cell = trace.split("\nFile ")[0]
+    assert runner.where_raised(in_cell) == "" and runner.raising_line(source, "SyntaxError: bad") is None

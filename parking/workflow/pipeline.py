@@ -8,8 +8,9 @@ slurm``, ...) and passes its output through, less Snakemake's bookkeeping
 (the job table, timestamps, "Select jobs to execute", the rule blocks, the
 shell command of a failed job). What is left: one line when a job starts and
 one when it ends (printed by the job, :mod:`.runner`), Snakemake's progress
-("3 of 14 steps (21%) done"), each failure with its parameters and the cell
-that failed, and the summary of every run. The exit status is Snakemake's.
+("3 of 14 steps (21%) done"), each failure with its parameters and the line
+that raised, and the summary of every run; in a dry run (``-n``), each job
+that would run with the reason it is due. The exit status is Snakemake's.
 
 Ctrl-C reaches Snakemake and its jobs directly (they share the terminal's
 process group); Snakemake then removes the outputs of the jobs it stops, so
@@ -46,15 +47,21 @@ NOISE = [re.compile(p) for p in (
 )]
 # Blocks that start with such a line and go on with indented lines (or a table) up to a blank line.
 BLOCKS = [re.compile(p) for p in (r"^Job stats:$", r"^(local)?rule \S+:$", r"^Error in rule \S+:$",
-                                  r"^(localcheckpoint|checkpoint) \S+:$")]
+                                  r"^(localcheckpoint|checkpoint) \S+:$", r"^Reasons:$")]
+DRY_RUN = ("-n", "--dry-run", "--dryrun")
 
 
 def quiet(lines):
-    """The lines worth reading, from Snakemake's."""
-    in_block = False
+    """The lines worth reading, from Snakemake's. Of a dry run's job blocks, each job's rule and the reason
+    it is due ("would run run_06_figures45: Missing output files: build/runs/...")."""
+    in_block, rule = False, None
     for line in lines:
         text = line.rstrip("\n")
         if in_block:
+            reason = re.match(r"^\s+reason: (.*)$", text)
+            if reason and rule:
+                yield f"would run {rule}: {reason.group(1)}\n"
+                continue
             if text.startswith((" ", "\t", "-", "job ", "total ")) or re.match(r"^\S+\s+\d+$", text):
                 continue
             in_block = False
@@ -62,6 +69,8 @@ def quiet(lines):
                 continue
         if any(p.match(text) for p in BLOCKS):
             in_block = True
+            named = re.match(r"^(?:local)?rule (\S+):$", text)
+            rule = named.group(1) if named else None
             continue
         if any(p.match(text) for p in NOISE):
             continue
@@ -85,8 +94,10 @@ def main(argv=None) -> int:
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
+    # A dry run keeps Snakemake's job blocks, for the reason each job is due (quiet() keeps just that).
+    dry_run = any(a in DRY_RUN for a in argv)
     command = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--keep-going", "--rerun-incomplete",
-               "--quiet", "rules", "host", "--nocolor", *argv]
+               "--quiet", *(["host"] if dry_run else ["rules", "host"]), "--nocolor", *argv]
     # Ctrl-C goes to the whole process group; Snakemake handles it, this process waits for it. (A handler,
     # not SIG_IGN, which Snakemake would inherit.)
     signal.signal(signal.SIGINT, lambda signum, frame: None)

@@ -1,8 +1,11 @@
 """Put the workflow's results where the project and the book read them, and nothing else.
 
 Each Snakemake job writes only into its own ``build/runs/NAME/`` (the
-notebook's ``output_root``) and ``build/executed/NAME.ipynb``; Snakemake
-removes both when the job fails or is interrupted. The manifest the workflow
+notebook's ``output_root``) and ``build/executed/NAME.ipynb``, and lists what
+it wrote in ``build/runs/NAME/files.json`` (:data:`.runner.RUN_FILES`);
+Snakemake removes the job's outputs when it fails or is interrupted. A run
+whose files do not match its list (one deleted or changed since) is not
+published: :func:`plan` refuses it by name. The manifest the workflow
 writes last (``build/workflow/book.json``) names the runs it completed and
 the workflow's own tables and figures. :func:`publish` then makes
 
@@ -30,6 +33,7 @@ from pathlib import Path
 
 from .. import paths
 from .results import atomic_path, write_text
+from .runner import read_run_files, run_file_problems
 
 MANIFEST = "build/workflow/book.json"
 
@@ -58,12 +62,17 @@ def plan(manifest: Path, results: Path, generated: Path, notebooks: Path) -> dic
         executed = (base / run["executed"]).resolve()
         if not executed.is_file():
             raise PublishError(f"run {run['name']}: {executed} is missing: run the workflow first")
+        # Only a run whose files are all there as it wrote them is published; what else lies in its
+        # directory is not the run's.
+        problems = run_file_problems(root)
+        if problems:
+            shown = "; ".join(problems[:3]) + (f"; and {len(problems) - 3} more" if len(problems) > 3 else "")
+            raise PublishError(f"run {run['name']} is incomplete: {shown}. `make reproduce` reruns it")
         add(Path(notebooks) / f"{run['name']}.ipynb", executed, run["name"])
-        for sub, dst_dir in (("data/results", results), ("book/generated", generated)):
-            top = root / sub
-            for src in sorted(top.rglob("*")) if top.is_dir() else ():
-                if src.is_file():
-                    add(Path(dst_dir) / src.relative_to(top), src, run["name"])
+        for rel in sorted(read_run_files(root)):
+            for sub, dst_dir in (("data/results/", results), ("book/generated/", generated)):
+                if rel.startswith(sub):
+                    add(Path(dst_dir) / rel[len(sub):], root / rel, run["name"])
     for rel, src in data.get("generated", {}).items():
         add(Path(generated) / rel, (base / src).resolve(), "the workflow")
     return wanted

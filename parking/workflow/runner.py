@@ -279,6 +279,110 @@ def _first_line(source: str) -> str:
     return lines[0].strip() if lines else ""
 
 
+# IPython colours its tracebacks; the logs are read in editors and CI pages, which show the codes as noise.
+ANSI = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]")
+
+
+def strip_ansi(text: str) -> str:
+    return ANSI.sub("", text)
+
+
+def raising_line(source: str, traceback_text: str) -> tuple[int, str] | None:
+    """The line of the cell that raised (its number in the cell, its text), from IPython's traceback.
+
+    IPython names a cell's frame ``Cell In[N], line K``; the last such frame is the one in the failing
+    cell (a deeper frame, in the package, comes after it as ``File ...``). None when the traceback
+    names no line of the cell (a syntax error, a kernel that died).
+    """
+    found = re.findall(r"Cell In\[\d*\], line (\d+)", strip_ansi(traceback_text))
+    lines = source.splitlines()
+    if not found or not 1 <= int(found[-1]) <= len(lines):
+        return None
+    number = int(found[-1])
+    return number, lines[number - 1].strip()
+
+
+def where_raised(traceback_text: str) -> str:
+    """``FILE, line N`` of the innermost frame outside the notebook, when the error came from a module."""
+    text = strip_ansi(traceback_text)
+    frames = re.findall(r"^File (\S+?):(\d+), in ", text, re.M) or re.findall(r'File "([^"]+)", line (\d+)', text)
+    last_cell = text.rfind("Cell In[")
+    if not frames or last_cell < 0 or text.rfind(f"{frames[-1][0]}:{frames[-1][1]}") < last_cell:
+        return ""
+    path, line = frames[-1]
+    with contextlib.suppress(ValueError):
+        path = str(Path(path).resolve().relative_to(paths.ROOT))
+    return f"{path}, line {line}"
+
+
+def _strip_ansi_file(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        text = path.read_text(encoding="utf-8", errors="replace")
+        if ANSI.search(text):
+            path.write_text(strip_ansi(text), encoding="utf-8")
+
+
+# ---------------------------------------------------------------- the run's own record of its files
+
+#: Written into a run's directory when its notebook has finished: every file the run wrote, with its size
+#: and SHA-256. It is the job's declared output; the Snakefile declares any listed file that has gone
+#: missing as an output too (so Snakemake reruns the job and names the file), and publishing refuses a
+#: run whose files do not match it.
+RUN_FILES = "files.json"
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def write_run_files(root) -> Path:
+    """Record every file under ``root`` (but the record itself) in ``root/files.json``, atomically."""
+    from .results import write_text
+
+    root = Path(root)
+    files = {str(p.relative_to(root)): {"bytes": p.stat().st_size, "sha256": _sha256(p)}
+             for p in sorted(root.rglob("*")) if p.is_file() and p.name != RUN_FILES}
+    return write_text(json.dumps({"files": files}, indent=1, sort_keys=True) + "\n", root / RUN_FILES)
+
+
+def read_run_files(root) -> dict[str, dict] | None:
+    """The files a run recorded (relative path -> size and hash); None when it has no readable record."""
+    try:
+        data = json.loads((Path(root) / RUN_FILES).read_text(encoding="utf-8"))
+        files = data["files"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return files if isinstance(files, dict) else None
+
+
+def missing_run_files(root) -> list[Path]:
+    """The files a run's record lists that are no longer there (cheap: no hashing, for the Snakefile)."""
+    root = Path(root)
+    return [root / rel for rel in sorted(read_run_files(root) or {}) if not (root / rel).is_file()]
+
+
+def run_file_problems(root) -> list[str]:
+    """What does not match a run's record: the record missing or unreadable, a file missing or changed."""
+    root = Path(root)
+    files = read_run_files(root)
+    if files is None:
+        return [f"{root / RUN_FILES} is missing or unreadable"]
+    problems = []
+    for rel, meta in sorted(files.items()):
+        path = root / rel
+        if not path.is_file():
+            problems.append(f"{path} is missing")
+        elif path.stat().st_size != meta.get("bytes") or _sha256(path) != meta.get("sha256"):
+            problems.append(f"{path} changed after its run wrote it")
+    return problems
+
+
 def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
 
@@ -299,6 +403,9 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
     for stale in (log, failed_copy):
         stale.unlink(missing_ok=True)
     log.parent.mkdir(parents=True, exist_ok=True)
+    # A job starts from an empty directory: nothing an earlier run left there (a cache, a file it no longer
+    # writes) can pass for this run's output.
+    shutil.rmtree(root, ignore_errors=True)
     root.mkdir(parents=True, exist_ok=True)
     executed.parent.mkdir(parents=True, exist_ok=True)
     # Two notebooks share two cores: a multithreaded BLAS in each would only fight the other.
@@ -315,9 +422,12 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
     status, message = 1, ""
     try:
         with _ipc_kernel_manager(log.with_name(f"{name}.kernel.log")) as manager:
-            papermill.execute_notebook(str(notebook.resolve()), str(executed), parameters=parameters,
-                                       cwd=str(notebook.parent), progress_bar=False, log_output=False,
-                                       kernel_manager_class=manager)
+            try:
+                papermill.execute_notebook(str(notebook.resolve()), str(executed), parameters=parameters,
+                                           cwd=str(notebook.parent), progress_bar=False, log_output=False,
+                                           kernel_manager_class=manager)
+            finally:
+                _strip_ansi_file(log.with_name(f"{name}.kernel.log"))
         status = 0
     except KeyboardInterrupt:
         status, message = 130, f"interrupted {name}"
@@ -326,16 +436,26 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
         # That death is the interrupt's own doing, already named in the message: not worth a traceback.
         logging.getLogger("asyncio").setLevel(logging.CRITICAL)
     except PapermillExecutionError as exc:
-        cell = f"cell {exc.cell_index}" + (f" `{_first_line(exc.source)}`" if _first_line(exc.source) else "")
+        trace = strip_ansi("\n".join(exc.traceback) if isinstance(exc.traceback, list) else str(exc.traceback))
+        line = raising_line(exc.source, trace)
+        if line:
+            cell = f"cell {exc.cell_index}, line {line[0]}: `{line[1]}`"
+        else:
+            cell = f"cell {exc.cell_index}" + (f" `{_first_line(exc.source)}`" if _first_line(exc.source) else "")
+        inner = where_raised(trace)
         message = f"{exc.ename}: {exc.evalue}".strip()
         message = (f"FAILED   {name} ({notebook.name}) with parameters {json.dumps(given, sort_keys=True)}\n"
-                   f"         in {cell}: {message}")
-        log.write_text("".join(exc.traceback) if isinstance(exc.traceback, list) else str(exc.traceback),
-                       encoding="utf-8")
+                   f"         in {cell}" + (f"\n         raised at {inner}" if inner else "") + f"\n         {message}")
+        log.write_text(trace + "\n", encoding="utf-8")
     except Exception as exc:  # noqa: BLE001 - a kernel that died, an unreadable notebook: named, not a traceback
         message = (f"FAILED   {name} ({notebook.name}) with parameters {json.dumps(given, sort_keys=True)}\n"
                    f"         {type(exc).__name__}: {exc}")
-        log.write_text(traceback.format_exc(), encoding="utf-8")
+        log.write_text(strip_ansi(traceback.format_exc()), encoding="utf-8")
+    if status == 0:
+        try:
+            write_run_files(root)
+        except KeyboardInterrupt:
+            status, message = 130, f"interrupted {name}"
     seconds = time.perf_counter() - t0
     if status == 0:
         log.write_text(f"finished {name} in {seconds:.1f} s\n", encoding="utf-8")
@@ -364,8 +484,12 @@ def benchmark_seconds(path) -> float:
         return float("nan")
 
 
-def summary(runs: list[Run], build: Path, since: float) -> str:
-    """One line per run: run now (with its time), up to date, failed or not run; and a count."""
+def summary(runs: list[Run], build: Path, since: float, due: set[str] | None = None) -> str:
+    """One line per run: run now (with its time), up to date, failed, interrupted or not run; and a count.
+
+    ``due``: the names of the runs this invocation was to run; one of them that did not run is "not run",
+    whatever an earlier run left behind (None: every run with an executed notebook counts as up to date).
+    """
     lines, counts = [], {"ran": 0, "up to date": 0, "FAILED": 0, "interrupted": 0, "not run": 0}
     for run in runs:
         executed = build / "executed" / f"{run.name}.ipynb"
@@ -376,7 +500,7 @@ def summary(runs: list[Run], build: Path, since: float) -> str:
             status, seconds = "interrupted" if interrupted else "FAILED", ""
         elif executed.is_file() and bench.is_file() and bench.stat().st_mtime >= since:
             status, seconds = "ran", f"{benchmark_seconds(bench):7.1f} s"
-        elif executed.is_file():
+        elif executed.is_file() and (due is None or run.name not in due):
             status, seconds = "up to date", ""
         else:
             status, seconds = "not run", ""
