@@ -71,6 +71,25 @@ def dijkstra(grid, start, goal, connectivity, D=1.0, slack=1e-9):
     return best, len(done)
 
 
+def distances(grid, start, connectivity, D=1.0):
+    """Optimal cost from start to every reachable cell ({cell: cost}): one plain Dijkstra for many goals."""
+    start = tuple(start)
+    dist = {start: 0.0}
+    done = set()
+    heap = [(0.0, start)]
+    while heap:
+        d, node = heapq.heappop(heap)
+        if node in done:
+            continue
+        done.add(node)
+        for nb, step in moves(grid, node[0], node[1], connectivity, D):
+            nd = d + step
+            if nb not in done and nd < dist.get(nb, math.inf):
+                dist[nb] = nd
+                heapq.heappush(heap, (nd, nb))
+    return dist
+
+
 def smooth_gs(path, weight_data, weight_smooth, tolerance=1e-6, max_iterations=10_000):
     """Plain-loop Gauss-Seidel smoother (Eqs. 6-7, endpoints fixed).
 

@@ -433,9 +433,10 @@ def test_the_paper_lot_queries_match_astar():
 
     problem = lot_problem(load_lot())
     ctx = SearchContext(problem.grid.occupancy)
+    field = naive.distances(problem.grid.occupancy, problem.start, 8)  # one Dijkstra for the 14 goals
     for q in problem.queries:
         ref = plan(ctx, problem.start, q.goal)
-        ref_cost = naive.dijkstra(problem.grid.occupancy, problem.start, q.goal, 8)[0]
+        ref_cost = field[tuple(q.goal)]
         assert ref.cost == pytest.approx(ref_cost, rel=1e-12)
         for algorithm in JUMP:
             p = plan(ctx, problem.start, q.goal, algorithm=algorithm)
