@@ -50,7 +50,7 @@ done
 if [ "$RUNS" -ge 2 ]; then
     step compare .venv/bin/python tools/compare_results.py "$WORK/results_1" "$WORK/results_2" \
         || fail "the results of runs 1 and 2 differ (see $WORK/compare.log)"
-    tail -1 "$WORK/compare.log" | sed 's/^/          /'
+    echo "          $(grep -c '^ok' "$WORK/compare.log") CSV files identical apart from the timing columns"
 fi
 step interrupt timeout -s INT "$INTERRUPT_AFTER_S" make reproduce FORCE=1
 status=$?
