@@ -1,0 +1,81 @@
+"""The timing rule (parking.studies.timing) on hand-computed cases."""
+
+import math
+
+import pytest
+
+from parking.studies import timing
+
+
+def test_clearly_faster_holds():
+    # median 0.5, IQR 0.45..0.55 = 0.1; margin to 1 is 0.5 = 5 spreads
+    c = timing.sample([0.4, 0.45, 0.5, 0.55, 0.6], "<", 1.0)
+    assert (c.median, round(c.q1, 9), round(c.q3, 9), round(c.spread, 9), c.n) == (0.5, 0.45, 0.55, 0.1, 5)
+    assert c.verdict == "holds"
+    assert c.margin_spreads == pytest.approx(5.0)
+
+
+def test_clearly_slower_is_contradicted():
+    c = timing.sample([1.4, 1.45, 1.5, 1.55, 1.6], "<", 1.0)
+    assert c.verdict == "contradicted"
+    assert c.margin_spreads == pytest.approx(-5.0)
+    # the same sample claimed the other way holds
+    assert timing.sample([1.4, 1.45, 1.5, 1.55, 1.6], ">", 1.0).verdict == "holds"
+
+
+def test_overlapping_is_within_the_spread():
+    # median 0.9, IQR 0.1: a margin of one spread decides nothing, either way
+    assert timing.sample([0.8, 0.85, 0.9, 0.95, 1.0], "<", 1.0).verdict == "within the spread"
+    assert timing.sample([1.0, 1.05, 1.1, 1.15, 1.2], "<", 1.0).verdict == "within the spread"
+
+
+def test_exactly_three_spreads_is_enough():
+    assert timing.verdict(0.7, 0.1, "<", 1.0, 5) == "holds"          # margin 0.3 = 3 x 0.1
+    assert timing.verdict(0.71, 0.1, "<", 1.0, 5) == "within the spread"
+    assert timing.verdict(1.3, 0.1, "<", 1.0, 5) == "contradicted"
+
+
+def test_no_spread_needs_a_margin_and_samples():
+    assert timing.verdict(0.5, 0.0, "<", 1.0, 5) == "holds"
+    assert timing.verdict(1.0, 0.0, "<", 1.0, 5) == "within the spread"   # on the bound: nothing decided
+    assert timing.sample([0.5, 0.5], "<", 1.0).verdict == "too few samples"
+    assert timing.sample([], "<", 1.0).verdict == "too few samples"
+    assert timing.sample([math.nan, 0.5, math.inf, 0.5, 0.5], "<", 1.0).n == 3
+
+
+def test_difference_adds_the_two_spreads():
+    a = [1.0, 1.1, 1.2, 1.3, 1.4]        # median 1.2, IQR 0.2
+    b = [2.0, 2.1, 2.2, 2.3, 2.4]        # median 2.2, IQR 0.2
+    c = timing.difference(a, b, "<")
+    assert c.median == pytest.approx(-1.0) and c.spread == pytest.approx(0.4)
+    assert c.verdict == "within the spread"                # a margin of 1.0 is 2.5 spreads of 0.4
+    assert timing.difference(a, [x + 1.5 for x in b], "<").verdict == "holds"     # 2.5 >= 3 x 0.4
+    assert timing.difference([x + 1.5 for x in b], a, "<").verdict == "contradicted"
+
+
+def test_overall_every_member():
+    assert timing.overall(["holds", "holds"]) == "holds"
+    assert timing.overall(["holds", "within the spread"]) == "within the spread"
+    assert timing.overall(["holds", "within the spread", "contradicted"]) == "contradicted"
+    assert timing.overall(["too few samples"] * 2) == "too few samples"
+    assert timing.overall([]) == "too few samples"
+    with pytest.raises(ValueError):
+        timing.overall(["faster"])
+
+
+def test_bad_input():
+    with pytest.raises(ValueError):
+        timing.verdict(1.0, 0.1, "<=", 1.0, 5)
+    with pytest.raises(ValueError):
+        timing.verdict(1.0, -0.1, "<", 1.0, 5)
+
+
+def test_record_and_sentence():
+    c = timing.sample([0.4, 0.45, 0.5, 0.55, 0.6], "<", 1.0, what="JPS+ / JPS")
+    r = c.record()
+    assert r["verdict"] == "holds" and r["n"] == 5 and r["what"] == "JPS+ / JPS"
+    assert c.text("{:.2f}", "x") == "median 0.50x, IQR 0.45-0.55x, n = 5"
+    assert timing.sentence(c, "JPS+ was faster") == \
+        "JPS+ was faster, beyond three spreads (median 0.50, IQR 0.45-0.55, n = 5)"
+    slow = timing.sample([0.8, 0.85, 0.9, 0.95, 1.0], "<", 1.0)
+    assert "within the spread" in timing.sentence(slow, "JPS+ was faster")
