@@ -75,7 +75,28 @@ def test_record_and_sentence():
     r = c.record()
     assert r["verdict"] == "holds" and r["n"] == 5 and r["what"] == "JPS+ / JPS"
     assert c.text("{:.2f}", "x") == "median 0.50x, IQR 0.45-0.55x, n = 5"
-    assert timing.sentence(c, "JPS+ was faster") == \
-        "JPS+ was faster, beyond three spreads (median 0.50, IQR 0.45-0.55, n = 5)"
+    assert timing.sentence(c, "JPS+ faster than JPS") == \
+        "JPS+ faster than JPS: seen in this run, beyond three spreads (median 0.50, IQR 0.45-0.55, n = 5)"
     slow = timing.sample([0.8, 0.85, 0.9, 0.95, 1.0], "<", 1.0)
-    assert "within the spread" in timing.sentence(slow, "JPS+ was faster")
+    assert timing.sentence(slow, "JPS+ faster than JPS").startswith(
+        "JPS+ faster than JPS: not decided by this run, within the spread")
+    table = timing.frame({"JPS+ faster": {"8room": c, "maze": slow}})
+    assert table.verdict.tolist() == ["holds", "within the spread"] and table.n.tolist() == [5, 5]
+    assert table["margin (spreads)"].round(6).tolist() == [5.0, 1.0]
+
+
+def test_tally_names_every_member_that_does_not_hold():
+    fast = timing.sample([0.4, 0.45, 0.5, 0.55, 0.6], "<", 1.0)
+    faster = timing.sample([0.2, 0.25, 0.3, 0.35, 0.4], "<", 1.0)
+    close = timing.sample([0.8, 0.85, 0.9, 0.95, 1.0], "<", 1.0)
+    assert timing.tally({"a": fast, "b": faster, "c": close}) == \
+        "on 2 of 3 maps beyond three spreads (medians 0.30 to 0.50); " \
+        "within the spread on c (median 0.90, IQR 0.85-0.95, n = 5)"
+    assert timing.tally({"c": close}, members="radii") == \
+        "on 0 of 1 radii beyond three spreads; within the spread on c (median 0.90, IQR 0.85-0.95, n = 5)"
+
+
+def test_from_quartiles_is_sample():
+    values = [3.0, 1.0, 2.0, 5.0, 4.0]
+    q1, med, q3, n = timing.quartiles(values)
+    assert timing.from_quartiles(q1, med, q3, n, ">", 1.0) == timing.sample(values, ">", 1.0)

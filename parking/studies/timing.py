@@ -125,11 +125,22 @@ def sample(values, op: str, bound: float, what: str = "") -> Comparison:
     """The claim "median(values) ``op`` bound" on a sample (non-finite values are dropped)."""
     if op not in OPS:
         raise ValueError(f"op must be one of {OPS}; got {op!r}")
+    q1, med, q3, n = quartiles(values)
+    return Comparison(what, op, float(bound), med, q1, q3, q3 - q1, n)
+
+
+def quartiles(values) -> tuple[float, float, float, int]:
+    """(q1, median, q3, n) of the finite values (nan and 0 when there are none)."""
     a = _finite(values)
     if a.size == 0:
-        return Comparison(what, op, float(bound), math.nan, math.nan, math.nan, math.nan, 0)
+        return math.nan, math.nan, math.nan, 0
     q1, med, q3 = (float(v) for v in np.percentile(a, [25, 50, 75]))
-    return Comparison(what, op, float(bound), med, q1, q3, q3 - q1, int(a.size))
+    return q1, med, q3, int(a.size)
+
+
+def from_quartiles(q1: float, median: float, q3: float, n: int, op: str, bound: float, what: str = "") -> Comparison:
+    """The claim "median ``op`` bound" from a sample's quartiles, kept where the sample was measured."""
+    return Comparison(what, op, float(bound), float(median), float(q1), float(q3), float(q3 - q1), int(n))
 
 
 def difference(a, b, op: str, what: str = "") -> Comparison:
@@ -144,17 +155,49 @@ def difference(a, b, op: str, what: str = "") -> Comparison:
                       sa.spread + sb.spread, n)
 
 
-#: How a chapter words each verdict of a claim (``{what}``: the claim's words).
-WORDS = {"holds": "{what}, beyond three spreads",
-         "within the spread": "{what} was not decided by this run: within the spread",
-         "contradicted": "{what} was not seen in this run: the other way, beyond three spreads",
-         "too few samples": "{what} could not be judged: too few samples for a spread"}
+#: How a chapter words each verdict of a claim (``{what}``: the claim's words, a noun phrase).
+WORDS = {"holds": "{what}: seen in this run, beyond three spreads",
+         "within the spread": "{what}: not decided by this run, within the spread",
+         "contradicted": "{what}: not seen in this run, the other way beyond three spreads",
+         "too few samples": "{what}: not judged, too few samples for a spread"}
+
+
+def phrase(verdict_: str, claim_words: str) -> str:
+    """The claim worded by its verdict (:data:`WORDS`)."""
+    return WORDS[verdict_].format(what=claim_words)
 
 
 def sentence(comparison: Comparison, claim_words: str, fmt: str = "{:.2f}", unit: str = "") -> str:
     """One clause for a chapter: the claim worded by its verdict, then the measured median, quartiles and n."""
-    return f"{WORDS[comparison.verdict].format(what=claim_words)} ({comparison.text(fmt, unit)})"
+    return f"{phrase(comparison.verdict, claim_words)} ({comparison.text(fmt, unit)})"
 
 
-__all__ = ["Comparison", "MIN_SAMPLES", "OPS", "SPREADS", "VERDICTS", "WORDS", "difference", "overall", "sample",
-           "sentence", "verdict"]
+def tally(comparisons: dict, members: str = "maps", fmt: str = "{:.2f}", unit: str = "") -> str:
+    """A claim made for every member, as the run saw it: how many members hold beyond three spreads (with the
+    range of their medians), then each other member with its verdict and numbers, e.g.
+    ``on 5 of 6 maps beyond three spreads (medians 0.41-0.63); within the spread on 8room (median 0.97, ...)``."""
+    held = {k: c for k, c in comparisons.items() if c.verdict == "holds"}
+    text = f"on {len(held)} of {len(comparisons)} {members} beyond three spreads"
+    if held:
+        lo, hi = min(c.median for c in held.values()), max(c.median for c in held.values())
+        text += f" (median {fmt.format(lo)}{unit})" if len(held) == 1 else \
+            f" (medians {fmt.format(lo)}{unit} to {fmt.format(hi)}{unit})"
+    for name, c in comparisons.items():
+        if c.verdict != "holds":
+            text += f"; {c.verdict} on {name} ({c.text(fmt, unit)})"
+    return text
+
+
+def frame(claims: dict):
+    """One row per (claim, member): ``claims`` is {claim words: {member: Comparison}}; the table a chapter shows."""
+    import pandas as pd
+
+    rows = [{"claim": claim, "member": member, "median": c.median, "q1": c.q1, "q3": c.q3, "n": c.n,
+             "bound": f"{c.op} {c.bound:g}", "margin (spreads)": c.margin_spreads, "verdict": c.verdict}
+            for claim, members in claims.items() for member, c in members.items()]
+    return pd.DataFrame(rows, columns=["claim", "member", "median", "q1", "q3", "n", "bound", "margin (spreads)",
+                                       "verdict"])
+
+
+__all__ = ["Comparison", "MIN_SAMPLES", "OPS", "SPREADS", "VERDICTS", "WORDS", "difference", "frame", "from_quartiles",
+           "overall", "phrase", "quartiles", "sample", "sentence", "tally", "verdict"]
