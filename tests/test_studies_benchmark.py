@@ -213,3 +213,64 @@ def test_sweep_and_sota_check_every_algorithm_on_one_map():
     summary, table = bm.sota_table(sota)
     assert summary.iloc[0]["rows run"] == len(bm.sota_rows(scenarios[name], 600))
     assert "ours JPS+ / warthog JPS" in table.columns and "ours JPS+ preprocessing ms" in table.columns
+
+
+def _before_after_rows(ratios_by_round):
+    """Rows of jps_before_after's shape: two queries per round on map "m", JPS before at 100 us, JPS and JPS+
+    at the given ratios (the same for both queries of a round)."""
+    import pandas as pd
+
+    rows = []
+    for r, (jps, plus) in enumerate(ratios_by_round):
+        for row in (0, 1):
+            for label, us in (("JPS before", 100.0), ("JPS", 100.0 * jps), ("JPS+", 100.0 * plus)):
+                rows.append({"round": r, "map": "m", "row": row, "planner": label, "us": us, "expanded": 5,
+                             "optimal": True})
+    return pd.DataFrame(rows)
+
+
+def test_before_after_claims_take_their_spread_from_the_rounds():
+    # JPS / before 0.5 in every round but one (0.6): holds; JPS+ / JPS 0.9 +- 0.1: within the spread.
+    rows = _before_after_rows([(0.5, 0.45), (0.5, 0.5), (0.6, 0.42), (0.5, 0.45), (0.5, 0.40)])
+    per_round = bm.before_after_rounds(rows)
+    assert per_round["JPS / before"].tolist() == [0.5, 0.5, 0.6, 0.5, 0.5]
+    assert per_round["JPS+ / JPS"].round(6).tolist() == [0.9, 1.0, 0.7, 0.9, 0.8]
+    claims = bm.before_after_claims(rows)
+    assert claims["JPS / before"]["m"].verdict == "holds"           # median 0.5, IQR 0
+    plus = claims["JPS+ / JPS"]["m"]
+    assert (round(plus.median, 6), round(plus.spread, 6), plus.n) == (0.9, 0.1, 5) and plus.verdict == "within the spread"
+    summary, table = bm.before_after_table(rows)
+    s = summary.iloc[0]
+    assert s["rounds"] == 5 and s["rows run"] == 2 and s["JPS / before (median)"] == 0.5
+    assert s["JPS+ / JPS IQR over rounds"] == "0.80-0.90" and s["JPS before optimal"] == "2/2"
+
+
+def test_timing_facts_word_each_claim_by_its_verdict():
+    import pandas as pd
+
+    lot_jps = pd.DataFrame({"slot": [7, 8, 9], "speedup": [2.0, 30.0, 11.0], "speedup_q1": [1.9, 29.0, 10.0],
+                            "speedup_q3": [2.1, 31.0, 12.0], "timed_calls": [15, 15, 15]})
+    sweep = pd.DataFrame({"map": ["random-a"] * 4 + ["maze"] * 4, "ns": [2.0, 2.2, 2.1, 2.3, 40, 44, 42, 46],
+                          "ns_jps": [1.0] * 8, "expanded": [20, 22, 21, 23, 400, 440, 420, 460],
+                          "expanded_jps": [10] * 8})
+    rows = _before_after_rows([(0.5, 0.45), (0.5, 0.5), (0.6, 0.42), (0.5, 0.45), (0.5, 0.40)])
+    trivial = pd.DataFrame([{"query": "east neighbour", "planner": "ours A*", "face": "parking.plan(SearchContext)",
+                             "us": 1.0, "ratio_median": 0.1, "ratio_q1": 0.09, "ratio_q3": 0.11, "pairs": 100},
+                            {"query": "east neighbour", "planner": "ours A*", "face": "parking.plan(plain array)",
+                             "us": 10.0}])
+    claims = bm.timing_claims(lot_jps, sweep, rows, trivial)
+    island = list(claims.values())[0]
+    assert set(island) == {"slot 8", "slot 9"}                       # slot 7 is before the island
+    assert island["slot 8"].verdict == "holds" and island["slot 9"].verdict == "within the spread"
+    assert list(claims.values())[1]["random-a < maze"].verdict == "holds"   # 2.15 against 43, spreads 0.15 + 3
+    assert bm.expansion_gain(sweep).round(9).to_dict() == {"maze": 43.0, "random-a": 2.15}
+    facts = bm.timing_facts(claims, sweep)
+    assert facts["island_speedup"] == ("Timed in turn with A* on each query, JPS was more than an order of magnitude "
+                                       "faster on 1 of 2 slots behind the island beyond three spreads (median 30x); "
+                                       "within the spread on slot 9 (median 11x, IQR 10-12x, n = 15).")
+    assert facts["jps_vs_before"].startswith("Our JPS was faster than before on 1 of 1 maps beyond three spreads")
+    assert "within the spread on m (median 0.90x" in facts["jps_plus_vs_jps"]
+    assert "seen in this run, beyond three spreads" in facts["random_gain"]
+    assert facts["trivial_context"].startswith("With a context, the trivial query (east) cost less than with a plain "
+                                               "array on 1 of 1 algorithms beyond three spreads")
+    assert facts["timing"]["JPS+ faster than our JPS (JPS+ / JPS, per round)"]["m"]["verdict"] == "within the spread"

@@ -46,6 +46,8 @@ from ..gridsearch import heuristic_admissible, heuristic_names, path_length
 from ..movingai import read_map, read_scenarios
 from ..planner import cspace, plan_route, route_goal
 from ..scene import Lot
+from . import timing as timing_
+from .timing import quartiles
 
 SQRT2 = math.sqrt(2.0)
 #: The libraries whose versions the record keeps.
@@ -430,20 +432,56 @@ def lot_summary(lot_ours: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     return summary, table
 
 
+def _paired_ns(fa, fb, pairs: int):
+    """(last result of fa, last of fb, ns of fa's calls, ns of fb's calls): the two called in turn, ``pairs``
+    times each, after one untimed call of each, so that both see the same load (their ratio pairs them)."""
+    ra, rb = fa(), fb()
+    ta, tb = [], []
+    for _ in range(pairs):
+        t0 = time.perf_counter_ns()
+        ra = fa()
+        t1 = time.perf_counter_ns()
+        rb = fb()
+        t2 = time.perf_counter_ns()
+        ta.append(t1 - t0)
+        tb.append(t2 - t1)
+    return ra, rb, np.array(ta, dtype=float), np.array(tb, dtype=float)
+
+
 def lot_jps(problem: LotProblem, lot_ours: pd.DataFrame, timing: Timing = Timing()):
-    """(JPS rows, table of A* beside JPS per slot): diagonal heuristic, 8 connectivity."""
+    """(JPS rows, table of A* beside JPS per slot): diagonal heuristic, 8 connectivity.
+
+    A* and JPS are called in turn on each query, ``timing.repeats`` pairs after one warm-up call of each;
+    ``ms`` and ``astar_ms`` are the medians, and the speed-up is the median of the pairs' A* / JPS ratios,
+    with its quartiles (``speedup_q1``, ``speedup_q3``): the spread a timing claim needs
+    (:mod:`parking.studies.timing`). ``lot_ours`` gives A*'s cost, which JPS must equal.
+    """
+    astar = PlannerConfig(heuristic="diagonal", connectivity=8)
     config = PlannerConfig(heuristic="diagonal", connectivity=8, algorithm="jps")
     rows = []
     for q in problem.queries:
-        row = measure("ours JPS", lambda: ours_route(problem.grid, problem.start_pose, q.goal_pose, config), timing)
-        rows.append({"slot": q.slot, "goal": str(q.goal), **row})
+        try:
+            ra, rj, ta, tj = _paired_ns(lambda: ours_route(problem.grid, problem.start_pose, q.goal_pose, astar),
+                                        lambda: ours_route(problem.grid, problem.start_pose, q.goal_pose, config),
+                                        timing.repeats)
+            q1, med, q3, n = quartiles(ta / tj)
+            rows.append({"slot": q.slot, "goal": str(q.goal), "planner": "ours JPS", "ms": float(np.median(tj)) / 1e6,
+                         "astar_ms": float(np.median(ta)) / 1e6, "timed_calls": n, "error": "",
+                         "speedup": med, "speedup_q1": q1, "speedup_q3": q3, "astar_expanded": ra["expanded"],
+                         **{k: v for k, v in rj.items() if k != "path"}})
+        except Exception as exc:  # noqa: BLE001 - recorded, never fatal
+            rows.append({"slot": q.slot, "goal": str(q.goal), "planner": "ours JPS", "ms": math.nan,
+                         "astar_ms": math.nan, "timed_calls": 0, "error": error_text(exc), "speedup": math.nan,
+                         "speedup_q1": math.nan, "speedup_q3": math.nan, "astar_expanded": math.nan,
+                         "cost": math.nan, "expanded": math.nan, "found": False, "n_cells": 0})
     jps = pd.DataFrame(rows)
     a8 = lot_ours[(lot_ours.heuristic == "diagonal") & (lot_ours.connectivity == 8)].set_index("slot")
     table = pd.DataFrame({
         "slot": jps.slot,
-        "A* ms": [f"{a8.loc[s, 'ms']:.3f}" for s in jps.slot],
+        "A* ms": jps.astar_ms.map("{:.3f}".format),
         "JPS ms": jps.ms.map("{:.3f}".format),
-        "speed-up (A* / JPS)": [f"{a8.loc[s, 'ms'] / m:.1f}" for s, m in zip(jps.slot, jps.ms)],
+        "speed-up (A* / JPS)": jps.speedup.map("{:.1f}".format),
+        "speed-up IQR": [f"{a:.1f}-{b:.1f}" for a, b in zip(jps.speedup_q1, jps.speedup_q3)],
         "A* expanded cells": [f"{a8.loc[s, 'expanded']:.0f}" for s in jps.slot],
         "JPS expanded jump points": jps.expanded.map("{:.0f}".format),
         "same cost": [agree(c, a8.loc[s, "cost"]) for s, c in zip(jps.slot, jps.cost)],
@@ -611,19 +649,19 @@ def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) ->
                 pp = plan(occ, sc.start, sc.goal, heuristic="diagonal", connectivity=8, algorithm="jps_plus")
                 ns_plus = time.perf_counter_ns() - t0
                 ok_plus = within(pp.cost, sc.optimal_length)
-                rows.append((name, ns, p.expanded, ok, ns_jps, ok_jps, ns_plus, ok_plus))
+                rows.append((name, ns, p.expanded, ok, ns_jps, pj.expanded, ok_jps, ns_plus, ok_plus))
                 if not (ok and ok_jps and ok_plus):
                     mismatches.append({"map": name, "row": index, "start": str(sc.start), "goal": str(sc.goal),
                                        "optimal_length": sc.optimal_length, "ours": p.cost, "ours JPS": pj.cost,
                                        "ours JPS+": pp.cost, "error": ""})
             except Exception as exc:  # noqa: BLE001 - recorded
-                rows.append((name, math.nan, 0, False, math.nan, False, math.nan, False))
+                rows.append((name, math.nan, 0, False, math.nan, 0, False, math.nan, False))
                 mismatches.append({"map": name, "row": index, "start": str(sc.start), "goal": str(sc.goal),
                                    "optimal_length": sc.optimal_length, "ours": math.nan, "ours JPS": math.nan,
                                    "ours JPS+": math.nan, "error": error_text(exc)})
     sweep_s = time.perf_counter() - t_start
-    sweep = pd.DataFrame(rows, columns=["map", "ns", "expanded", "match", "ns_jps", "match_jps", "ns_jps_plus",
-                                        "match_jps_plus"])
+    sweep = pd.DataFrame(rows, columns=["map", "ns", "expanded", "match", "ns_jps", "expanded_jps", "match_jps",
+                                        "ns_jps_plus", "match_jps_plus"])
     mismatch_table = pd.DataFrame(mismatches, columns=["map", "row", "start", "goal", "optimal_length", "ours",
                                                        "ours JPS", "ours JPS+", "error"])
 
@@ -641,6 +679,7 @@ def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) ->
             "total s": df.ns.sum() / 1e9,
             "JPS match optimal": f"{int(df.match_jps.sum())}/{len(df)}",
             "JPS median ms": df.ns_jps.median() / 1e6,
+            "JPS median expanded": df.expanded_jps.median(),
             "JPS total s": df.ns_jps.sum() / 1e9,
             "JPS+ match optimal": f"{int(df.match_jps_plus.sum())}/{len(df)}",
             "JPS+ median ms": df.ns_jps_plus.median() / 1e6,
@@ -651,7 +690,7 @@ def movingai_sweep(maps, scenarios, run_all: bool = True, row_step: int = 10) ->
     table = summary.copy()
     for col, fmt in (("median ms", "{:.3f}"), ("max ms", "{:.1f}"), ("median expanded", "{:.0f}"),
                      ("ns per expanded node", "{:.0f}"), ("total s", "{:.1f}"), ("JPS median ms", "{:.3f}"),
-                     ("JPS total s", "{:.1f}"), ("JPS+ median ms", "{:.3f}"), ("JPS+ total s", "{:.1f}")):
+                     ("JPS median expanded", "{:.0f}"), ("JPS total s", "{:.1f}"), ("JPS+ median ms", "{:.3f}"), ("JPS+ total s", "{:.1f}")):
         table[col] = table[col].map(fmt.format)
     return {"sweep": sweep, "mismatches": mismatch_table, "sweep_s": sweep_s, "summary": summary, "table": table}
 
@@ -1086,6 +1125,10 @@ def trivial_queries(repeats: int = 2000, size: int = 512) -> pd.DataFrame:
     (whose content plan compares with the grid it saw last, O(cells)), A* and
     JPS, the goal east of the start and diagonally south-east of it; pyastar2d
     (4-connected, east) beside them. Median microseconds of ``repeats`` calls.
+    The two faces of one algorithm and query are called in turn, so that each
+    context row also has the pairs' ratio, context over plain array: its median,
+    quartiles and count (``ratio_median``, ``ratio_q1``, ``ratio_q3``,
+    ``pairs``), the spread a timing claim needs (:mod:`parking.studies.timing`).
     """
     from ..gridsearch import SearchContext
 
@@ -1096,14 +1139,17 @@ def trivial_queries(repeats: int = 2000, size: int = 512) -> pd.DataFrame:
     rows = []
     for goal, where in (((s[0], s[1] + 1), "east neighbour"), ((s[0] + 1, s[1] + 1), "south-east neighbour")):
         for algorithm, label, _ in SOTA_ALGORITHMS:
-            for face, grid in (("SearchContext", ctx), ("plain array", occ)):
-                fn = (lambda grid=grid, algorithm=algorithm, goal=goal: plan(grid, s, goal, algorithm=algorithm))
-                fn()
-                p, ns = _median_call_ns(fn, repeats)
+            calls = _paired_ns(lambda algorithm=algorithm, goal=goal: plan(ctx, s, goal, algorithm=algorithm),
+                               lambda algorithm=algorithm, goal=goal: plan(occ, s, goal, algorithm=algorithm),
+                               repeats)
+            q1, med, q3, n = quartiles(calls[2] / calls[3])
+            for face, p, ns in (("SearchContext", calls[0], calls[2]), ("plain array", calls[1], calls[3])):
                 rows.append({"query": where, "planner": f"ours {label}",
-                             "face": f"parking.plan({face})", "us": ns / 1e3, "expanded": p.expanded,
+                             "face": f"parking.plan({face})", "us": float(np.median(ns)) / 1e3, "expanded": p.expanded,
                              "before us (quoted)": TRIVIAL_BEFORE_US.get(algorithm, math.nan)
-                             if where == "east neighbour" else math.nan})
+                             if where == "east neighbour" else math.nan,
+                             **({"ratio_median": med, "ratio_q1": q1, "ratio_q3": q3, "pairs": n}
+                                if face == "SearchContext" else {})})
     fn = (lambda: pyastar4(weights, s, (s[0], s[1] + 1)))
     fn()
     _, ns = _median_call_ns(fn, repeats)
@@ -1113,7 +1159,7 @@ def trivial_queries(repeats: int = 2000, size: int = 512) -> pd.DataFrame:
 
 
 def trivial_table(trivial: pd.DataFrame) -> pd.DataFrame:
-    table = trivial.copy()
+    table = trivial.drop(columns=[c for c in ("ratio_median", "ratio_q1", "ratio_q3", "pairs") if c in trivial])
     table["us"] = table.us.map(lambda v: f"{v:.1f}")
     table["expanded"] = table.expanded.map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
     table["before us (quoted)"] = table["before us (quoted)"].map(lambda v: "" if pd.isna(v) else f"{v:.0f}")
@@ -1156,38 +1202,78 @@ def planner_at(commit: str, dest):
     return importlib.import_module(f"{name}.astar")
 
 
-def jps_before_after(maps, scenarios, before, row_step: int = 7, repeats: int = 3) -> pd.DataFrame:
+def jps_before_after(maps, scenarios, before, row_step: int = 7, repeats: int = 3, rounds: int = 1) -> pd.DataFrame:
     """JPS as it was (``before``: a module astar from :func:`planner_at`) beside ours and JPS+, query by query.
 
     The same rows as :func:`grid_search_sota`, each through its own public
     ``plan`` with a search context per map (built, with its tables, outside the
-    timing); the three in turn per query, one warm-up call each, then the median
-    of ``repeats`` calls. One row per (map, query, planner).
+    timing); the three in turn per query, one warm-up call each in the first
+    round, then the median of ``repeats`` calls. All the rows are run ``rounds``
+    times over, so that each ratio has a spread measured in the same run (the
+    round-to-round spread of :func:`before_after_table`'s medians). One row per
+    (round, map, query, planner).
     """
     from ..gridsearch import SearchContext
     from ..jps import prepare
 
-    rows = []
+    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
+        raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
+    contexts = {}
     for name, occ in maps.items():
-        contexts = {"JPS before": before.SearchContext(occ), "JPS": SearchContext(occ), "JPS+": SearchContext(occ)}
-        prepare(contexts["JPS"], "jps")
-        prepare(contexts["JPS+"], "jps_plus")
-        faces = {"JPS before": (before.plan, "jps"), "JPS": (plan, "jps"), "JPS+": (plan, "jps_plus")}
-        for index in sota_rows(scenarios[name], row_step):
-            sc = scenarios[name][index]
-            for label, (face, algorithm) in faces.items():
-                ctx = contexts[label]
-                face(ctx, sc.start, sc.goal, algorithm=algorithm)
-                p, ns = _median_call_ns(lambda: face(ctx, sc.start, sc.goal, algorithm=algorithm), repeats)
-                rows.append({"map": name, "row": index, "planner": label, "us": ns / 1e3, "expanded": p.expanded,
-                             "optimal": within(p.cost, sc.optimal_length)})
+        contexts[name] = {"JPS before": before.SearchContext(occ), "JPS": SearchContext(occ),
+                          "JPS+": SearchContext(occ)}
+        prepare(contexts[name]["JPS"], "jps")
+        prepare(contexts[name]["JPS+"], "jps_plus")
+    faces = {"JPS before": (before.plan, "jps"), "JPS": (plan, "jps"), "JPS+": (plan, "jps_plus")}
+    rows = []
+    for round_ in range(rounds):
+        for name in maps:
+            for index in sota_rows(scenarios[name], row_step):
+                sc = scenarios[name][index]
+                for label, (face, algorithm) in faces.items():
+                    ctx = contexts[name][label]
+                    if round_ == 0:
+                        face(ctx, sc.start, sc.goal, algorithm=algorithm)
+                    p, ns = _median_call_ns(lambda: face(ctx, sc.start, sc.goal, algorithm=algorithm), repeats)
+                    rows.append({"round": round_, "map": name, "row": index, "planner": label, "us": ns / 1e3,
+                                 "expanded": p.expanded, "optimal": within(p.cost, sc.optimal_length)})
     return pd.DataFrame(rows)
 
 
-def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(numbers, formatted table) per map: mean us per query and ns per expansion of each planner, and the ratios to JPS before
-    (each query's time over its time before, the median of those ratios; below 1 is faster)."""
+#: The before-and-after ratios: (the ratio's column, its numerator, its denominator).
+BEFORE_AFTER_RATIOS = (("JPS / before", "JPS", "JPS before"), ("JPS+ / before", "JPS+", "JPS before"),
+                       ("JPS+ / JPS", "JPS+", "JPS"))
+
+
+def before_after_rounds(queries: pd.DataFrame) -> pd.DataFrame:
+    """Per (map, round): the median over the rows of each query's time ratio (:data:`BEFORE_AFTER_RATIOS`)."""
+    queries = queries if "round" in queries else queries.assign(round=0)
     out = []
+    for (name, round_), df in queries.groupby(["map", "round"], sort=True):
+        wide = df.pivot(index="row", columns="planner", values="us")
+        out.append({"map": name, "round": round_, **{label: float((wide[a] / wide[b]).median())
+                                                      for label, a, b in BEFORE_AFTER_RATIOS}})
+    return pd.DataFrame(out)
+
+
+def before_after_claims(queries: pd.DataFrame) -> dict:
+    """{ratio label: {map: timing.Comparison}}: each per-round median ratio below 1 (faster), with its spread
+    over the rounds."""
+    per_round = before_after_rounds(queries)
+    return {label: {name: timing_.sample(df[label], "<", 1.0, what=f"{label}, {name}")
+                    for name, df in per_round.groupby("map", sort=True)}
+            for label, _, _ in BEFORE_AFTER_RATIOS}
+
+
+def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(numbers, formatted table) per map: mean us per query and ns per expansion of each planner (each query's
+    time the median over the rounds), and the ratios of :data:`BEFORE_AFTER_RATIOS` (each query's time over the
+    other's, the median of those ratios; below 1 is faster) with their interquartile range over the rounds (the
+    spread of :func:`before_after_rounds`)."""
+    out = []
+    spread = before_after_rounds(queries).groupby("map")
+    queries = queries.groupby(["map", "row", "planner"], as_index=False).agg(
+        us=("us", "median"), expanded=("expanded", "first"), optimal=("optimal", "all"))
     for name, df in queries.groupby("map", sort=True):
         wide = df.pivot(index="row", columns="planner", values="us")
         entry = {"map": name, "rows run": len(wide)}
@@ -1197,8 +1283,12 @@ def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFram
             entry[f"{label} expanded"] = float(d.expanded.mean())
             entry[f"{label} ns per expansion"] = float(d.us.mean()) * 1e3 / float(d.expanded.mean())
             entry[f"{label} optimal"] = f"{int(d.optimal.sum())}/{len(d)}"
-        for label in ("JPS", "JPS+"):
-            entry[f"{label} / before (median)"] = float((wide[label] / wide["JPS before"]).median())
+        rounds = spread.get_group(name)
+        entry["rounds"] = len(rounds)
+        for label, a, b in BEFORE_AFTER_RATIOS:
+            entry[f"{label} (median)"] = float((wide[a] / wide[b]).median())
+            q1, _, q3, _ = quartiles(rounds[label])
+            entry[f"{label} IQR over rounds"] = f"{q1:.2f}-{q3:.2f}"
         out.append(entry)
     summary = pd.DataFrame(out)
     table = summary.copy()
@@ -1210,3 +1300,81 @@ def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFram
         elif col.endswith("(median)"):
             table[col] = table[col].map(lambda v: f"{v:.2f}x")
     return summary, table
+
+
+# --------------------------------------------------------------------------- the chapter's timing claims
+
+#: The paper lot's slots behind the central island (the second group of :func:`lot_queries`).
+BEHIND_THE_ISLAND = range(8, 15)
+
+
+def expansion_gain(sweep: pd.DataFrame) -> pd.Series:
+    """Per map, the median over the rows of A*'s expansions over JPS's jump points (deterministic: what the
+    chapter's "JPS gains least on the random maps" rests on, whatever the clock says)."""
+    ok = sweep[(sweep.expanded_jps > 0) & np.isfinite(sweep.ns)]
+    return (ok.expanded / ok.expanded_jps).groupby(ok["map"]).median()
+
+
+def timing_claims(lot_jps: pd.DataFrame, sweep: pd.DataFrame, jps_ba: pd.DataFrame,
+                  trivial: pd.DataFrame) -> dict:
+    """The chapter's timing claims, each as :class:`parking.studies.timing.Comparison`\\ s measured in this run:
+    ``{claim: {member: Comparison}}`` (see :mod:`parking.studies.timing` for the rule and the verdicts).
+
+    * JPS more than ten times as fast as A* behind the island: per slot, the A* / JPS ratios of the
+      pairs of :func:`lot_jps`.
+    * The random maps gain least from JPS: each random map's per-row A* / JPS time ratios against each
+      other map's (:func:`parking.studies.timing.difference`; one call per row in the sweep).
+    * Our JPS faster than before, and JPS+ faster than our JPS: per map, the per-round medians of
+      :func:`before_after_rounds`.
+    * A context cheaper than a plain array for the trivial query: per algorithm, the pairs' ratios.
+    """
+    slots = lot_jps.set_index("slot")
+    island = {f"slot {s}": timing_.from_quartiles(r.speedup_q1, r.speedup, r.speedup_q3, r.timed_calls, ">", 10.0,
+                                                  what=f"A* / JPS, slot {s}")
+              for s, r in slots.iterrows() if s in BEHIND_THE_ISLAND}
+    ok = sweep[np.isfinite(sweep.ns) & np.isfinite(sweep.ns_jps)]
+    gain = (ok.ns / ok.ns_jps).groupby(ok["map"])
+    names = sorted(gain.groups)
+    random = [m for m in names if m.startswith("random")]
+    random_least = {f"{r} < {o}": timing_.difference(gain.get_group(r), gain.get_group(o), "<",
+                                                     what=f"A* / JPS time, {r} minus {o}")
+                    for r in random for o in names if o not in random}
+    ba = before_after_claims(jps_ba)
+    context = trivial[trivial.face == "parking.plan(SearchContext)"].dropna(subset=["ratio_median"])
+    context = context[context["query"] == "east neighbour"]
+    trivial_claims = {r.planner: timing_.from_quartiles(r.ratio_q1, r.ratio_median, r.ratio_q3, r.pairs, "<", 1.0,
+                                                        what=f"context / plain array, {r.planner}")
+                      for r in context.itertuples()}
+    return {"JPS more than 10x faster than A* behind the island (A* / JPS per pair)": island,
+            "the random maps gain least from JPS (difference of A* / JPS per row)": random_least,
+            "our JPS faster than before (JPS / before, per round)": ba["JPS / before"],
+            "JPS+ faster than our JPS (JPS+ / JPS, per round)": ba["JPS+ / JPS"],
+            "a context cheaper than a plain array, trivial query east (per pair)": trivial_claims}
+
+
+def timing_facts(claims: dict, sweep: pd.DataFrame) -> dict:
+    """The chapter's sentences for :func:`timing_claims`, worded by their verdicts, and the claims' numbers."""
+    island, random_least, before, plus, context = claims.values()
+    ok = sweep[np.isfinite(sweep.ns) & np.isfinite(sweep.ns_jps)]
+    gain = (ok.ns / ok.ns_jps).groupby(ok["map"]).median()
+    random = [m for m in gain.index if m.startswith("random")]
+    others = gain.drop(random)
+    expansions = expansion_gain(sweep)
+    seen = "the random maps' smaller gain in time, each against each other map with the two maps' spreads added"
+    return {
+        "island_speedup": "Timed in turn with A* on each query, JPS was more than an order of magnitude faster "
+                          + timing_.tally(island, "slots behind the island", "{:.0f}", "x") + ".",
+        "random_gain": (f"A*'s expansions over JPS's jump points (median per row) were "
+                        f"{expansions[random].min():.1f}x to {expansions[random].max():.1f}x on the random maps "
+                        f"and {expansions.drop(random).min():.1f}x to {expansions.drop(random).max():.1f}x on the "
+                        f"others. In time (one call per row) A* over JPS, median per row, was "
+                        f"{gain[random].min():.1f}x to {gain[random].max():.1f}x on the random maps and "
+                        f"{others.min():.1f}x to {others.max():.1f}x on the others; "
+                        + timing_.phrase(timing_.overall(c.verdict for c in random_least.values()), seen) + "."),
+        "jps_vs_before": "Our JPS was faster than before " + timing_.tally(before, "maps", "{:.2f}", "x") + ".",
+        "jps_plus_vs_jps": "JPS+ was faster than our JPS " + timing_.tally(plus, "maps", "{:.2f}", "x") + ".",
+        "trivial_context": "With a context, the trivial query (east) cost less than with a plain array "
+                           + timing_.tally(context, "algorithms", "{:.2f}", "x") + " (context over plain array, "
+                           "per pair of calls).",
+        "timing": {claim: {m: c.record() for m, c in members.items()} for claim, members in claims.items()},
+    }
