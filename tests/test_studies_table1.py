@@ -326,3 +326,37 @@ def test_facts_count_what_the_claims_decide(lot):
     assert f["pgt_ratio_median"] == f"{(ratios[2] + ratios[3]) / 2:,.0f}" and f["pgt_ratio_min"] == f"{ratios[0]:,.0f}"
     assert (f["parkings"], f["succeeded"], f["contacts"]) == ("6", "5", "1")
     assert {r["verdict"] for r in f["claims"]} <= {"holds", "fails"}
+
+
+def test_pgt_rounds_plan_the_records_again(lot, slot1):
+    table, records = slot1
+    again = table1.pgt_rounds(lot, records, rounds=3)
+    assert len(again) == 3 * len(records) and sorted(again["round"].unique()) == [0, 1, 2]
+    # the same searches as the parkings' own (pgt_rounds raises otherwise), timed anew in CPU time
+    first = again[again["round"] == 0].set_index(["slot", "way"]).expanded
+    assert first.sort_index().tolist() == table.set_index(["slot", "way"]).expanded.sort_index().tolist()
+    assert (again.pgt_ms > 0).all()
+    with pytest.raises(ValueError, match="rounds"):
+        table1.pgt_rounds(lot, records, rounds=0)
+
+
+def test_pgt_claims_by_hand():
+    import pandas as pd
+
+    # Two near slots at 1 ms and two far ones at 5 ms in three rounds (one round a little slower); the paper's
+    # PGT 0.62 min = 37,200 ms, so the ratio is 37,200 and 7,440.
+    table = pd.DataFrame({"slot": [1, 2, 8, 9], "way": ["forward"] * 4, "paper_pgt_min": [0.62] * 4,
+                          "expanded": [100, 100, 500, 600]})
+    again = pd.DataFrame([dict(round=r, slot=s, way="forward", pgt_ms=ms * (1.1 if r == 2 else 1.0), expanded=0)
+                          for r in range(3) for s, ms in ((1, 1.0), (2, 1.0), (8, 5.0), (9, 5.0))])
+    orders, total, far, rho = table1.pgt_claims(table, again).values()
+    assert set(orders) == {"slot 1 forward", "slot 2 forward", "slot 8 forward", "slot 9 forward"}
+    assert all(c.verdict == "holds" for c in orders.values())
+    assert round(orders["slot 8 forward"].median) == 7440
+    assert total["all rows"].median == 12.0 and total["all rows"].verdict == "holds"
+    assert far["median ratio"].median == pytest.approx(5.0) and far["median ratio"].verdict == "holds"
+    assert rho["|rho|"].verdict == "too few samples" or rho["|rho|"].n == 0   # every paper PGT equal: no rank
+    facts = table1.pgt_facts(table1.pgt_claims(table, again), table)
+    assert facts["pgt_far"].startswith("A* expands 5.5 times as many nodes for slots 8 to 14 as for the others")
+    assert "slots 8 to 14 taking over three times as long: seen in this run, beyond three spreads" in facts["pgt_far"]
+    assert facts["pgt_sum"].startswith("Our PGT for all of Table 1 a fraction of a second: seen in this run")

@@ -470,3 +470,84 @@ def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float 
         "pgt_median_ms": f"{table.pgt_ms.median():.2f}", "paper_pgt_median_min": f"{table.paper_pgt_min.median():.2f}",
         "tt_median_min": f"{table.tt_min.median():.2f}", "paper_tt_median_min": f"{table.paper_tt_min.median():.2f}",
     }
+
+
+# --- PGT measured again: the spread its timing claims need (parking.studies.timing) ------------------------
+
+def pgt_rounds(lot: Lot, records, rounds: int = 5) -> pd.DataFrame:
+    """Each parking's planning (A* and smoothing, :func:`parking.plan_route`) again, ``rounds`` times over.
+
+    A record's run keeps what its planning saw (the occupied slots, the configuration, the manoeuvre's
+    entry, the path's first cell), so the same query is planned on the same configuration space (built
+    once per record, outside the timing, as the mission does before it plans). All the rows run once per
+    round, so that every round sees the same load. One row per (round, slot, way): ``pgt_ms``, the
+    planning thread's CPU time as in the table, and ``expanded``, which must equal the record's (the
+    same search; a difference raises).
+    """
+    from ..planner import cspace, plan_route
+
+    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
+        raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
+    queries = []
+    for rec in records:
+        run = rec.run
+        if run is None or not len(run.plan.path_m):
+            continue
+        grid = cspace(lot, run.occupied, run.config)
+        queries.append((rec, grid, tuple(run.plan.path_m[0]), run.manoeuvre.entry.as_tuple(), run.config.planner))
+    rows = []
+    for round_ in range(rounds):
+        for rec, grid, start, goal, planner in queries:
+            p = plan_route(grid, start, goal, planner)
+            if p.cells.expanded != rec.expanded:
+                raise RuntimeError(f"slot {rec.slot} {rec.way}: planned again, A* expanded {p.cells.expanded} "
+                                   f"nodes, not the record's {rec.expanded}")
+            rows.append(dict(round=round_, slot=rec.slot, way=rec.way, pgt_ms=1e3 * p.pgt_s, expanded=p.cells.expanded))
+    return pd.DataFrame(rows, columns=["round", "slot", "way", "pgt_ms", "expanded"])
+
+
+def pgt_claims(table: pd.DataFrame, again: pd.DataFrame, far_from: int = 8) -> dict:
+    """The chapters' PGT claims as :class:`parking.studies.timing.Comparison`\\ s on :func:`pgt_rounds`' rows
+    (``{claim: {member: Comparison}}``): the paper's PGT over ours above 1,000 on every row (per row, over
+    the rounds); our PGT for all of Table 1 under a second (per round, the sum); slots ``far_from`` and up
+    taking over three times the PGT of the others (per round, the ratio of the two groups' medians); and
+    our PGT's rank correlation with the paper's below 0.5 in size (per round)."""
+    from . import timing
+
+    paper = table.set_index(["slot", "way"]).paper_pgt_min * 60_000
+    again = again.join(paper.rename("paper_pgt_ms"), on=["slot", "way"])
+    ratio = {f"slot {s} {w}": timing.sample(g.paper_pgt_ms / g.pgt_ms, ">", 1e3, what=f"paper / ours, {s} {w}")
+             for (s, w), g in again.groupby(["slot", "way"], sort=False)}
+    rounds = again.groupby("round")
+    far = rounds.apply(lambda g: g[g.slot >= far_from].pgt_ms.median() / g[g.slot < far_from].pgt_ms.median(),
+                       include_groups=False)
+    rho = rounds.apply(lambda g: abs(g.pgt_ms.rank().corr(g.paper_pgt_ms.rank())), include_groups=False)
+    return {"our PGT at least three orders of magnitude below the paper's (paper / ours, per round)": ratio,
+            "our PGT for all of Table 1 under a second (ms, sum per round)":
+                {"all rows": timing.sample(rounds.pgt_ms.sum(), "<", 1e3, what="sum of our PGT (ms)")},
+            f"slots {far_from}+ over three times the PGT of the others (ratio of medians, per round)":
+                {"median ratio": timing.sample(far, ">", 3.0, what="far / near median PGT")},
+            "our PGT hardly ranks like the paper's (|Spearman rho|, per round)":
+                {"|rho|": timing.sample(rho, "<", 0.5, what="|rho| of our PGT with the paper's")}}
+
+
+def pgt_facts(claims: dict, table: pd.DataFrame, far_from: int = 8) -> dict:
+    """The chapter's sentences on PGT, worded by :func:`pgt_claims`' verdicts, with the deterministic count the
+    far-slot claim rests on (nodes expanded)."""
+    from . import timing
+
+    ratio, total, far, rho = (next(iter(m.values())) if len(m) == 1 else m for m in claims.values())
+    worst = min(ratio.values(), key=lambda c: c.median)
+    expanded = table[table.slot >= far_from].expanded.median() / table[table.slot < far_from].expanded.median()
+    return {
+        "pgt_orders": timing.phrase(timing.overall(c.verdict for c in ratio.values()),
+                                    "Our PGT at least three orders of magnitude below the paper's on every row")
+        + f" (the smallest ratio, per row over the rounds: {worst.text('{:,.0f}')})",
+        "pgt_sum": timing.sentence(total, "Our PGT for all of Table 1 a fraction of a second", "{:.0f}", " ms"),
+        "pgt_far": (f"A* expands {expanded:.1f} times as many nodes for slots {far_from} to 14 as for the others "
+                    f"(medians); in CPU time, "
+                    + timing.sentence(far, f"slots {far_from} to 14 taking over three times as long",
+                                      "{:.1f}", "x")),
+        "pgt_rho": timing.sentence(rho, "Our PGT hardly ranking like the paper's (|rho| under 0.5)"),
+        "pgt_timing": {claim: {m: c.record() for m, c in members.items()} for claim, members in claims.items()},
+    }
