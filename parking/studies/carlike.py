@@ -556,3 +556,54 @@ def draw_closeups(records, lot: Lot, slot: int, way: str, planner: str = "hybrid
         _zoom(ax, (target.x_m, target.y_m), (target.x_m, target.y_m), 0.7, 0.0)
     fig.tight_layout()
     return fig
+
+
+# ---------------------------------------------------------------- timing claims (parking.studies.timing)
+
+def tpcap_again(results, rounds: int = 2) -> pd.DataFrame:
+    """Every solved case of :func:`tpcap_records` solved again, ``rounds`` times over (all cases once per
+    round): one row per (round, case) with ``planning_ms`` (CPU time), round 0 being the first solve. The
+    search is deterministic, so each solve must expand what the first did (a difference raises)."""
+    from ..tpcap import solve_case
+
+    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 0:
+        raise ValueError(f"rounds must be an integer >= 0, got {rounds!r}")
+    rows = [dict(round=0, case=r["case"], planning_ms=r["planning_ms"]) for r in results]
+    for round_ in range(1, rounds + 1):
+        for r in results:
+            again = solve_case(r["case_data"])
+            if again["expansions"] != r["expansions"]:
+                raise RuntimeError(f"{r['case']}: solved again, {again['expansions']} expansions, not {r['expansions']}")
+            rows.append(dict(round=round_, case=r["case"], planning_ms=again["planning_ms"]))
+    return pd.DataFrame(rows, columns=["round", "case", "planning_ms"])
+
+
+def timing_claims(table: pd.DataFrame, tpcap_times: pd.DataFrame) -> dict:
+    """The chapter's timing claims as :class:`parking.studies.timing.Comparison`\\ s: Hybrid A*'s PGT over the
+    grid planner's above 1 at each radius (the per-pair ratios of ``table``, :func:`frame`'s, over the pairs
+    both planners planned), and each TPCAP case under a second (its solves of :func:`tpcap_again`)."""
+    from . import timing
+
+    keys = ["radius_m", "slot", "way"]
+    pgt = table.pivot_table(index=keys, columns="planner", values="pgt_ms", aggfunc="first").dropna()
+    ratio = (pgt["hybrid"] / pgt["grid"]).groupby(level="radius_m")
+    return {"Hybrid A*'s PGT the larger (hybrid / grid per pair)":
+                {f"R = {r:g} m": timing.sample(g, ">", 1.0, what=f"hybrid / grid PGT, R = {r:g} m") for r, g in ratio},
+            "each TPCAP case under a second (ms per solve)":
+                {case: timing.sample(g.planning_ms, "<", 1000.0, what=f"{case} planning ms")
+                 for case, g in tpcap_times.groupby("case", sort=False)}}
+
+
+def timing_facts(claims: dict) -> dict:
+    """The chapter's two timing sentences, worded by :func:`timing_claims`' verdicts, and their numbers."""
+    from . import timing
+
+    pgt, tpcap = claims.values()
+    slowest = max(tpcap.values(), key=lambda c: c.median)
+    return {"pgt_vs_grid": "Hybrid A*'s PGT was the larger, pair by pair, "
+                           + timing.tally(pgt, "radii", "{:.0f}", "x") + " (Hybrid A* over the grid planner)",
+            "tpcap_under_second": "each TPCAP case under a second "
+                                  + timing.tally(tpcap, "cases", "{:.0f}", " ms")
+                                  + f"; the slowest, {next(k for k, c in tpcap.items() if c is slowest)}, "
+                                    f"{slowest.text('{:.0f}', ' ms')}",
+            "timing": {claim: {m: c.record() for m, c in members.items()} for claim, members in claims.items()}}
