@@ -233,3 +233,32 @@ def test_measure_refuses_what_it_cannot_run(tmp_path):
         simspeed.measure({"after": simspeed.ROOT}, rounds=0)
     with pytest.raises(ValueError, match="repeats"):
         simspeed.loop_times(parking.load_lot(), repeats=0)
+
+
+def test_timing_claims_pair_the_runs_by_round():
+    rows = []
+    for r in range(3):
+        for tree, cpu in (("before", 0.025), ("after", 0.005 * (1.2 if r == 1 else 1.0))):
+            for n in (1, 2, 3):
+                rows.append(dict(tree=tree, round=r, kind="table1", slot=n, way="forward", sim_s=10.0,
+                                 loop_wall_ms=1.0, loop_cpu_ms=1e3 * cpu * n, digest="x"))
+            for _ in range(2):
+                rows.append(dict(tree=tree, round=r, kind="repeated", slot=14, way="backward", sim_s=10.0,
+                                 loop_wall_ms=1.0, loop_cpu_ms=1e3 * cpu, digest="x"))
+    loops = pd.DataFrame(rows)
+    profiles = pd.DataFrame([{"tree": t, "round": r, "loop_s": 1.0, simspeed.PARTS[0]: share[r]}
+                             for t, share in (("before", (0.03,) * 3), ("after", (0.085, 0.09, 0.095)))
+                             for r in range(3)])
+    floor, speedup, share = simspeed.timing_claims(loops, profiles).values()
+    # after: 10 s over 5, 10, 15 ms of CPU (6 ms etc. in round 1): 2,000, 1,000, 667 -> the median parking 1,000
+    assert floor["Table 1 parkings"].median == pytest.approx(1000) and floor["Table 1 parkings"].n == 9
+    assert floor["Table 1 parkings"].verdict == "within the spread"
+    assert floor["the repeated parking"].median == pytest.approx(2000) and floor["the repeated parking"].n == 6
+    # each run 5x as fast, 4.17x in round 1: paired by round, parking and repeat
+    assert speedup["Table 1 parkings"].median == pytest.approx(5.0) and speedup["Table 1 parkings"].verdict == "holds"
+    assert speedup["the repeated parking"].n == 6
+    assert share["before"].verdict == "holds" and share["after"].median == pytest.approx(9.0)
+    # 9 % (IQR 8.75-9.25 %): 1 % under the bound is two spreads, which decides nothing
+    assert share["after"].verdict == "within the spread"
+    facts = simspeed.timing_facts(simspeed.timing_claims(loops, profiles))
+    assert facts["twice_as_fast"].startswith("the loop was at least twice as fast as before on 2 of 2 kinds of run")

@@ -393,6 +393,49 @@ def profile_table(profiles: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def timing_claims(loops: pd.DataFrame, profiles: pd.DataFrame, before: str = "before", after: str = "after",
+                  floor: float = 1000.0, speedup: float = 2.0, physics_share_pct: float = 10.0) -> dict:
+    """The chapter's timing claims as :class:`parking.studies.timing.Comparison`\\ s (``{claim: {member: ...}}``):
+
+    * one parking over ``floor`` times real time in CPU time, after: every run of the ``after`` tree (each
+      Table 1 parking in each round; each repeat of the repeated parking);
+    * the loop at least ``speedup`` times as fast: each run's CPU real-time factor after over before, paired
+      by round and parking (by round and repeat for the repeated parking), so that both saw the same load;
+    * Chipmunk's step under ``physics_share_pct`` % of the loop's CPU time: its share in each round, per tree.
+    """
+    from . import timing
+
+    f = loops.assign(cpu_rtf=1e3 * loops.sim_s / loops.loop_cpu_ms)
+    f = f.assign(run=f.groupby(["tree", "round", "kind", "slot", "way"]).cumcount())
+    keys = ["round", "kind", "slot", "way", "run"]
+    wide = f.pivot_table(index=keys, columns="tree", values="cpu_rtf", aggfunc="first")
+    kinds = {"table1": "Table 1 parkings", "repeated": "the repeated parking"}
+    share = profiles.assign(share=100 * profiles[PARTS[0]] / profiles.loop_s)
+    return {f"over {floor:,.0f}x real time in CPU time, after (per run)":
+                {name: timing.sample(wide.xs(kind, level="kind")[after], ">", floor, what=f"CPU real-time factor, {name}")
+                 for kind, name in kinds.items()},
+            f"at least {speedup:g}x as fast (CPU real-time factor after / before, per run paired by round)":
+                {name: timing.sample(wide.xs(kind, level="kind").eval(f"`{after}` / `{before}`"), ">", speedup,
+                                     what=f"after / before, {name}") for kind, name in kinds.items()},
+            f"Chipmunk's step under {physics_share_pct:g} % of the loop (per round)":
+                {label: timing.sample(g.share, "<", physics_share_pct, what=f"Chipmunk's share, {label}")
+                 for label, g in share.groupby("tree", sort=False)}}
+
+
+def timing_facts(claims: dict) -> dict:
+    """The section's sentences, worded by :func:`timing_claims`' verdicts, and the claims' numbers."""
+    from . import timing
+
+    floor, speedup, share = claims.values()
+    return {"over_1000x": "one parking ran at over 1,000 times real time on one core, counted in CPU time, "
+                          + timing.tally(floor, "kinds of run", "{:,.0f}", "x"),
+            "twice_as_fast": "the loop was at least twice as fast as before "
+                             + timing.tally(speedup, "kinds of run", "{:.2f}", "x"),
+            "physics_share": "Chipmunk's step was under a tenth of the loop "
+                             + timing.tally(share, "versions", "{:.1f}", " %"),
+            "timing": {claim: {m: c.record() for m, c in members.items()} for claim, members in claims.items()}}
+
+
 def identical(loops: pd.DataFrame) -> bool:
     """Whether every run computed exactly the same thing in every tree and round (equal digests per parking)."""
     table1 = loops[loops.kind == "table1"]
