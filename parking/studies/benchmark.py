@@ -1267,9 +1267,9 @@ def before_after_claims(queries: pd.DataFrame) -> dict:
 
 def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(numbers, formatted table) per map: mean us per query and ns per expansion of each planner (each query's
-    time the median over the rounds), and the ratios of :data:`BEFORE_AFTER_RATIOS` (each query's time over the
-    other's, the median of those ratios; below 1 is faster) with their interquartile range over the rounds (the
-    spread of :func:`before_after_rounds`)."""
+    time the median over the rounds), and the ratios of :data:`BEFORE_AFTER_RATIOS`: in each round the median
+    over the rows of each query's time over the other's (:func:`before_after_rounds`; below 1 is faster), and
+    the median and interquartile range of those over the rounds (the claim and its spread)."""
     out = []
     spread = before_after_rounds(queries).groupby("map")
     queries = queries.groupby(["map", "row", "planner"], as_index=False).agg(
@@ -1286,8 +1286,7 @@ def before_after_table(queries: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFram
         rounds = spread.get_group(name)
         entry["rounds"] = len(rounds)
         for label, a, b in BEFORE_AFTER_RATIOS:
-            entry[f"{label} (median)"] = float((wide[a] / wide[b]).median())
-            q1, _, q3, _ = quartiles(rounds[label])
+            q1, entry[f"{label} (median)"], q3, _ = quartiles(rounds[label])
             entry[f"{label} IQR over rounds"] = f"{q1:.2f}-{q3:.2f}"
         out.append(entry)
     summary = pd.DataFrame(out)
