@@ -271,6 +271,7 @@ def test_timing_facts_word_each_claim_by_its_verdict():
     assert facts["jps_vs_before"].startswith("Our JPS was faster than before on 1 of 1 maps beyond three spreads")
     assert "within the spread on m (median 0.90x" in facts["jps_plus_vs_jps"]
     assert "seen in this run, beyond three spreads" in facts["random_gain"]
-    assert facts["trivial_context"].startswith("With a context, the trivial query (east) cost less than with a plain "
-                                               "array on 1 of 1 algorithms beyond three spreads")
+    assert facts["trivial_context"].startswith("With a context, the trivial query (east; the context's time over the "
+                                               "plain array's, per pair of calls) cost less than with a plain array "
+                                               "on 1 of 1 algorithms beyond three spreads")
     assert facts["timing"]["JPS+ faster than our JPS (JPS+ / JPS, per round)"]["m"]["verdict"] == "within the spread"

@@ -155,5 +155,5 @@ def test_timing_claims_pair_the_planners_by_parking():
     assert pgt["R = 0.8 m"].median == 10.0 and pgt["R = 0.8 m"].verdict == "within the spread"   # IQR 5.5-10
     assert tpcap["Case1"].verdict == "holds" and tpcap["Case7"].verdict == "within the spread"
     facts = carlike.timing_facts({"pgt": pgt, "tpcap": tpcap})
-    assert facts["tpcap_under_second"].startswith("each TPCAP case under a second on 1 of 2 cases beyond three spreads")
+    assert facts["tpcap_under_second"].startswith("planning took under a second on 1 of 2 cases beyond three spreads")
     assert facts["tpcap_under_second"].endswith("the slowest, Case7, median 999 ms, IQR 998-1000 ms, n = 3")

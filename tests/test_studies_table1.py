@@ -359,4 +359,4 @@ def test_pgt_claims_by_hand():
     facts = table1.pgt_facts(table1.pgt_claims(table, again), table)
     assert facts["pgt_far"].startswith("A* expands 5.5 times as many nodes for slots 8 to 14 as for the others")
     assert "slots 8 to 14 taking over three times as long: seen in this run, beyond three spreads" in facts["pgt_far"]
-    assert facts["pgt_sum"].startswith("Our PGT for all of Table 1 a fraction of a second: seen in this run")
+    assert facts["pgt_sum"].startswith("our PGT for all of Table 1 a fraction of a second: seen in this run")

@@ -1372,8 +1372,8 @@ def timing_facts(claims: dict, sweep: pd.DataFrame) -> dict:
                         + timing_.phrase(timing_.overall(c.verdict for c in random_least.values()), seen) + "."),
         "jps_vs_before": "Our JPS was faster than before " + timing_.tally(before, "maps", "{:.2f}", "x") + ".",
         "jps_plus_vs_jps": "JPS+ was faster than our JPS " + timing_.tally(plus, "maps", "{:.2f}", "x") + ".",
-        "trivial_context": "With a context, the trivial query (east) cost less than with a plain array "
-                           + timing_.tally(context, "algorithms", "{:.2f}", "x") + " (context over plain array, "
-                           "per pair of calls).",
+        "trivial_context": "With a context, the trivial query (east; the context's time over the plain array's, "
+                           "per pair of calls) cost less than with a plain array "
+                           + timing_.tally(context, "algorithms", "{:.2f}", "x") + ".",
         "timing": {claim: {m: c.record() for m, c in members.items()} for claim, members in claims.items()},
     }

@@ -600,9 +600,9 @@ def timing_facts(claims: dict) -> dict:
 
     pgt, tpcap = claims.values()
     slowest = max(tpcap.values(), key=lambda c: c.median)
-    return {"pgt_vs_grid": "Hybrid A*'s PGT was the larger, pair by pair, "
-                           + timing.tally(pgt, "radii", "{:.0f}", "x") + " (Hybrid A* over the grid planner)",
-            "tpcap_under_second": "each TPCAP case under a second "
+    return {"pgt_vs_grid": "Hybrid A*'s PGT was the larger (its ratio to the grid planner's, pair by pair) "
+                           + timing.tally(pgt, "radii", "{:.0f}", "x"),
+            "tpcap_under_second": "planning took under a second "
                                   + timing.tally(tpcap, "cases", "{:.0f}", " ms")
                                   + f"; the slowest, {next(k for k, c in tpcap.items() if c is slowest)}, "
                                     f"{slowest.text('{:.0f}', ' ms')}",

@@ -541,13 +541,13 @@ def pgt_facts(claims: dict, table: pd.DataFrame, far_from: int = 8) -> dict:
     expanded = table[table.slot >= far_from].expanded.median() / table[table.slot < far_from].expanded.median()
     return {
         "pgt_orders": timing.phrase(timing.overall(c.verdict for c in ratio.values()),
-                                    "Our PGT at least three orders of magnitude below the paper's on every row")
+                                    "our PGT at least three orders of magnitude below the paper's on every row")
         + f" (the smallest ratio, per row over the rounds: {worst.text('{:,.0f}')})",
-        "pgt_sum": timing.sentence(total, "Our PGT for all of Table 1 a fraction of a second", "{:.0f}", " ms"),
+        "pgt_sum": timing.sentence(total, "our PGT for all of Table 1 a fraction of a second", "{:.0f}", " ms"),
         "pgt_far": (f"A* expands {expanded:.1f} times as many nodes for slots {far_from} to 14 as for the others "
                     f"(medians); in CPU time, "
                     + timing.sentence(far, f"slots {far_from} to 14 taking over three times as long",
                                       "{:.1f}", "x")),
-        "pgt_rho": timing.sentence(rho, "Our PGT hardly ranking like the paper's (|rho| under 0.5)"),
+        "pgt_rho": timing.sentence(rho, "our PGT hardly ranking like the paper's (|rho| under 0.5)"),
         "pgt_timing": {claim: {m: c.record() for m, c in members.items()} for claim, members in claims.items()},
     }
