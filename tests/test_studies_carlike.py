@@ -147,12 +147,12 @@ def test_timing_claims_pair_the_planners_by_parking():
 
     rows = [dict(planner=p, radius_m=r, slot=s, way="forward", pgt_ms=ms * (10 if p == "hybrid" else 1))
             for p in ("grid", "hybrid") for r in (0.3, 0.8) for s, ms in ((1, 1.0), (4, 2.0), (11, 4.0))]
-    rows[-1]["pgt_ms"] = 4.0       # hybrid at R = 0.8, slot 11: as fast as the grid planner
+    rows[-1]["pgt_ms"], rows[-2]["pgt_ms"] = 4.0, 2.0   # hybrid at R = 0.8, slots 11 and 4: as fast as the grid
     times = pd.DataFrame([dict(round=r, case=c, planning_ms=ms + r) for r in range(3)
                           for c, ms in (("Case1", 100.0), ("Case7", 998.0))])
     pgt, tpcap = carlike.timing_claims(pd.DataFrame(rows), times).values()
     assert pgt["R = 0.3 m"].median == 10.0 and pgt["R = 0.3 m"].verdict == "holds"
-    assert pgt["R = 0.8 m"].median == 10.0 and pgt["R = 0.8 m"].verdict == "within the spread"   # IQR 5.5-10
+    assert pgt["R = 0.8 m"].median == 1.0 and pgt["R = 0.8 m"].verdict == "within the spread"    # on the bound
     assert tpcap["Case1"].verdict == "holds" and tpcap["Case7"].verdict == "within the spread"
     facts = carlike.timing_facts({"pgt": pgt, "tpcap": tpcap})
     assert facts["tpcap_under_second"].startswith("planning took under a second on 1 of 2 cases beyond three spreads")

@@ -352,7 +352,7 @@ def test_pgt_claims_by_hand():
     orders, total, far, rho = table1.pgt_claims(table, again).values()
     assert set(orders) == {"slot 1 forward", "slot 2 forward", "slot 8 forward", "slot 9 forward"}
     assert all(c.verdict == "holds" for c in orders.values())
-    assert round(orders["slot 8 forward"].median) == 7440
+    assert orders["slot 8 forward"].median == 5.0 and orders["slot 8 forward"].bound == pytest.approx(37.2)
     assert total["all rows"].median == 12.0 and total["all rows"].verdict == "holds"
     assert far["median ratio"].median == pytest.approx(5.0) and far["median ratio"].verdict == "holds"
     assert rho["|rho|"].verdict == "too few samples" or rho["|rho|"].n == 0   # every paper PGT equal: no rank

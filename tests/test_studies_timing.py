@@ -100,3 +100,17 @@ def test_from_quartiles_is_sample():
     values = [3.0, 1.0, 2.0, 5.0, 4.0]
     q1, med, q3, n = timing.quartiles(values)
     assert timing.from_quartiles(q1, med, q3, n, ">", 1.0) == timing.sample(values, ">", 1.0)
+
+
+def test_a_ratio_is_judged_in_factors():
+    # speed-ups 40x-60x (median 50x) against a bound of 10x: in units of x the margin of 40 is under three spreads
+    # of 20, in factors it is log(5) = 1.61 against three spreads of log(1.5) = 0.41
+    speedups = [35.0, 40.0, 50.0, 60.0, 70.0]
+    assert timing.sample(speedups, ">", 10.0).verdict == "within the spread"
+    c = timing.sample(speedups, ">", 10.0, log=True)
+    assert c.verdict == "holds" and c.margin_spreads == pytest.approx(math.log(5) / math.log(1.5))
+    # near 1 the scales agree: 0.98 with IQR 0.97-0.99 decides nothing either way
+    near = [0.96, 0.97, 0.98, 0.99, 1.0]
+    assert timing.sample(near, "<", 1.0).verdict == timing.sample(near, "<", 1.0, log=True).verdict == "within the spread"
+    assert timing.sample([0.0, 0.0, 0.0, 1.0], "<", 5.0, log=True).verdict == "too few samples"   # no logarithm of 0
+    assert timing.frame({"x": {"a": c}}).scale.tolist() == ["log"]

@@ -1260,7 +1260,7 @@ def before_after_claims(queries: pd.DataFrame) -> dict:
     """{ratio label: {map: timing.Comparison}}: each per-round median ratio below 1 (faster), with its spread
     over the rounds."""
     per_round = before_after_rounds(queries)
-    return {label: {name: timing_.sample(df[label], "<", 1.0, what=f"{label}, {name}")
+    return {label: {name: timing_.sample(df[label], "<", 1.0, what=f"{label}, {name}", log=True)
                     for name, df in per_round.groupby("map", sort=True)}
             for label, _, _ in BEFORE_AFTER_RATIOS}
 
@@ -1317,7 +1317,8 @@ def expansion_gain(sweep: pd.DataFrame) -> pd.Series:
 def timing_claims(lot_jps: pd.DataFrame, sweep: pd.DataFrame, jps_ba: pd.DataFrame,
                   trivial: pd.DataFrame) -> dict:
     """The chapter's timing claims, each as :class:`parking.studies.timing.Comparison`\\ s measured in this run:
-    ``{claim: {member: Comparison}}`` (see :mod:`parking.studies.timing` for the rule and the verdicts).
+    ``{claim: {member: Comparison}}`` (see :mod:`parking.studies.timing` for the rule and the verdicts). The
+    ratios are judged on a logarithmic scale; the difference of the maps' gains on its own.
 
     * JPS more than ten times as fast as A* behind the island: per slot, the A* / JPS ratios of the
       pairs of :func:`lot_jps`.
@@ -1329,7 +1330,7 @@ def timing_claims(lot_jps: pd.DataFrame, sweep: pd.DataFrame, jps_ba: pd.DataFra
     """
     slots = lot_jps.set_index("slot")
     island = {f"slot {s}": timing_.from_quartiles(r.speedup_q1, r.speedup, r.speedup_q3, r.timed_calls, ">", 10.0,
-                                                  what=f"A* / JPS, slot {s}")
+                                                  what=f"A* / JPS, slot {s}", log=True)
               for s, r in slots.iterrows() if s in BEHIND_THE_ISLAND}
     ok = sweep[np.isfinite(sweep.ns) & np.isfinite(sweep.ns_jps)]
     gain = (ok.ns / ok.ns_jps).groupby(ok["map"])
@@ -1342,7 +1343,7 @@ def timing_claims(lot_jps: pd.DataFrame, sweep: pd.DataFrame, jps_ba: pd.DataFra
     context = trivial[trivial.face == "parking.plan(SearchContext)"].dropna(subset=["ratio_median"])
     context = context[context["query"] == "east neighbour"]
     trivial_claims = {r.planner: timing_.from_quartiles(r.ratio_q1, r.ratio_median, r.ratio_q3, r.pairs, "<", 1.0,
-                                                        what=f"context / plain array, {r.planner}")
+                                                        what=f"context / plain array, {r.planner}", log=True)
                       for r in context.itertuples()}
     return {"JPS more than 10x faster than A* behind the island (A* / JPS per pair)": island,
             "the random maps gain least from JPS (difference of A* / JPS per row)": random_least,

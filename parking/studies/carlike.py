@@ -588,7 +588,8 @@ def timing_claims(table: pd.DataFrame, tpcap_times: pd.DataFrame) -> dict:
     pgt = table.pivot_table(index=keys, columns="planner", values="pgt_ms", aggfunc="first").dropna()
     ratio = (pgt["hybrid"] / pgt["grid"]).groupby(level="radius_m")
     return {"Hybrid A*'s PGT the larger (hybrid / grid per pair)":
-                {f"R = {r:g} m": timing.sample(g, ">", 1.0, what=f"hybrid / grid PGT, R = {r:g} m") for r, g in ratio},
+                {f"R = {r:g} m": timing.sample(g, ">", 1.0, what=f"hybrid / grid PGT, R = {r:g} m", log=True)
+                 for r, g in ratio},
             "each TPCAP case under a second (ms per solve)":
                 {case: timing.sample(g.planning_ms, "<", 1000.0, what=f"{case} planning ms")
                  for case, g in tpcap_times.groupby("case", sort=False)}}

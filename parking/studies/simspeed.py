@@ -402,6 +402,8 @@ def timing_claims(loops: pd.DataFrame, profiles: pd.DataFrame, before: str = "be
     * the loop at least ``speedup`` times as fast: each run's CPU real-time factor after over before, paired
       by round and parking (by round and repeat for the repeated parking), so that both saw the same load;
     * Chipmunk's step under ``physics_share_pct`` % of the loop's CPU time: its share in each round, per tree.
+
+    The factors and ratios are judged on a logarithmic scale, the share on its own.
     """
     from . import timing
 
@@ -412,11 +414,12 @@ def timing_claims(loops: pd.DataFrame, profiles: pd.DataFrame, before: str = "be
     kinds = {"table1": "Table 1 parkings", "repeated": "the repeated parking"}
     share = profiles.assign(share=100 * profiles[PARTS[0]] / profiles.loop_s)
     return {f"over {floor:,.0f}x real time in CPU time, after (per run)":
-                {name: timing.sample(wide.xs(kind, level="kind")[after], ">", floor, what=f"CPU real-time factor, {name}")
+                {name: timing.sample(wide.xs(kind, level="kind")[after], ">", floor, what=f"CPU real-time factor, {name}",
+                                     log=True)
                  for kind, name in kinds.items()},
             f"at least {speedup:g}x as fast (CPU real-time factor after / before, per run paired by round)":
                 {name: timing.sample(wide.xs(kind, level="kind").eval(f"`{after}` / `{before}`"), ">", speedup,
-                                     what=f"after / before, {name}") for kind, name in kinds.items()},
+                                     what=f"after / before, {name}", log=True) for kind, name in kinds.items()},
             f"Chipmunk's step under {physics_share_pct:g} % of the loop (per round)":
                 {label: timing.sample(g.share, "<", physics_share_pct, what=f"Chipmunk's share, {label}")
                  for label, g in share.groupby("tree", sort=False)}}

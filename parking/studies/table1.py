@@ -508,25 +508,28 @@ def pgt_rounds(lot: Lot, records, rounds: int = 5) -> pd.DataFrame:
 
 def pgt_claims(table: pd.DataFrame, again: pd.DataFrame, far_from: int = 8) -> dict:
     """The chapters' PGT claims as :class:`parking.studies.timing.Comparison`\\ s on :func:`pgt_rounds`' rows
-    (``{claim: {member: Comparison}}``): the paper's PGT over ours above 1,000 on every row (per row, over
-    the rounds); our PGT for all of Table 1 under a second (per round, the sum); slots ``far_from`` and up
-    taking over three times the PGT of the others (per round, the ratio of the two groups' medians); and
-    our PGT's rank correlation with the paper's below 0.5 in size (per round)."""
+    (``{claim: {member: Comparison}}``): our PGT under a thousandth of the paper's on every row (per row, its
+    times over the rounds against the paper's PGT / 1,000); our PGT for all of Table 1 under a second (per
+    round, the sum); slots ``far_from`` and up taking over three times the PGT of the others (per round, the
+    ratio of the two groups' medians, judged on a logarithmic scale); and our PGT's rank correlation with the
+    paper's below 0.5 in size (per round)."""
     from . import timing
 
     paper = table.set_index(["slot", "way"]).paper_pgt_min * 60_000
     again = again.join(paper.rename("paper_pgt_ms"), on=["slot", "way"])
-    ratio = {f"slot {s} {w}": timing.sample(g.paper_pgt_ms / g.pgt_ms, ">", 1e3, what=f"paper / ours, {s} {w}")
+    # Our time against a fixed bound, the paper's / 1,000: a ratio of minutes to milliseconds would carry the
+    # spread of its small denominator into thousands.
+    ratio = {f"slot {s} {w}": timing.sample(g.pgt_ms, "<", g.paper_pgt_ms.iloc[0] / 1e3, what=f"ours (ms), {s} {w}")
              for (s, w), g in again.groupby(["slot", "way"], sort=False)}
     rounds = again.groupby("round")
     far = rounds.apply(lambda g: g[g.slot >= far_from].pgt_ms.median() / g[g.slot < far_from].pgt_ms.median(),
                        include_groups=False)
     rho = rounds.apply(lambda g: abs(g.pgt_ms.rank().corr(g.paper_pgt_ms.rank())), include_groups=False)
-    return {"our PGT at least three orders of magnitude below the paper's (paper / ours, per round)": ratio,
+    return {"our PGT at least three orders of magnitude below the paper's (ms against the paper's / 1,000)": ratio,
             "our PGT for all of Table 1 under a second (ms, sum per round)":
                 {"all rows": timing.sample(rounds.pgt_ms.sum(), "<", 1e3, what="sum of our PGT (ms)")},
             f"slots {far_from}+ over three times the PGT of the others (ratio of medians, per round)":
-                {"median ratio": timing.sample(far, ">", 3.0, what="far / near median PGT")},
+                {"median ratio": timing.sample(far, ">", 3.0, what="far / near median PGT", log=True)},
             "our PGT hardly ranks like the paper's (|Spearman rho|, per round)":
                 {"|rho|": timing.sample(rho, "<", 0.5, what="|rho| of our PGT with the paper's")}}
 
@@ -537,12 +540,13 @@ def pgt_facts(claims: dict, table: pd.DataFrame, far_from: int = 8) -> dict:
     from . import timing
 
     ratio, total, far, rho = (next(iter(m.values())) if len(m) == 1 else m for m in claims.values())
-    worst = min(ratio.values(), key=lambda c: c.median)
+    worst = min(ratio, key=lambda k: ratio[k].margin_spreads)
     expanded = table[table.slot >= far_from].expanded.median() / table[table.slot < far_from].expanded.median()
     return {
         "pgt_orders": timing.phrase(timing.overall(c.verdict for c in ratio.values()),
                                     "our PGT at least three orders of magnitude below the paper's on every row")
-        + f" (the smallest ratio, per row over the rounds: {worst.text('{:,.0f}')})",
+        + f" (the closest row, {worst}: {ratio[worst].text('{:.2f}', ' ms')}, against a bound of "
+          f"{ratio[worst].bound:.1f} ms, the paper's PGT over 1,000)",
         "pgt_sum": timing.sentence(total, "our PGT for all of Table 1 a fraction of a second", "{:.0f}", " ms"),
         "pgt_far": (f"A* expands {expanded:.1f} times as many nodes for slots {far_from} to 14 as for the others "
                     f"(medians); in CPU time, "

@@ -11,7 +11,10 @@ close comparison can bear, and a notebook must not fail on such a race.
 So a timing claim is measured as a *sample* taken in one run: the two sides timed in
 turn, round after round (or query after query), and the per-round or per-query ratio
 of the two; or one side's repeated times against a fixed bound. Its median is compared
-with the bound and its interquartile range is the spread. :func:`verdict` gives one of
+with the bound and its interquartile range is the spread. A ratio (a speed-up, a
+real-time factor) is judged on a logarithmic scale (``log=True``): its noise grows with
+it, so 50x against a bound of 10x is measured in factors, not in units of x, and near 1
+the two scales agree. :func:`verdict` gives one of
 
 * ``holds``: the median lies beyond the bound, on the claimed side, by at least
   three spreads;
@@ -91,17 +94,28 @@ class Comparison:
     q3: float
     spread: float
     n: int
+    log: bool = False
+
+    def _judged(self) -> tuple[float, float, float]:
+        """(median, spread, bound) on the scale the claim is judged on (logarithms when ``log``)."""
+        if not self.log:
+            return self.median, self.spread, self.bound
+        if not all(math.isfinite(v) and v > 0 for v in (self.q1, self.median, self.q3, self.bound)):
+            return math.nan, math.nan, math.log(self.bound) if self.bound > 0 else math.nan
+        return math.log(self.median), math.log(self.q3) - math.log(self.q1), math.log(self.bound)
 
     @property
     def verdict(self) -> str:
-        return verdict(self.median, self.spread, self.op, self.bound, self.n)
+        median, spread, bound = self._judged()
+        return verdict(median, spread, self.op, bound, self.n)
 
     @property
     def margin_spreads(self) -> float:
         """The margin on the claimed side in spreads (negative: the other side; inf: no spread at all)."""
-        margin = (self.bound - self.median) if self.op == "<" else (self.median - self.bound)
-        if self.spread > 0:
-            return margin / self.spread
+        median, spread, bound = self._judged()
+        margin = (bound - median) if self.op == "<" else (median - bound)
+        if spread > 0:
+            return margin / spread
         return math.copysign(math.inf, margin) if margin else 0.0
 
     def record(self) -> dict:
@@ -121,12 +135,13 @@ def _finite(values) -> np.ndarray:
     return a[np.isfinite(a)]
 
 
-def sample(values, op: str, bound: float, what: str = "") -> Comparison:
-    """The claim "median(values) ``op`` bound" on a sample (non-finite values are dropped)."""
+def sample(values, op: str, bound: float, what: str = "", log: bool = False) -> Comparison:
+    """The claim "median(values) ``op`` bound" on a sample (non-finite values are dropped); ``log`` judges it on
+    a logarithmic scale (for ratios and rates)."""
     if op not in OPS:
         raise ValueError(f"op must be one of {OPS}; got {op!r}")
     q1, med, q3, n = quartiles(values)
-    return Comparison(what, op, float(bound), med, q1, q3, q3 - q1, n)
+    return Comparison(what, op, float(bound), med, q1, q3, q3 - q1, n, log)
 
 
 def quartiles(values) -> tuple[float, float, float, int]:
@@ -138,9 +153,10 @@ def quartiles(values) -> tuple[float, float, float, int]:
     return q1, med, q3, int(a.size)
 
 
-def from_quartiles(q1: float, median: float, q3: float, n: int, op: str, bound: float, what: str = "") -> Comparison:
+def from_quartiles(q1: float, median: float, q3: float, n: int, op: str, bound: float, what: str = "",
+                   log: bool = False) -> Comparison:
     """The claim "median ``op`` bound" from a sample's quartiles, kept where the sample was measured."""
-    return Comparison(what, op, float(bound), float(median), float(q1), float(q3), float(q3 - q1), int(n))
+    return Comparison(what, op, float(bound), float(median), float(q1), float(q3), float(q3 - q1), int(n), log)
 
 
 def difference(a, b, op: str, what: str = "") -> Comparison:
@@ -193,10 +209,11 @@ def frame(claims: dict):
     import pandas as pd
 
     rows = [{"claim": claim, "member": member, "median": c.median, "q1": c.q1, "q3": c.q3, "n": c.n,
-             "bound": f"{c.op} {c.bound:g}", "margin (spreads)": c.margin_spreads, "verdict": c.verdict}
+             "bound": f"{c.op} {c.bound:g}", "scale": "log" if c.log else "linear",
+             "margin (spreads)": c.margin_spreads, "verdict": c.verdict}
             for claim, members in claims.items() for member, c in members.items()]
-    return pd.DataFrame(rows, columns=["claim", "member", "median", "q1", "q3", "n", "bound", "margin (spreads)",
-                                       "verdict"])
+    return pd.DataFrame(rows, columns=["claim", "member", "median", "q1", "q3", "n", "bound", "scale",
+                                       "margin (spreads)", "verdict"])
 
 
 __all__ = ["Comparison", "MIN_SAMPLES", "OPS", "SPREADS", "VERDICTS", "WORDS", "difference", "frame", "from_quartiles",
