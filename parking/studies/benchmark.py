@@ -1205,7 +1205,7 @@ def planner_at(commit: str, dest):
 def jps_before_after(maps, scenarios, before, row_step: int = 7, repeats: int = 3, rounds: int = 1) -> pd.DataFrame:
     """JPS as it was (``before``: a module astar from :func:`planner_at`) beside ours and JPS+, query by query.
 
-    The same rows as :func:`grid_search_sota`, each through its own public
+    The rows of :func:`grid_search_sota` for the same ``row_step``, each through its own public
     ``plan`` with a search context per map (built, with its tables, outside the
     timing); the three in turn per query, one warm-up call each in the first
     round, then the median of ``repeats`` calls. All the rows are run ``rounds``
