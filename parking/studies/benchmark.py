@@ -1361,15 +1361,19 @@ def timing_facts(claims: dict, sweep: pd.DataFrame) -> dict:
     others = gain.drop(random)
     expansions = expansion_gain(sweep)
     seen = "the random maps' smaller gain in time, each against each other map with the two maps' spreads added"
+
+    def span(values, fmt):
+        lo, hi = fmt.format(values.min()), fmt.format(values.max())
+        return lo if lo == hi else f"{lo} to {hi}"
+
     return {
         "island_speedup": "Timed in turn with A* on each query, JPS was more than an order of magnitude faster "
                           + timing_.tally(island, "slots behind the island", "{:.0f}", "x") + ".",
         "random_gain": (f"A*'s expansions over JPS's jump points (median per row) were "
-                        f"{expansions[random].min():.1f}x to {expansions[random].max():.1f}x on the random maps "
-                        f"and {expansions.drop(random).min():.1f}x to {expansions.drop(random).max():.1f}x on the "
-                        f"others. In time (one call per row) A* over JPS, median per row, was "
-                        f"{gain[random].min():.1f}x to {gain[random].max():.1f}x on the random maps and "
-                        f"{others.min():.1f}x to {others.max():.1f}x on the others; "
+                        f"{span(expansions[random], '{:.1f}x')} on the random maps and "
+                        f"{span(expansions.drop(random), '{:.1f}x')} on the others. In time (one call per row) "
+                        f"A* over JPS, median per row, was {span(gain[random], '{:.2f}x')} on the random maps and "
+                        f"{span(others, '{:.2f}x')} on the others; "
                         + timing_.phrase(timing_.overall(c.verdict for c in random_least.values()), seen) + "."),
         "jps_vs_before": "Our JPS was faster than before " + timing_.tally(before, "maps", "{:.2f}", "x") + ".",
         "jps_plus_vs_jps": "JPS+ was faster than our JPS " + timing_.tally(plus, "maps", "{:.2f}", "x") + ".",
