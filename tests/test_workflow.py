@@ -707,3 +707,20 @@ def test_a_failure_names_the_line_that_raised_from_ipythons_traceback():
     # A failure in the cell itself names no module line; a traceback without a cell frame, no cell line.
     in_cell = trace.split("\nFile ")[0]
     assert runner.where_raised(in_cell) == "" and runner.raising_line(source, "SyntaxError: bad") is None
+
+
+def test_an_interrupt_that_escapes_the_job_still_leaves_its_log(tmp_path, monkeypatch):
+    # Snakemake follows Ctrl-C with SIGTERM; a second signal during the job's cleanup once left no log, and
+    # the summary then called the interrupted run "not run".
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "execute", interrupted)
+    monkeypatch.setattr(runner.signal, "signal", lambda *args: None)  # leave this process's handlers alone
+    log = tmp_path / "logs" / "one.log"
+    assert runner.main(["--notebook", "x.ipynb", "--name", "one", "--root", str(tmp_path / "r"),
+                        "--executed", str(tmp_path / "one.ipynb"), "--log", str(log)]) == 130
+    assert log.read_text() == "interrupted one\n"
+    since = log.stat().st_mtime - 1
+    text = runner.summary([runner.Run(tmp_path / "x.ipynb", "one")], tmp_path, since, due={"one"})
+    assert re.search(r"one +interrupted", text), text

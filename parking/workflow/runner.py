@@ -387,6 +387,13 @@ def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def _ignore_interrupts():
+    """Once a job is being stopped, a second signal (Snakemake follows Ctrl-C with SIGTERM) must not cut
+    its cleanup short: the log that says it was interrupted, the removal of its partial outputs."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+
+
 def execute(notebook, name: str, parameters: dict, root, executed, log=None, out=sys.stdout) -> int:
     """Run one notebook with papermill into ``root`` (its ``output_root``); the exit status of the job.
 
@@ -430,6 +437,7 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
                 _strip_ansi_file(log.with_name(f"{name}.kernel.log"))
         status = 0
     except KeyboardInterrupt:
+        _ignore_interrupts()
         status, message = 130, f"interrupted {name}"
         # Ctrl-C reaches the kernel too, and when it dies first nbclient's cell task ends in DeadKernelError,
         # which asyncio reports with a traceback ("Task exception was never retrieved") as the process exits.
@@ -455,6 +463,7 @@ def execute(notebook, name: str, parameters: dict, root, executed, log=None, out
         try:
             write_run_files(root)
         except KeyboardInterrupt:
+            _ignore_interrupts()
             status, message = 130, f"interrupted {name}"
     seconds = time.perf_counter() - t0
     if status == 0:
@@ -526,8 +535,14 @@ def main(argv=None) -> int:
         parser.error(f"--parameters is not JSON: {exc}")
     try:
         return execute(args.notebook, args.name, parameters, args.root, args.executed, args.log)
-    except KeyboardInterrupt:
-        print(f"interrupted {args.name}", file=sys.stderr)
+    except KeyboardInterrupt:  # before the job's own handler was in place, or a second signal in it
+        _ignore_interrupts()
+        message = f"interrupted {args.name}"
+        if args.log:
+            with contextlib.suppress(OSError):
+                Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+                Path(args.log).write_text(message + "\n", encoding="utf-8")
+        print(message, file=sys.stderr)
         return 130
 
 
