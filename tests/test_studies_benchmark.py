@@ -275,3 +275,34 @@ def test_timing_facts_word_each_claim_by_its_verdict():
                                                "plain array's, per pair of calls) cost less than with a plain array "
                                                "on 1 of 1 algorithms beyond three spreads")
     assert facts["timing"]["JPS+ faster than our JPS (JPS+ / JPS, per round)"]["m"]["verdict"] == "within the spread"
+
+
+def test_targets_judge_each_speed_target_by_its_spread_not_its_median():
+    import pandas as pd
+
+    from parking.studies import benchmark as b
+
+    slots = list(range(1, 8))
+    # Plain A*: medians ~1 ms but spread across 0.2-5 ms, so "under 2 ms" is not decided; JPS far below.
+    a8 = [0.2, 0.5, 0.9, 1.0, 1.1, 4.0, 5.0]
+    lot_ours = pd.DataFrame({"heuristic": "diagonal", "connectivity": 8, "error": "", "ms": a8, "slot": slots})
+    lot_jps = pd.DataFrame({"slot": slots, "ms": [0.01] * 7, "error": ""})
+    peers = pd.DataFrame({"slot": slots * 2, "planner": [b.PYASTAR] * 7 + [b.NETWORKX] * 7,
+                          "ms": [0.5] * 7 + [500.0] * 7, "ours_ms": [1.0] * 7 + a8, "error": "",
+                          "same_cost": [True] * 13 + [False]})
+    sweep = pd.DataFrame({"match": [True, True], "match_jps": [True, True]})
+    cmp = pd.DataFrame({"map": "m", "row": list(range(5)) * 2, "planner": [b.PYASTAR] * 5 + [b.OURS_4] * 5,
+                        "ms": [3.0, 3.1, 2.9, 3.0, 3.2] + [1.0] * 5, "error": ""})
+    scaling = pd.DataFrame({"size": [256, 512, 1024] * 2, "planner": [b.PYASTAR] * 3 + [b.OURS_4] * 3,
+                            "ms": [2.0, 8.0, 30.0, 1.0, 4.0, 15.0], "error": ""})
+    t = b.targets(lot_ours, lot_jps, peers, sweep, 2, cmp, scaling, 100.0).set_index("target").met
+    assert t["lot: ours, plain A* (diagonal, 8), median per query under 2 ms"] == "within the spread"
+    assert t["lot: ours, jump point search (diagonal, 8), median per query under 2 ms"] == "holds"
+    assert t["lot: ours (manhattan, 4) at least as fast as pyastar2d (per-query ratio pyastar2d / ours > 1)"] \
+        == "contradicted"  # pyastar2d takes half our time on every query
+    assert t["lot: networkx cost equals ours (diagonal, 8)"] == "no" and \
+        t["lot: pyastar2d cost equals ours (manhattan, 4)"] == "yes"
+    assert t["Moving AI subsample: ours (manhattan, 4) at least as fast as pyastar2d, every map (per-row ratio per map)"] \
+        == "holds"
+    assert t["scaling: ours (manhattan, 4) at least as fast as pyastar2d (ratio per grid size)"] == "holds"
+    assert t["Moving AI: every scenario row run, and all match the optimal length (A*)"] == "yes"

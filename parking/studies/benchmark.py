@@ -842,63 +842,90 @@ def _all_of(fraction: str) -> bool:
     return a == b
 
 
-def targets(paper: dict, lot_peer_summary, sweep: pd.DataFrame, n_in_files: int, movingai_peer_summary,
-            movingai_cmp, scaling, notebook_s: float) -> pd.DataFrame:
-    """The benchmark's targets, what this run measured, and whether each was met."""
+def _judged(comparison, fmt: str, unit: str = "") -> tuple[str, str]:
+    """(what was measured, the verdict) of a timing target: the sample's median with its quartiles and size,
+    judged by the rule of :mod:`parking.studies.timing` (three spreads), not by the median alone."""
+    c = comparison
+    if not c.n:
+        return "n/a (not measured)", "too few samples"
+    return (f"{fmt.format(c.median)}{unit} (IQR {fmt.format(c.q1)}-{fmt.format(c.q3)}{unit}, n = {c.n})",
+            c.verdict)
+
+
+def targets(lot_ours: pd.DataFrame, lot_jps: pd.DataFrame, lot_peer_queries: pd.DataFrame,
+            sweep: pd.DataFrame, n_in_files: int, movingai_cmp: pd.DataFrame, scaling: pd.DataFrame,
+            notebook_s: float) -> pd.DataFrame:
+    """The benchmark's targets, what this run measured, and whether each was met.
+
+    A speed target is a timing claim: it is judged on its sample (the lot's 14 queries, the rows of a map,
+    the sizes of the scaling grids), with the verdict of :func:`parking.studies.timing.sample` (*holds*,
+    *within the spread*, *contradicted*), never on a median alone; ratios are judged on a logarithmic
+    scale. The cost and row checks are deterministic: *yes* or *no*.
+    """
     out = []
-    a8, jps = paper["ours_diagonal8_median_ms"], paper["ours_jps_median_ms"]
-    out.append(("lot: ours, plain A* (diagonal, 8), median per query under 2 ms", f"{a8:.3f} ms", a8 < 2.0))
-    out.append(("lot: ours, jump point search (diagonal, 8), median per query under 2 ms", f"{jps:.3f} ms",
-                jps < 2.0))
-    py = _row_of(lot_peer_summary, planner=PYASTAR)
-    if py is not None:
-        r = float(py["median ratio (peer / ours)"])
-        out.append(("lot: ours (manhattan, 4) at least as fast as pyastar2d (median ratio pyastar2d / ours >= 1)",
-                    f"{r:.3f} (sum ratio {float(py['sum ratio (peer / ours)']):.3f})", r >= 1.0))
-        out.append(("lot: pyastar2d cost equals ours (manhattan, 4)", py["same cost"], _all_of(py["same cost"])))
-    nxr = _row_of(lot_peer_summary, planner=NETWORKX)
-    if nxr is not None:
-        r = float(nxr["median ratio (peer / ours)"])
-        out.append(("lot: ours, plain A* (diagonal, 8), at least 100x faster than networkx (median ratio)",
-                    f"{r:.0f}x" if math.isfinite(r) else "n/a (failed)", r >= 100.0))
-        rj = float(nxr["median ratio (peer / ours JPS)"])
-        out.append(("lot: ours, jump point search (diagonal, 8), at least 100x faster than networkx (median ratio)",
-                    f"{rj:.0f}x" if math.isfinite(rj) else "n/a (failed)", rj >= 100.0))
-        out.append(("lot: networkx cost equals ours (diagonal, 8)", nxr["same cost"], _all_of(nxr["same cost"])))
+
+    def timed(target, values, op, bound, fmt, unit="", log=False):
+        out.append((target, *_judged(timing_.sample(values, op, bound, target, log=log), fmt, unit)))
+
+    a8 = lot_ours[(lot_ours.heuristic == "diagonal") & (lot_ours.connectivity == 8) & (lot_ours.error == "")]
+    jps = lot_jps[lot_jps.error == ""]
+    timed("lot: ours, plain A* (diagonal, 8), median per query under 2 ms", a8.ms, "<", 2.0, "{:.3f}", " ms")
+    timed("lot: ours, jump point search (diagonal, 8), median per query under 2 ms", jps.ms, "<", 2.0, "{:.3f}",
+          " ms")
+    q = lot_peer_queries[lot_peer_queries.error == ""]
+    py = q[q.planner == PYASTAR]
+    if len(py):
+        timed("lot: ours (manhattan, 4) at least as fast as pyastar2d (per-query ratio pyastar2d / ours > 1)",
+              py.ms / py.ours_ms, ">", 1.0, "{:.2f}", log=True)
+        out.append(("lot: pyastar2d cost equals ours (manhattan, 4)", f"{int(py.same_cost.sum())}/{len(py)}",
+                    "yes" if py.same_cost.all() and len(py) == len(lot_peer_queries[lot_peer_queries.planner == PYASTAR]) else "no"))
+    nx = q[q.planner == NETWORKX]
+    if len(nx):
+        timed("lot: ours, plain A* (diagonal, 8), at least 100x faster than networkx (per-query ratio)",
+              nx.ms / nx.ours_ms, ">", 100.0, "{:.0f}", "x", log=True)
+        jps_ms = jps.set_index("slot").ms
+        timed("lot: ours, jump point search (diagonal, 8), at least 100x faster than networkx (per-query ratio)",
+              nx.ms.to_numpy() / jps_ms.reindex(nx.slot).to_numpy(), ">", 100.0, "{:.0f}", "x", log=True)
+        out.append(("lot: networkx cost equals ours (diagonal, 8)", f"{int(nx.same_cost.sum())}/{len(nx)}",
+                    "yes" if nx.same_cost.all() and len(nx) == len(lot_peer_queries[lot_peer_queries.planner == NETWORKX]) else "no"))
     n_rows, n_match, n_match_jps = len(sweep), int(sweep.match.sum()), int(sweep.match_jps.sum())
     out.append(("Moving AI: every scenario row run, and all match the optimal length (A*)",
-                f"{n_match}/{n_rows} match; {n_rows}/{n_in_files} rows run", n_match == n_rows == n_in_files))
+                f"{n_match}/{n_rows} match; {n_rows}/{n_in_files} rows run",
+                "yes" if n_match == n_rows == n_in_files else "no"))
     out.append(("Moving AI: every scenario row run, and all match the optimal length (JPS)",
                 f"{n_match_jps}/{n_rows} match; {n_rows}/{n_in_files} rows run",
-                n_match_jps == n_rows == n_in_files))
-    py_mai = movingai_peer_summary[movingai_peer_summary.planner == PYASTAR]
-    if len(py_mai):
-        faster = int((py_mai["ratio (peer / ours)"] >= 1.0).sum())
-        out.append(("Moving AI subsample: ours (manhattan, 4) at least as fast as pyastar2d, per map",
-                    f"{faster}/{len(py_mai)} maps; ratios {py_mai['ratio (peer / ours)'].min():.3f} to "
-                    f"{py_mai['ratio (peer / ours)'].max():.3f}", faster == len(py_mai)))
-    nx_mai = movingai_peer_summary[movingai_peer_summary.planner == NETWORKX]
-    if len(nx_mai):
-        r = float(nx_mai["ratio (peer / ours)"].min())
-        out.append(("Moving AI subsample: ours, plain A* (diagonal, 8), at least 100x faster than networkx, every map",
-                    f"{r:.0f}x on the closest map" if math.isfinite(r) else "n/a (failed)", r >= 100.0))
-        jps_ms = movingai_cmp[(movingai_cmp.planner == OURS_JPS) & (movingai_cmp.error == "")]
-        nx_ms = movingai_cmp[(movingai_cmp.planner == NETWORKX) & (movingai_cmp.error == "")]
-        both = nx_ms.merge(jps_ms, on=["map", "row"], suffixes=("_nx", "_jps"))
-        per_map = both.groupby("map").apply(lambda d: d.ms_nx.median() / d.ms_jps.median(), include_groups=False)
-        rj = float(per_map.min()) if len(per_map) else math.nan
-        out.append(("Moving AI subsample: ours, jump point search (diagonal, 8), at least 100x faster than networkx, "
-                    "every map", f"{rj:.0f}x on the closest map" if math.isfinite(rj) else "n/a", rj >= 100.0))
+                "yes" if n_match_jps == n_rows == n_in_files else "no"))
+    ok = movingai_cmp[movingai_cmp.error == ""]
+
+    def per_row(peer: str, ours: str) -> pd.DataFrame:
+        both = ok[ok.planner == peer].merge(ok[ok.planner == ours], on=["map", "row"], suffixes=("_peer", "_ours"))
+        return both.assign(ratio=both.ms_peer / both.ms_ours)
+
+    for peer, ours, bound, words, fmt, unit in (
+            (PYASTAR, OURS_4, 1.0, "ours (manhattan, 4) at least as fast as pyastar2d", "{:.2f}", ""),
+            (NETWORKX, OURS_8, 100.0, "ours, plain A* (diagonal, 8), at least 100x faster than networkx", "{:.0f}", "x"),
+            (NETWORKX, OURS_JPS, 100.0, "ours, jump point search (diagonal, 8), at least 100x faster than networkx",
+             "{:.0f}", "x")):
+        rows = per_row(peer, ours)
+        if not len(rows):
+            continue
+        judged = {m: timing_.sample(g.ratio, ">", bound, m, log=True) for m, g in rows.groupby("map")}
+        verdicts = [c.verdict for c in judged.values()]
+        held = sum(v == "holds" for v in verdicts)
+        medians = [c.median for c in judged.values()]
+        out.append((f"Moving AI subsample: {words}, every map (per-row ratio per map)",
+                    f"holds on {held}/{len(judged)} maps; medians {fmt.format(min(medians))}{unit} to "
+                    f"{fmt.format(max(medians))}{unit}", timing_.overall(verdicts)))
     py_sc = scaling[(scaling.planner == PYASTAR) & (scaling.error == "")]
     if len(py_sc):
         ours_sc = scaling[(scaling.planner == OURS_4)].set_index("size").ms
         ratios = py_sc.set_index("size").ms / ours_sc.reindex(py_sc["size"])
-        out.append(("scaling: ours (manhattan, 4) at least as fast as pyastar2d, every size",
-                    f"ratios {ratios.min():.3f} to {ratios.max():.3f}", bool((ratios >= 1.0).all())))
-    out.append(("whole notebook within about 6 minutes (up to this cell)", f"{notebook_s:.0f} s", notebook_s <= 360))
-    table = pd.DataFrame(out, columns=["target", "measured", "met"])
-    table["met"] = table.met.map({True: "yes", False: "no"})
-    return table
+        timed("scaling: ours (manhattan, 4) at least as fast as pyastar2d (ratio per grid size)", ratios, ">", 1.0,
+              "{:.2f}", log=True)
+    # A budget for this notebook's own running time in `make reproduce`: one value, so reported, not judged.
+    out.append(("whole notebook within about 6 minutes (up to this cell)", f"{notebook_s:.0f} s",
+                "one value: not judged"))
+    return pd.DataFrame(out, columns=["target", "measured", "met"])
 
 
 def records(df: pd.DataFrame) -> list:
