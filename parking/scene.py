@@ -10,6 +10,7 @@ returned here.
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
+from .errors import LotError, SlotError
 from .geometry import wrap_angle
 from .paths import SCENES
 from .validation import reason, shown
@@ -31,10 +33,6 @@ WAYS = ("forward", "backward", "parallel")
 SIDES = {"east": (1.0, 0.0), "north": (0.0, 1.0), "west": (-1.0, 0.0), "south": (0.0, -1.0)}
 # Overlap area (m^2) below which two polygons only touch: slots share edges.
 _AREA_TOLERANCE_M2 = 1e-9
-
-
-class LotError(ValueError):
-    """A lot file that cannot be used, with a message that says why."""
 
 
 @dataclass(frozen=True)
@@ -122,10 +120,11 @@ class Lot:
     source: Path | None = None
 
     def slot(self, number: int) -> Slot:
+        """The slot numbered ``number``; :class:`~parking.errors.SlotError` (a ValueError and a KeyError) if none."""
         for s in self.slots:
             if s.number == number:
                 return s
-        raise KeyError(f"lot {self.name!r} has no slot {number}; its slots are 1 to {len(self.slots)}")
+        raise SlotError(f"lot {self.name!r} has no slot {number}; its slots are 1 to {len(self.slots)}")
 
     def car_polygon(self, number: int) -> np.ndarray:
         """Footprint of a car parked in slot ``number``, centred, along the slot's long side."""
@@ -364,14 +363,40 @@ def _message(error: dict, raw: dict) -> str:
     return f"{where}: {what} {reason(error)}" if what else f"{where} {reason(error)}"
 
 
+def _misspelt(error: dict, errors: list[dict], raw: dict) -> str:
+    """With a missing key, the unknown keys of the same element: a misspelt key is both at once.
+
+    pydantic reports the missing key and the unknown one as two errors; the
+    first alone ("missing key 'opening'") hides that the file does say
+    ``openning``. Each unknown key is named, with the missing key it is
+    closest to (difflib) when there is one.
+    """
+    parent = tuple(error["loc"][:-1])
+    missing = [e["loc"][-1] for e in errors if e["type"] == "missing" and tuple(e["loc"][:-1]) == parent]
+    unknown = [e["loc"][-1] for e in errors if e["type"] == "extra_forbidden" and tuple(e["loc"][:-1]) == parent]
+    if not unknown:
+        return ""
+    parts = []
+    for key in unknown:
+        close = difflib.get_close_matches(str(key), [str(m) for m in missing], n=1, cutoff=0.6)
+        parts.append(f"{key!r}" + (f" (a misspelling of {close[0]!r}?)" if close else ""))
+    return "; unknown key(s) " + ", ".join(parts)
+
+
 def parse_lot_file(raw) -> LotFile:
-    """Validate a lot file's contents (the parsed TOML) against the schema; LotError names the first problem."""
+    """Validate a lot file's contents (the parsed TOML) against the schema; LotError names the first problem.
+
+    A missing key is named together with the unknown keys beside it (a misspelt key is both).
+    """
     if not isinstance(raw, dict):
         raise LotError(f"lot file must be a table, got {type(raw).__name__}")
     try:
         return LotFile.model_validate(raw)
     except ValidationError as exc:
-        raise LotError(_message(exc.errors(include_url=False)[0], raw)) from None
+        errors = exc.errors(include_url=False)
+        first = errors[0]
+        extra = _misspelt(first, errors, raw) if first["type"] == "missing" else ""
+        raise LotError(_message(first, raw) + extra) from None
 
 
 def _build(raw: dict, path: Path | None) -> Lot:
@@ -387,19 +412,20 @@ def _build(raw: dict, path: Path | None) -> Lot:
     start = Pose(*ent.start_pose)
     if abs(ent.centre_m) + ent.width_m / 2 > inner_m:
         raise LotError("[entrance]: the gap does not fit in its wall")
-    walls, gap = _outer_walls(half_m, wall_m, ent.wall, ent.centre_m, ent.width_m)
-    n_outer = len(walls)
+    walls, gap, outer_sides = _outer_walls(half_m, wall_m, ent.wall, ent.centre_m, ent.width_m)
     walls += [_rect(*w.rect_m) for w in f.walls]
+    names = _wall_names(outer_sides, f.walls)
     slots = [_slot(s, f.approach.distance_m) for s in f.slots]
 
     _check_numbers(slots)
     slots.sort(key=lambda s: s.number)
     view = camera.view_m
-    _check_in_view(walls, n_outer, f.walls, slots, view)
-    _check_slots_inside(slots, interior, walls)
+    _check_in_view(walls, names, slots, view)
+    _check_slots_inside(slots, interior, walls, names)
     _check_no_overlap(slots)
+    _check_approach(slots, interior, walls, names, f.approach.distance_m)
     _check_cars_fit(slots, f.parked_car.length_m, f.parked_car.width_m)
-    _check_start(start, interior, gap, walls, n_outer, f.walls, slots, view)
+    _check_start(start, interior, gap, walls, names, slots, view)
 
     # Neighbouring slots share a side: paint it once.
     lines, seen = [], set()
@@ -447,24 +473,27 @@ def _rect(x0, y0, x1, y1) -> np.ndarray:
 
 
 def _outer_walls(half_m, wall_m, side, centre_m, width_m):
-    """Four outer walls as rectangles, with the entrance gap cut out of one."""
+    """Four outer walls as rectangles, with the entrance gap cut out of one; the gap; each wall's side."""
     h, i = half_m, half_m - wall_m
     full = {
         "south": (-h, -h, h, -i), "north": (-h, i, h, h),
         "west": (-h, -i, -i, i), "east": (i, -i, h, i),
     }
-    walls = []
+    walls, sides = [], []
     lo, hi = centre_m - width_m / 2, centre_m + width_m / 2
     for name, (x0, y0, x1, y1) in full.items():
         if name != side:
             walls.append(_rect(x0, y0, x1, y1))
+            sides.append(name)
         elif name in ("west", "east"):
             walls += [_rect(x0, y0, x1, lo), _rect(x0, hi, x1, y1)]
+            sides += [f"{name}, south of the entrance", f"{name}, north of the entrance"]
             gap = _rect(x0, lo, x1, hi)
         else:
             walls += [_rect(x0, y0, lo, y1), _rect(hi, y0, x1, y1)]
+            sides += [f"{name}, west of the entrance", f"{name}, east of the entrance"]
             gap = _rect(lo, y0, hi, y1)
-    return walls, gap
+    return walls, gap, sides
 
 
 def _slot_lines(slot: Slot, width_m: float) -> list[np.ndarray]:
@@ -507,7 +536,7 @@ def _point_in_rect(poly, x, y) -> bool:
     return _inside((x0, y0, x1, y1), x, y)
 
 
-def _check_slots_inside(slots, interior, walls) -> None:
+def _check_slots_inside(slots, interior, walls, names) -> None:
     for s in slots:
         for x, y in s.polygon_m:
             if not _inside(interior, x, y):
@@ -515,10 +544,45 @@ def _check_slots_inside(slots, interior, walls) -> None:
                     f"slot {s.number} is outside the walls: its corner ({x:g}, {y:g}) lies outside "
                     f"the interior x in [{interior[0]:g}, {interior[2]:g}], y in [{interior[1]:g}, {interior[3]:g}]"
                 )
-        for w in walls:
+        for i, w in enumerate(walls):
             area = overlap_area(s.polygon_m, w)
             if area > _AREA_TOLERANCE_M2:
-                raise LotError(f"slot {s.number} runs into a wall (overlap {area:.4g} m^2)")
+                raise LotError(f"slot {s.number} runs into {names[i]} "
+                               f"(overlap {area:.4g} m^2)")
+
+
+def _check_approach(slots, interior, walls, names, distance_m) -> None:
+    """Every slot reachable through its opening: the way out to its approach point is open floor.
+
+    The approach point, ``[approach] distance_m`` in front of the slot's mouth,
+    is where the planned path ends. A slot whose opening faces a wall (or the
+    outside, or another slot) would otherwise load and fail only when the robot
+    is sent there, as "no path from the start to the slot".
+    """
+    for s in slots:
+        x, y = s.approach.x_m, s.approach.y_m
+        where = (f"slot {s.number}: its approach point ({x:.4g}, {y:.4g}) m, [approach] distance_m = "
+                 f"{distance_m:g} m in front of its {s.opening} opening,")
+        if not _inside(interior, x, y):
+            raise LotError(f"{where} lies outside the walls: the robot cannot reach the slot; "
+                           f"turn its opening towards an aisle")
+        # The way from the mouth to the approach point runs along one axis (the opening is a compass side).
+        (sx0, sy0), (sx1, sy1) = s.polygon_m.min(axis=0), s.polygon_m.max(axis=0)
+        mx, my = {"north": ((sx0 + sx1) / 2, sy1), "south": ((sx0 + sx1) / 2, sy0),
+                  "east": (sx1, (sy0 + sy1) / 2), "west": (sx0, (sy0 + sy1) / 2)}[s.opening]
+        lo_x, hi_x, lo_y, hi_y = min(mx, x), max(mx, x), min(my, y), max(my, y)
+        for i, w in enumerate(walls):
+            x0, y0, x1, y1 = _rect_of(w)
+            along_y = s.opening in ("north", "south")
+            crosses = (x0 < mx < x1 and lo_y < y1 and y0 < hi_y) if along_y else \
+                (y0 < my < y1 and lo_x < x1 and x0 < hi_x)
+            if crosses:
+                raise LotError(f"{where} lies beyond {names[i]}, which its opening faces: the robot cannot "
+                               f"reach the slot; turn its opening towards an aisle or move the wall")
+        for other in slots:
+            if other is not s and _point_in_rect(other.polygon_m, x, y):
+                raise LotError(f"{where} lies in slot {other.number}: the robot would have to cross that "
+                               f"slot to reach it; turn its opening towards an aisle")
 
 
 def _check_no_overlap(slots) -> None:
@@ -538,19 +602,21 @@ def _view_text(view) -> str:
     return f"x in [{view[0]:.4g}, {view[2]:.4g}], y in [{view[1]:.4g}, {view[3]:.4g}] m"
 
 
-def _wall_name(i: int, n_outer: int, wall_files) -> str:
-    if i < n_outer:
-        return "an outer wall ([boundary])"
-    w = wall_files[i - n_outer]
-    return f"[[walls]] #{i - n_outer + 1}" + (f" ({w.name!r})" if w.name else "")
+def _wall_names(outer_sides, wall_files) -> list[str]:
+    """How a message names each wall: the outer ones by their side, the interior ones by their entry and name."""
+    names = []
+    for side in outer_sides:  # "west" or "west, south of the entrance"
+        wall, _, part = side.partition(", ")
+        names.append(f"the {wall} outer wall" + (f" ({part})" if part else "") + " of [boundary]")
+    return names + [f"[[walls]] #{k + 1}" + (f" ({w.name!r})" if w.name else "") for k, w in enumerate(wall_files)]
 
 
-def _check_in_view(walls, n_outer, wall_files, slots, view) -> None:
+def _check_in_view(walls, names, slots, view) -> None:
     """Every wall and every slot inside the camera's image: what it does not see, the planner cannot avoid."""
     for i, w in enumerate(walls):
         x0, y0, x1, y1 = _rect_of(w)
         if not (_inside(view, x0, y0) and _inside(view, x1, y1)):
-            what = _wall_name(i, n_outer, wall_files)
+            what = names[i]
             raise LotError(f"{what} reaches outside the camera's view ({_view_text(view)}): its rect "
                            f"[{x0:g}, {y0:g}, {x1:g}, {y1:g}] would be invisible to the planner; "
                            f"widen [camera] or move the wall")
@@ -571,7 +637,7 @@ def _check_cars_fit(slots, length_m: float, width_m: float) -> None:
                            f"({length_m:g} m x {width_m:g} m): a parked car would stick out of it")
 
 
-def _check_start(start: Pose, interior, gap, walls, n_outer, wall_files, slots, view) -> None:
+def _check_start(start: Pose, interior, gap, walls, names, slots, view) -> None:
     """The start pose: inside the lot (or its entrance), in the camera's view, on open floor."""
     x, y = start.x_m, start.y_m
     if not (_inside(interior, x, y) or _point_in_rect(gap, x, y)):
@@ -581,7 +647,7 @@ def _check_start(start: Pose, interior, gap, walls, n_outer, wall_files, slots, 
     for i, w in enumerate(walls):
         x0, y0, x1, y1 = _rect_of(w)
         if x0 < x < x1 and y0 < y < y1:
-            raise LotError(f"[entrance]: start_pose ({x}, {y}) lies inside {_wall_name(i, n_outer, wall_files)}")
+            raise LotError(f"[entrance]: start_pose ({x}, {y}) lies inside {names[i]}")
     for s in slots:
         x0, y0, x1, y1 = _rect_of(s.polygon_m)
         if x0 < x < x1 and y0 < y < y1:

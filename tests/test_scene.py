@@ -167,8 +167,51 @@ def test_slot_outside_the_walls(tmp_path):
 
 def test_slot_into_an_interior_wall(tmp_path):
     text = _replace_slot(PAPER_TOML, 5, "rect_m", "[-1.35, 0.00, -0.45, 0.60]")
-    with pytest.raises(LotError, match="slot 5 runs into a wall"):
+    with pytest.raises(LotError, match=r"slot 5 runs into \[\[walls\]\] #1 \('island curb'\)"):
         parking.load_lot(_write(tmp_path, text))
+
+
+def test_slot_into_an_outer_wall_names_its_side(tmp_path):
+    # An interior wall is named by its entry and its name; the outer walls by their side (next test).
+    text = PAPER_TOML.replace("[[walls]]", "[[walls]]\nname = \"pillar\"\nrect_m = [1.0, 2.0, 1.2, 2.2]\n\n[[walls]]", 1)
+    with pytest.raises(LotError, match=r"slot 4 runs into \[\[walls\]\] #1 \('pillar'\)"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+@pytest.mark.parametrize("number, opening, message", [
+    (1, "north", r"slot 1: its approach point \(-1.025, 3.255\) m.* north opening, lies outside the walls"),
+    (5, "south", r"slot 5: .* south opening, lies beyond \[\[walls\]\] #1 \('island curb'\), which its opening faces"),
+    (8, "north", r"slot 8: .* north opening, lies beyond \[\[walls\]\] #1 \('island curb'\)"),
+])
+def test_slot_the_robot_cannot_reach_is_refused(tmp_path, number, opening, message):
+    # The approach point is where the planned path ends (mouth + [approach] distance_m along the opening):
+    # an opening onto a wall or the outside used to load and fail only at park time ("no path ...").
+    text = _replace_slot(PAPER_TOML, number, "opening", f'"{opening}"')
+    with pytest.raises(LotError, match=message):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_approach_point_inside_another_slot_is_refused(tmp_path):
+    # Slot 7 moved into the north aisle, in front of slot 4's mouth: slot 4's approach point lies inside it.
+    text = _replace_slot(PAPER_TOML, 7, "rect_m", "[0.50, 0.60, 1.35, 1.40]")
+    with pytest.raises(LotError, match=r"slot 4: its approach point .* lies in slot 7"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_outer_wall_names_say_which_side():
+    from parking.scene import _outer_walls, _wall_names
+
+    walls, gap, sides = _outer_walls(2.7, 0.08, "west", 1.235, 0.8)
+    names = _wall_names(sides, [])
+    assert len(walls) == len(names) == 5
+    # Each name's side is where its rectangle is: the west pieces lie at x < 0, either side of the gap.
+    for wall, name in zip(walls, names):
+        (x0, y0), (x1, y1) = wall.min(axis=0), wall.max(axis=0)
+        side = {"south": y1 <= -2.62, "north": y0 >= 2.62, "west": x1 <= -2.62, "east": x0 >= 2.62}
+        assert [k for k, v in side.items() if v and f"the {k} outer wall" in name], name
+    west = [n for n in names if "west" in n]
+    assert west == ["the west outer wall (south of the entrance) of [boundary]",
+                    "the west outer wall (north of the entrance) of [boundary]"]
 
 
 def test_missing_slot_number(tmp_path):
@@ -200,6 +243,24 @@ def test_malformed_fields_are_named(tmp_path, old, new, message):
         parking.load_lot(_write(tmp_path, PAPER_TOML.replace(old, new, 1)))
 
 
+def test_misspelt_key_is_named_beside_the_missing_one(tmp_path):
+    blocks = PAPER_TOML.split("[[slots]]")
+    blocks[3] = blocks[3].replace("opening = ", "openning = ", 1)  # blocks[0] is the header: [3] is slot 3
+    text = "[[slots]]".join(blocks)
+    assert "openning" in text
+    with pytest.raises(LotError, match=r"slot 3: missing key 'opening'; unknown key\(s\) 'openning' "
+                                       r"\(a misspelling of 'opening'\?\)"):
+        parking.load_lot(_write(tmp_path, text))
+
+
+def test_unknown_slot_is_a_value_error_and_still_a_key_error(lot):
+    from parking.errors import SlotError
+
+    for kind in (SlotError, ValueError, KeyError, LotError):
+        with pytest.raises(kind, match="lot 'paper_lot' has no slot 99; its slots are 1 to 14"):
+            lot.slot(99)
+
+
 def test_missing_key_is_named(tmp_path):
     text = PAPER_TOML.replace("offset_m = 2.74\n", "", 1)
     with pytest.raises(LotError, match=r"\[camera\]: missing key 'offset_m'"):
@@ -219,7 +280,7 @@ def test_error_names_the_file(tmp_path):
     # A wall beyond the image: the planner would never see it.
     ("rect_m = [-2.62, -0.05, 1.35, 0.05]", "rect_m = [-2.62, -0.05, 2.90, 0.05]",
      r"\[\[walls\]\] #1 \('island curb'\) reaches outside the camera's view"),
-    ("half_size_m = 2.70", "half_size_m = 2.80", r"an outer wall \(\[boundary\]\) reaches outside the camera's view"),
+    ("half_size_m = 2.70", "half_size_m = 2.80", r"the south outer wall of \[boundary\] reaches outside the camera's view"),
     ("resolution_px = 512", "resolution_px = 500", r"outer wall .* reaches outside the camera's view"),
     ("start_pose = [-2.45, 1.235, 0.0]", "start_pose = [-2.0, 0.0, 0.0]",
      r"\[entrance\]: start_pose \(-2.0, 0.0\) lies inside \[\[walls\]\] #1 \('island curb'\)"),
