@@ -23,6 +23,7 @@ from .planner import WorldPlan, cspace, plan_route, route_goal
 from .reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
 from .robot import Robot, footprint_world
 from .route import Drive, Turn
+from .errors import SlotError, SmoothingWarning
 from .scene import WAYS, Lot, LotError, Pose, Slot, load_lot
 from .sensors import PoseSensor, SlotRays
 from .sim import World
@@ -38,7 +39,7 @@ __all__ = [
     "reeds_shepp", "reeds_shepp_length",
     "MissionConfig", "PAPER_WEIGHT_DATA", "PAPER_WEIGHT_SMOOTH", "PIDGains", "ParkingRun", "Pioneer3DX", "Plan",
     "PlannerConfig", "Pose", "PoseSensor", "Robot", "RobotDynamics", "SafetyConfig", "ScenarioResult", "SearchContext",
-    "SimConfig", "Slot", "SlotRays", "SmoothResult", "Turn", "WAYS", "World", "WorldPlan",
+    "SimConfig", "Slot", "SlotError", "SlotRays", "SmoothResult", "SmoothingWarning", "Turn", "WAYS", "World", "WorldPlan",
     "choose_slot", "cspace", "footprint_world", "heuristic_admissible", "heuristic_distance", "heuristic_names",
     "is_collision_free", "judge", "load_lot", "park", "path_collisions", "path_length", "plan", "plan_manoeuvre",
     "plan_route", "read_image", "read_map", "read_scenarios", "render_topview", "route_goal", "run_scenario",

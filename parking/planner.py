@@ -17,11 +17,13 @@ the robot makes. The goal of a parking is always the manoeuvre's entry pose
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .astar import plan as plan_cells
+from .errors import SmoothingWarning
 from .config import ALGORITHMS, ManoeuvreConfig, MissionConfig, PlannerConfig
 from .gridmap import GridMap
 from .gridsearch import Plan, SearchContext, path_length
@@ -36,14 +38,17 @@ class WorldPlan:
     """A route planned between two points in metres (see :func:`plan_route`).
 
     ``cells`` is the grid search's :class:`~parking.astar.Plan`; ``path_m`` its
-    cells' centres as (x, y) metres; ``smoothed`` the smoother's report (in
-    cells) and ``smoothed_m`` the smoothed path in metres, when asked for;
-    ``pgt_s`` the CPU time of the search plus the smoothing (the paper's PGT; see :func:`plan_route`).
+    cells' centres as (x, y) metres and ``astar_length_m`` their length;
+    ``smoothed`` the smoother's report (in cells) and ``smoothed_m`` the
+    smoothed path in metres, when asked for; ``pgt_s`` the CPU time of the
+    search plus the smoothing (the paper's PGT; see :func:`plan_route`).
+    ``length_m`` and ``route_m`` are those of the path the robot is given: the
+    smoothed one when the route was smoothed, the A* path otherwise.
     """
 
     cells: Plan
     path_m: np.ndarray
-    length_m: float
+    astar_length_m: float
     smoothed: SmoothResult | None = None
     smoothed_m: np.ndarray | None = None
     pgt_s: float = 0.0
@@ -51,6 +56,26 @@ class WorldPlan:
     @property
     def found(self) -> bool:
         return self.cells.found
+
+    @property
+    def route_m(self) -> np.ndarray:
+        """The path the robot is given, (x, y) metres: the smoothed path when there is one."""
+        return self.smoothed_m if self.smoothed_m is not None else self.path_m
+
+    @property
+    def length_m(self) -> float:
+        """The length of :attr:`route_m` (m); infinite when no path was found."""
+        if not self.found:
+            return float("inf")
+        if self.smoothed_m is None:
+            return self.astar_length_m
+        d = np.diff(self.smoothed_m, axis=0)
+        return float(np.hypot(d[:, 0], d[:, 1]).sum())
+
+    @property
+    def smoother_converged(self) -> bool | None:
+        """Whether the Eq. 6-7 smoother converged (None when the route was not smoothed)."""
+        return None if self.smoothed is None else bool(self.smoothed.converged)
 
 
 def cspace(lot: Lot, occupied=(), config: MissionConfig = MissionConfig()) -> GridMap:
@@ -91,6 +116,9 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
     if not isinstance(config, PlannerConfig):
         raise ValueError(f"config must be a PlannerConfig; got {config!r}")
     start_cell, goal_cell = _cell(grid, "start", start), _cell(grid, "goal", goal)
+    # numba loads (or compiles) a kernel on its first call, 0.9 s here: done before the clock starts, so that
+    # the first route's PGT measures planning like every other's.
+    warm_kernels()
     # PGT is the planning thread's CPU time, not the wall clock: on a shared machine the wall clock also
     # counts the time the process waited for a core (a loaded two-core run measured 4x on single rows),
     # and the planner, single-threaded numba, does its work in this thread. On a quiet machine they agree.
@@ -106,6 +134,14 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
     length_m = path_length(result.path) * grid.m_per_px if result.found else float("inf")
     if report is None:
         return WorldPlan(result, path_m, length_m, pgt_s=pgt_s)
+    if not report.converged:
+        omega = config.weight_data + 2 * config.weight_smooth
+        warnings.warn(
+            f"the Eq. 6-7 smoother did not converge (weight_data = {config.weight_data:g}, weight_smooth = "
+            f"{config.weight_smooth:g}: Gauss-Seidel sweeps converge only while weight_data + 2 weight_smooth = "
+            f"{omega:g} is below 2); the route carries the path it returned"
+            + (" (the A* path, every point pinned)" if report.pinned == len(report.path) - 2 else "")
+            + "; WorldPlan.smoother_converged is False", SmoothingWarning, stacklevel=2)
     return WorldPlan(result, path_m, length_m, report, grid.to_world(report.path), pgt_s)
 
 
@@ -136,7 +172,7 @@ def warm_kernels() -> None:
     """Load (or compile) the numba kernels once, so that PGT measures planning, not compilation."""
     global _WARM
     if not _WARM:
+        _WARM = True  # first: plan_route below calls back here
         tiny = GridMap(np.zeros((8, 8), dtype=np.uint8))
         for algorithm in ALGORITHMS:
             plan_route(tiny, tiny.to_world((1, 1)), tiny.to_world((6, 5)), PlannerConfig(algorithm=algorithm))
-        _WARM = True

@@ -37,6 +37,13 @@ _AREA_TOLERANCE_M2 = 1e-9
 
 @dataclass(frozen=True)
 class Pose:
+    """A pose in the scene frame: position in metres, heading in radians counter-clockwise from east.
+
+    It unpacks and converts like the tuple ``(x_m, y_m, heading_rad)``
+    (``x, y, h = pose``, ``np.asarray(pose)``), so that every function that
+    takes a pose as a tuple takes the package's own ``Pose`` too.
+    """
+
     x_m: float
     y_m: float
     heading_rad: float
@@ -47,6 +54,15 @@ class Pose:
 
     def as_tuple(self) -> tuple[float, float, float]:
         return (self.x_m, self.y_m, self.heading_rad)
+
+    def __iter__(self):
+        return iter(self.as_tuple())
+
+    def __len__(self) -> int:
+        return 3
+
+    def __array__(self, dtype=None, copy=None):
+        return np.array(self.as_tuple(), dtype=dtype)
 
 
 @dataclass(frozen=True)

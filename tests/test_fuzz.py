@@ -1121,7 +1121,10 @@ def test_plan_route_in_metres_named_error_or_correct(data, mpp, off, smooth, alg
         return
     check_path(route.cells.path, blocked, s_cell, g_cell, 8, 1.0, route.cells.cost)
     assert route.cells.cost == pytest.approx(costs[g_cell], rel=1e-9, abs=1e-12)
-    assert route.length_m == pytest.approx(costs[g_cell] * mpp, rel=1e-9, abs=1e-12)
+    assert route.astar_length_m == pytest.approx(costs[g_cell] * mpp, rel=1e-9, abs=1e-12)
+    # The route's length is its own path's: the smoothed one, never longer than the A* path it smooths.
+    assert route.length_m == pytest.approx(np.hypot(*np.diff(route.route_m, axis=0).T).sum(), rel=1e-12, abs=1e-12)
+    assert route.length_m <= route.astar_length_m + 1e-9
     centre = lambda rc: (mpp * rc[1] - off, off - mpp * rc[0])  # noqa: E731
     assert route.path_m[0] == pytest.approx(centre(s_cell), abs=1e-9)
     assert route.path_m[-1] == pytest.approx(centre(g_cell), abs=1e-9)

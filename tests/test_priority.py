@@ -3,6 +3,10 @@ is nearer the entrance (Section 3.2's priority rule), measured as the shortest
 8-connected path on the inflated grid with scipy's Dijkstra, independently of
 the project's own planner."""
 
+import subprocess
+import sys
+import warnings
+
 import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
@@ -53,9 +57,9 @@ def test_plan_route_in_metres_is_as_short_as_scipys_dijkstra(lot, cspace, distan
     for s in lot.slots:
         wp = parking.plan_route(cspace, start, goal(s).as_tuple())
         assert wp.found
-        assert wp.length_m == pytest.approx(distances[s.number], rel=1e-12)
+        assert wp.astar_length_m == pytest.approx(distances[s.number], rel=1e-12)
         jps = parking.plan_route(cspace, start, goal(s).as_tuple(), parking.PlannerConfig(algorithm="jps"))
-        assert jps.length_m == pytest.approx(wp.length_m)
+        assert jps.astar_length_m == pytest.approx(wp.astar_length_m)
         half_px = 0.5 * cspace.m_per_px * np.sqrt(2)
         assert np.hypot(*(wp.path_m[0] - start[:2])) <= half_px
         assert np.hypot(*(wp.path_m[-1] - goal(s).as_tuple()[:2])) <= half_px
@@ -72,3 +76,47 @@ def test_plan_route_names_bad_points(cspace):
         parking.plan_route(cspace, (-2.45, 1.235), (9.0, 0.0))
     with pytest.raises(ValueError, match=r"goal must be \(x, y\)"):
         parking.plan_route(cspace, (-2.45, 1.235), (1.0,))
+
+
+def test_plan_route_takes_the_packages_own_poses(lot, cspace):
+    # plan_route(cs, lot.start_pose, goal) used to reject a Pose: it is the tuple it stands for.
+    s = lot.slot(8)
+    by_pose = parking.plan_route(cspace, lot.start_pose, goal(s))
+    by_tuple = parking.plan_route(cspace, lot.start_pose.as_tuple(), goal(s).as_tuple())
+    assert np.array_equal(by_pose.path_m, by_tuple.path_m) and np.array_equal(by_pose.smoothed_m, by_tuple.smoothed_m)
+    x, y, heading = lot.start_pose
+    assert (x, y, heading) == lot.start_pose.as_tuple() and np.asarray(lot.start_pose).shape == (3,)
+
+
+def test_length_of_a_smoothed_route_is_the_smoothed_paths(lot, cspace):
+    # Measured here on the points themselves; plan --smooth and WorldPlan.length_m once gave the A* length.
+    smoothed = parking.plan_route(cspace, lot.start_pose, goal(lot.slot(8)))
+    raw = parking.plan_route(cspace, lot.start_pose, goal(lot.slot(8)), smooth=False)
+    steps = np.diff(smoothed.smoothed_m, axis=0)
+    assert smoothed.length_m == pytest.approx(float(np.sqrt((steps ** 2).sum(axis=1)).sum()), rel=1e-12)
+    assert smoothed.length_m < smoothed.astar_length_m == raw.length_m == raw.astar_length_m
+    assert raw.route_m is raw.path_m and smoothed.route_m is smoothed.smoothed_m
+
+
+def test_a_smoother_that_does_not_converge_says_so(lot, cspace):
+    # weight_data + 2 weight_smooth = 10.1 > 2: Gauss-Seidel diverges and the smoother falls back to the A* path.
+    config = parking.PlannerConfig(weight_smooth=5.0)
+    with pytest.warns(parking.SmoothingWarning, match=r"did not converge .* weight_smooth = 5.*= 10.1 is below 2"):
+        route = parking.plan_route(cspace, lot.start_pose, goal(lot.slot(8)), config)
+    assert route.smoother_converged is False
+    assert np.array_equal(route.smoothed_m, route.path_m)  # the fallback, which the warning names
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert parking.plan_route(cspace, lot.start_pose, goal(lot.slot(8))).smoother_converged is True
+
+
+def test_first_route_is_timed_without_numba_loading(tmp_path):
+    # In a fresh interpreter the first plan_route used to report ~0.9 s of PGT: numba loading its kernels. The
+    # first route's PGT is now of the order of the second's (same query; a loose bound, CPU time is noisy).
+    code = ("import parking; lot = parking.load_lot('paper'); cs = parking.cspace(lot);"
+            "g = parking.route_goal(lot.slot(8), 'parallel');"
+            "a = parking.plan_route(cs, lot.start_pose, g).pgt_s; b = parking.plan_route(cs, lot.start_pose, g).pgt_s;"
+            "print(a, b)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path)
+    first, second = map(float, out.stdout.split())
+    assert first < max(10 * second, 0.05), (first, second)

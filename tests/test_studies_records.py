@@ -67,7 +67,7 @@ def test_from_run_of_a_real_parking(lot):
     run = parking.park(lot, 2, "backward", occupied=[1])
     record = records.RunRecord.from_run(run, measure=lambda r: {"n_rows": len(r.trajectory)}, sweep="s")
     assert record.run is run and (record.slot, record.way, record.occupied) == (2, "backward", [1])
-    assert record.path_length_cm == pytest.approx(100 * run.plan.length_m)
+    assert record.path_length_cm == pytest.approx(100 * run.plan.astar_length_m)
     row = record.to_row()
     assert row["sweep"] == "s" and row["n_rows"] == len(run.trajectory) and row["success"] == run.success
     assert row["td_cm"] == run.metrics.td_cm and row["contacts"] == run.metrics.contacts

@@ -61,7 +61,7 @@ def lot_labels(seed: int, lot) -> dict:
 
 
 def _per_metre(run) -> dict:
-    path_m = run.plan.length_m
+    path_m = run.plan.astar_length_m
     ok = np.isfinite(path_m) and path_m > 0
     return {"td_per_path_m": (run.metrics.td_cm / 100 / path_m) if ok else np.nan,
             "tt_s_per_path_m": (run.metrics.tt_min * 60 / path_m) if ok else np.nan}

@@ -62,7 +62,7 @@ class RunRecord:
         """The record of a finished :class:`~parking.mission.ParkingRun`; ``measure(run) -> dict`` adds columns."""
         return cls(run.slot, run.way, bool(run.success), run.failure, "", list(run.occupied), run.seed, run.metrics,
                    run.emergency_stop, run.real_time_factor, run.sim_time_s, run.wall_time_s,
-                   100 * run.plan.length_m, int(run.plan.cells.expanded), dict(labels),
+                   100 * run.plan.astar_length_m, int(run.plan.cells.expanded), dict(labels),
                    dict(measure(run)) if measure is not None else {}, {}, run)
 
     @classmethod

@@ -19,12 +19,14 @@ parameter setting, and :func:`claims` checks what the chapter says about it.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import replace
 
 import pandas as pd
 
 from .. import metrics
 from ..config import MissionConfig
+from ..errors import SmoothingWarning
 from ..gridmap import PAPER_M_PER_PX
 from ..mission import table1_pairs
 from ..scene import Lot
@@ -117,12 +119,16 @@ def smoothing_records(lot: Lot, slots=BOOK_SLOTS, weight_smooth_values=(0.0, 0.1
     slots = _slot_list(lot, slots)
     measure = geometry(lot)
     records = []
-    for ws in _values("weight_smooth_values", weight_smooth_values):
-        for wd in _values("weight_data_values", weight_data_values):
-            config = replace(base, planner=replace(base.planner, weight_smooth=ws, weight_data=wd))
-            for n in slots:
-                records.append(park_record(lot, n, way_of(lot, n), occupied_for(lot, n, "filling"), config, seed,
-                                           measure=measure, weight_smooth=ws, weight_data=wd))
+    with warnings.catch_warnings():
+        # The sweep goes past the weights at which the smoother diverges on purpose and records it
+        # (``smoother_converged``): the planner's warning would only repeat that column.
+        warnings.simplefilter("ignore", SmoothingWarning)
+        for ws in _values("weight_smooth_values", weight_smooth_values):
+            for wd in _values("weight_data_values", weight_data_values):
+                config = replace(base, planner=replace(base.planner, weight_smooth=ws, weight_data=wd))
+                for n in slots:
+                    records.append(park_record(lot, n, way_of(lot, n), occupied_for(lot, n, "filling"), config,
+                                               seed, measure=measure, weight_smooth=ws, weight_data=wd))
     return records
 
 
