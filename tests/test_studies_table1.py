@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 import scipy.stats
 
+import parking
 from parking.studies import table1
 
 CLAIM_TIME, CLAIM_TD, CLAIM_RISING, CLAIM_CONTACT, CLAIM_SAME, CLAIM_PGT = range(6)
@@ -326,3 +327,32 @@ def test_facts_count_what_the_claims_decide(lot):
     assert f["pgt_ratio_median"] == f"{(ratios[2] + ratios[3]) / 2:,.0f}" and f["pgt_ratio_min"] == f"{ratios[0]:,.0f}"
     assert (f["parkings"], f["succeeded"], f["contacts"]) == ("6", "5", "1")
     assert {r["verdict"] for r in f["claims"]} <= {"holds", "fails"}
+
+
+def test_paper_layout_is_recognised_by_geometry_not_by_name(lot, tmp_path):
+    from parking.paths import SCENES
+
+    assert table1.is_paper_layout(lot)
+    copy = tmp_path / "elsewhere.toml"
+    copy.write_text((SCENES / "paper_lot.toml").read_text())
+    assert table1.is_paper_layout(parking.load_lot(copy))
+    moved = (SCENES / "paper_lot.toml").read_text().replace("rect_m = [-1.35, 1.87, -0.70, 2.62]",
+                                                            "rect_m = [-1.36, 1.87, -0.71, 2.62]", 1)
+    assert moved != copy.read_text()
+    copy.write_text(moved)
+    assert not table1.is_paper_layout(parking.load_lot(copy))
+
+
+def test_table1_on_another_lot_leaves_the_papers_columns_empty(tmp_path):
+    # Slot 1 of a generated lot once got the paper's 254 cm: the paper's numbers belong to the paper's slots.
+    other = parking.generate_lot(7)
+    table = table1.table1(other, slots=[1])
+    assert len(table) >= 1 and table.slot.eq(1).all()
+    for column in ("paper_td_cm", "paper_tt_min", "paper_pgt_min"):
+        assert column in table and table[column].isna().all(), column
+    assert table1.pgt_ratio(table).isna().all()
+    # Asked for explicitly (a layout fitted to the paper, as studies.layouts does), they are attached.
+    fitted = table1.table1(other, slots=[1], paper=True)
+    paper = table1.load_paper_table1().set_index(["slot", "way"])
+    for _, row in fitted.iterrows():
+        assert row.paper_td_cm == paper.loc[(1, row.way), "td_cm"]

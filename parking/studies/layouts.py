@@ -210,7 +210,7 @@ def fit_and_test(u_table: pd.DataFrame, config: MissionConfig = MissionConfig(),
     scores = fit(family(), config)
     chosen = scores.iloc[0]
     lot = layout(chosen.margin_m, chosen.perpendicular_width_m, chosen.island, chosen.south_travel)
-    fitted = table1(lot, config, occupancy=occupancy, seed=seed, td_reading=td_reading)
+    fitted = table1(lot, config, occupancy=occupancy, seed=seed, td_reading=td_reading, paper=True)  # fitted to it
     held = pd.concat([held_out(u_table, "u_lot", bootstrap, seed), held_out(fitted, "fitted", bootstrap, seed)],
                      ignore_index=True)
     return scores, fitted, held

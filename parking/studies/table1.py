@@ -103,10 +103,41 @@ def table1_records(lot: Lot, config: MissionConfig = MissionConfig(), occupancy:
     return [park_record(lot, n, w, occupied_for(lot, n, occupancy), config, seed) for n, w in pairs]
 
 
-def beside_paper(ours: pd.DataFrame) -> pd.DataFrame:
-    """Our rows with the paper's TD, TT and PGT beside them, in the paper's order of rows."""
-    paper = load_paper_table1().rename(columns={"td_cm": "paper_td_cm", "tt_min": "paper_tt_min",
-                                                "pgt_min": "paper_pgt_min"})
+#: How close (m) a lot's slots, walls and start must lie to the paper lot's for :func:`is_paper_layout`.
+LAYOUT_TOLERANCE_M = 1e-6
+
+
+def is_paper_layout(lot: Lot) -> bool:
+    """Whether ``lot`` is the paper's lot: the same slots (number, kind, rectangle), walls and start pose.
+
+    By geometry, not by name or path: a copy of ``data/scenes/paper_lot.toml``
+    elsewhere is the paper's lot, and a lot named ``paper_lot`` with one slot
+    moved is not, since the paper's numbers belong to its slots.
+    """
+    from ..scene import load_lot
+
+    paper = load_lot(paths.SCENES / "paper_lot.toml")
+    if len(lot.slots) != len(paper.slots) or len(lot.walls) != len(paper.walls):
+        return False
+    same = lambda a, b: np.allclose(a, b, rtol=0, atol=LAYOUT_TOLERANCE_M)  # noqa: E731
+    return (all(a.number == b.number and a.kind == b.kind and same(a.polygon_m, b.polygon_m)
+                for a, b in zip(lot.slots, paper.slots))
+            and all(same(a, b) for a, b in zip(lot.walls, paper.walls))
+            and same(lot.start_pose.as_tuple(), paper.start_pose.as_tuple()))
+
+
+PAPER_COLUMNS = {"td_cm": "paper_td_cm", "tt_min": "paper_tt_min", "pgt_min": "paper_pgt_min"}
+
+
+def beside_paper(ours: pd.DataFrame, attach: bool = True) -> pd.DataFrame:
+    """Our rows with the paper's TD, TT and PGT beside them, in the paper's order of rows.
+
+    With ``attach=False`` the paper's columns are there but empty (NaN): the
+    paper's numbers belong to its lot's slots, not to slots of the same number elsewhere.
+    """
+    paper = load_paper_table1().rename(columns=PAPER_COLUMNS)
+    if not attach:
+        paper[list(PAPER_COLUMNS.values())] = math.nan
     table = ours.merge(paper, on=["slot", "way"], how="left")
     table["_order"] = table["way"].map(WAY_ORDER)
     return table.sort_values(["_order", "slot"], kind="stable").drop(columns="_order").reset_index(drop=True)
@@ -129,19 +160,24 @@ def td_columns(frame: pd.DataFrame, td_reading: str = "path") -> pd.DataFrame:
 
 
 def table1(lot: Lot, config: MissionConfig = MissionConfig(), occupancy: str = "filling", slots=None,
-           seed: int = 0, records: list | None = None, td_reading: str = "path") -> pd.DataFrame:
+           seed: int = 0, records: list | None = None, td_reading: str = "path",
+           paper: bool | None = None) -> pd.DataFrame:
     """Our Table 1 beside the paper's: one row per (slot, way) pair, in the paper's order.
 
     ``td_cm`` is the reading of TD ``td_reading`` names (:data:`TD_READINGS`;
     default Eq. 10 on the planned, smoothed path), ``driven_cm`` the length
     driven. Pass ``records`` (a list) to also receive the records, with their runs.
+    The paper's columns are filled when ``paper`` is True (a layout fitted to
+    the paper's Table 1, :mod:`parking.studies.layouts`), or, by default, when
+    ``lot`` is the paper's lot (:func:`is_paper_layout`); otherwise they are empty.
     """
     if td_reading not in TD_READINGS:
         raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
     found = table1_records(lot, config, occupancy, slots, seed)
     if records is not None:
         records.extend(found)
-    return beside_paper(td_columns(to_frame(found), td_reading))
+    attach = is_paper_layout(lot) if paper is None else bool(paper)
+    return beside_paper(td_columns(to_frame(found), td_reading), attach)
 
 
 def groups(lot: Lot) -> list[list[int]]:
