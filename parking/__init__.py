@@ -23,6 +23,7 @@ from .planner import WorldPlan, cspace, plan_route, route_goal
 from .reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
 from .robot import Robot, footprint_world
 from .route import Drive, Turn
+from . import quantities
 from .errors import SlotError, SmoothingWarning
 from .scene import WAYS, Lot, LotError, Pose, Slot, load_lot
 from .sensors import PoseSensor, SlotRays

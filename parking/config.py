@@ -276,6 +276,11 @@ class SafetyConfig:
 
 _POSE_KNOWN = "the paper assumes the pose is known"
 
+#: A planner clearance (``PlannerConfig.clearance_m``) that keeps a robot on its path out of the sonar's
+#: stopping reach where a path runs onto a bare wall at an angle: it removed every sonar stop on the book's
+#: generated lots (Other lots chapter, parking.studies.generalisation), where 0.03 m leaves many.
+SONAR_CLEARANCE_M = 0.08
+
 
 @_record
 class MissionConfig:

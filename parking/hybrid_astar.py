@@ -333,12 +333,12 @@ class HybridResult:
     length_m: float
     gear_switches: int
     expansions: int
-    planning_ms: float
+    pgt_ms: float
 
     def __repr__(self) -> str:
         return (f"HybridResult(found={self.found}, reason={self.reason!r}, length_m={self.length_m:.4g}, "
                 f"gear_switches={self.gear_switches}, expansions={self.expansions}, "
-                f"planning_ms={self.planning_ms:.1f}, n_poses={len(self.poses)})")
+                f"pgt_ms={self.pgt_ms:.1f}, n_poses={len(self.poses)})")
 
 
 # --------------------------------------------------------------------------- geometry kernels

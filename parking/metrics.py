@@ -1,10 +1,14 @@
 """Metrics of a parking run (Section 3.3 and Table 1 of the paper).
 
+Each field of :class:`Metrics` is a quantity of :mod:`parking.quantities`,
+which gives its unit and definition; the record's columns and the command
+line's keys are these names.
+
 * TD, travelled distance. Four readings, because the paper's is ambiguous:
-  the length of the path the robot drove (``td_cm``), the same path measured
-  with the Manhattan metric (``td_manhattan_cm``, "TD ... measured using
-  Manhattan distance"), Eq. 10 taken literally on the driven path (``f_d``),
-  and Eq. 10 on the planned, smoothed path the robot was given (``f_d_path``),
+  the length of the path the robot drove (``driven_cm``), the same path measured
+  with the Manhattan metric (``driven_manhattan_cm``, "TD ... measured using
+  Manhattan distance"), Eq. 10 taken literally on the driven path (``f_d_driven_m``),
+  and Eq. 10 on the planned, smoothed path the robot was given (``f_d_path_m``),
   the "static index ... of the optimal path" and "distance on a path" of
   Sections 3.3 and 4, which Table 1's TD is compared with
   (:mod:`parking.studies.table1`).
@@ -18,7 +22,7 @@
   from the start to the k-th position (distance driven over time taken); F_t
   is in seconds. The k = 0 term (0 / 0) is left out.
 * TT, travel time (minutes of simulated time); PGT, path generation time (the
-  wall clock of A* plus smoothing, in milliseconds).
+  CPU time of A* plus smoothing, in milliseconds).
 * The mechanical energy the wheels delivered, from the simulated forces.
 """
 
@@ -38,10 +42,10 @@ TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s", 
 
 @dataclass(frozen=True)
 class Metrics:
-    td_cm: float
-    td_manhattan_cm: float
-    f_d: float
-    f_t: float
+    driven_cm: float
+    driven_manhattan_cm: float
+    f_d_driven_m: float
+    f_t_s: float
     tt_min: float
     pgt_ms: float
     energy_j: float
@@ -50,7 +54,7 @@ class Metrics:
     final_heading_error_deg: float
     contacts: int                # touches of a wall or a parked car
     line_crossings: int
-    f_d_path: float = math.nan   # Eq. 10 on the planned, smoothed path (m); NaN when there was none
+    f_d_path_m: float = math.nan # Eq. 10 on the planned, smoothed path (m); NaN when there was none
 
 
 def path_length_m(xy: np.ndarray) -> float:
@@ -103,19 +107,19 @@ def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, bra
     """The metrics of one run from its trajectory and what the world counted.
 
     ``path_xy`` is the planned, smoothed path the robot was given (its first
-    segment); ``f_d_path`` is Eq. 10 on it (NaN without one).
+    segment); ``f_d_path_m`` is Eq. 10 on it (NaN without one).
     ``step_m`` is Eq. 10-11's step, the grid cell of the lot's camera (the
     mission passes ``lot.camera.m_per_px``; the default is the paper's Eq. 8 scale).
     """
     xy = trajectory[["x_m", "y_m"]].to_numpy()
     t = trajectory["t_s"].to_numpy()
-    f_d, f_t = eq10_eq11(t, xy, step_m)
+    f_d_driven_m, f_t_s = eq10_eq11(t, xy, step_m)
     last = trajectory.iloc[-1]
     return Metrics(
-        td_cm=100 * path_length_m(xy),
-        td_manhattan_cm=100 * manhattan_length_m(xy),
-        f_d=f_d,
-        f_t=f_t,
+        driven_cm=100 * path_length_m(xy),
+        driven_manhattan_cm=100 * manhattan_length_m(xy),
+        f_d_driven_m=f_d_driven_m,
+        f_t_s=f_t_s,
         tt_min=float(t[-1] - t[0]) / 60,
         pgt_ms=1e3 * pgt_s,
         energy_j=energy_j,
@@ -124,7 +128,7 @@ def compute(trajectory: pd.DataFrame, target, pgt_s: float, energy_j: float, bra
         final_heading_error_deg=heading_error_deg(last.theta_rad, target.heading_rad),
         contacts=contacts,
         line_crossings=line_crossings,
-        f_d_path=eq10_path(path_xy, step_m) if path_xy is not None else math.nan,
+        f_d_path_m=eq10_path(path_xy, step_m) if path_xy is not None else math.nan,
     )
 
 

@@ -26,7 +26,7 @@ import pandas as pd
 
 from . import metrics as metrics_
 from .closedloop import Leg, back_out, drive_route
-from .config import MissionConfig
+from .config import SONAR_CLEARANCE_M, MissionConfig
 from .control import Follower
 from .manoeuvres import Manoeuvre, plan_manoeuvre
 from .planner import WorldPlan, cspace, plan_route, warm_kernels
@@ -261,10 +261,45 @@ def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: Mission
                          robot.wheels.braking_j - braking_before, len(contacts),
                          world.log.line_crossings - crossings_before, step_m=lot.camera.m_per_px, path_xy=path)
     failures = judge(slot, robot.pose, m, leg, follower, contacts, config)
+    if leg.emergency_stop and follower.index == 0 and failures:
+        failures[0] += sonar_stop_hint(world, robot.pose, config)
     return ParkingRun(slot.number, manoeuvre.way, not failures, "; ".join(failures), m, trajectory, route,
                       manoeuvre, contacts, tuple(sorted(world.log.lines_crossed)), world.occupied, seed,
                       world.time_s - sim_start, leg.wall_s, config, leg.emergency_stop,
                       follower.index if leg.emergency_stop else -1)
+
+
+def sonar_stop_hint(world: World, pose, config: MissionConfig) -> str:
+    """What to say after a sonar stop on the planned path, when the lot's geometry says why; "" otherwise.
+
+    The stop the book's Other lots chapter found on generated lots: the path
+    runs onto a bare wall at an angle and the planner's clearance leaves the
+    front sonars inside their stopping reach. The hint names the nearest wall
+    and the clearance that removed every such stop there
+    (:data:`~parking.config.SONAR_CLEARANCE_M`). A parked car nearer than any
+    wall, or a clearance already that large, gets no hint: the geometry does
+    not show this cause.
+    """
+    clearance = config.planner.clearance_m
+    if clearance >= SONAR_CLEARANCE_M:
+        return ""
+    x, y = pose[0], pose[1]
+
+    def distance_m(poly) -> float:
+        (x0, y0), (x1, y1) = poly.min(axis=0), poly.max(axis=0)
+        return math.hypot(max(x0 - x, 0.0, x - x1), max(y0 - y, 0.0, y - y1))
+
+    walls = [(distance_m(w), i) for i, w in enumerate(world.lot.walls)]
+    cars = [distance_m(world.lot.car_polygon(n)) for n in world.occupied]
+    nearest_wall, i = min(walls)
+    if cars and min(cars) <= nearest_wall:
+        return ""
+    names = world.lot.wall_names
+    wall = names[i] if i < len(names) else f"wall {i + 1}"
+    return (f"; the planned path runs onto {wall} ({nearest_wall:.2f} m from the robot's centre), closer than "
+            f"the sonar's stopping reach with a planner clearance of {clearance:g} m: a clearance of "
+            f"{SONAR_CLEARANCE_M:g} m (--clearance-m {SONAR_CLEARANCE_M:g}, PlannerConfig.clearance_m) removed "
+            f"every such stop on the book's generated lots")
 
 
 def table1_pairs(lot: Lot) -> list[tuple[int, str]]:

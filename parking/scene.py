@@ -134,6 +134,7 @@ class Lot:
     parked_car_width_m: float
     line_width_m: float
     source: Path | None = None
+    wall_names: tuple[str, ...] = field(default=(), repr=False)  # how messages name each of ``walls``
 
     def slot(self, number: int) -> Slot:
         """The slot numbered ``number``; :class:`~parking.errors.SlotError` (a ValueError and a KeyError) if none."""
@@ -455,7 +456,7 @@ def _build(raw: dict, path: Path | None) -> Lot:
         name=f.name, description=f.description, camera=camera, interior_m=interior,
         walls=tuple(walls), lines=lines, slots=tuple(slots), entrance_polygon_m=gap,
         start_pose=start, parked_car_length_m=f.parked_car.length_m, parked_car_width_m=f.parked_car.width_m,
-        line_width_m=f.lines.width_m, source=path,
+        line_width_m=f.lines.width_m, source=path, wall_names=tuple(names),
     )
 
 

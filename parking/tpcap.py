@@ -11,22 +11,15 @@ width 1.942 m, steering limit 0.75 rad, so R_min = 2.8 / tan(0.75) = 3.006 m.
 
 :func:`solve_case` plans with :func:`parking.hybrid_astar.plan_hybrid` against
 the exact polygons and reports the exact minimum clearance of the footprint
-along the returned poses. Command line::
-
-    python -m parking.tpcap CASE.csv [--json]
-
-prints the result (one JSON object with ``--json``; exit status 0 when a path is
-found, 1 when not); bad input prints one line ``error: ...`` on stderr and exits
-with status 2. The command first plans a tiny made-up case (:func:`warm_up`) so
-that the reported planning_ms excludes numba's compilation and cache loading.
+along the returned poses. The command line's ``python -m parking tpcap CASE.csv
+[--json]`` (:mod:`parking.__main__`) prints the result; it first plans a tiny
+made-up case (:func:`warm_up`) so that the reported pgt_ms excludes numba's
+compilation and cache loading.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -139,13 +132,14 @@ def obstacles_of(case: TpcapCase, grid_m: float = TPCAP_CONFIG.grid_m, origin=No
 
 
 def solve_case(case: TpcapCase, config=None) -> dict:
-    """Plan one case; a dict with found, planning_ms, length_m, gear_switches, min_clearance_m, poses.
+    """Plan one case; a dict with found, pgt_ms, path_length_m, gear_switches, min_clearance_m, poses.
 
     poses: list of [x, y, heading_rad, direction] of the rear axle, <= 0.1 m apart,
-    from the start to the goal (in the case's own frame). planning_ms counts the
+    from the start to the goal (in the case's own frame). pgt_ms counts the
     CPU time of everything from building the obstacle grid to the path, over every try of
     :data:`TPCAP_SCHEDULE` (or just ``config`` when given), numba's compilation
-    excepted. Also: reason (when not found), expansions, tries.
+    excepted. Also: failure (why not, when not found; empty otherwise), expanded, tries. The keys are
+    quantities of :mod:`parking.quantities`, as the other commands' ``--json`` keys are.
     """
     schedule = TPCAP_SCHEDULE if config is None else (HybridConfig.from_options(config),)
     ox, oy = case.start[0], case.start[1]
@@ -162,11 +156,11 @@ def solve_case(case: TpcapCase, config=None) -> dict:
         expansions += result.expansions
         if result.found:
             break
-    planning_ms = (time.thread_time() - t0) * 1e3
-    out = {"case": case.name, "found": bool(result.found), "reason": result.reason,
-           "planning_ms": round(planning_ms, 3), "expansions": expansions, "tries": tries}
+    pgt_ms = (time.thread_time() - t0) * 1e3
+    out = {"case": case.name, "found": bool(result.found), "failure": "" if result.found else result.reason,
+           "pgt_ms": round(pgt_ms, 3), "expanded": expansions, "tries": tries}
     if not result.found:
-        out.update(length_m=None, gear_switches=None, min_clearance_m=None, poses=[])
+        out.update(path_length_m=None, gear_switches=None, min_clearance_m=None, poses=[])
         return out
     local = np.array(result.poses)
     clearance = min_clearance_m(obs, local, TPCAP_VEHICLE)
@@ -175,7 +169,7 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     poses[:, 1] += oy
     poses[0, :3] = case.start
     poses[-1, :2] = case.goal[:2]
-    out.update(length_m=result.length_m, gear_switches=result.gear_switches, min_clearance_m=clearance,
+    out.update(path_length_m=result.length_m, gear_switches=result.gear_switches, min_clearance_m=clearance,
                poses=poses.tolist())
     return out
 
@@ -192,36 +186,3 @@ def warm_up() -> None:
         result = plan_hybrid(obs, (0.0, 0.0, 0.0), (9.0, 0.0, 0.0), TPCAP_VEHICLE, cfg)
         if result.found:
             min_clearance_m(obs, result.poses, TPCAP_VEHICLE)
-
-
-def main(argv=None) -> int:
-    """``python -m parking.tpcap CASE.csv [--json]``; returns the exit status."""
-    parser = argparse.ArgumentParser(prog="python -m parking tpcap", description="Solve a TPCAP parking case "
-                                     "with Hybrid A*.")
-    parser.add_argument("case", help="a TPCAP case file (CaseN.csv)")
-    parser.add_argument("--json", action="store_true", help="print one JSON object (with the poses)")
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse has printed its message
-        return int(exc.code or 0) and 2
-    try:
-        case = read_case(args.case)
-        warm_up()  # planning_ms then excludes numba's compilation / cache loading
-        result = solve_case(case)
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    if args.json:
-        print(json.dumps(result, allow_nan=False))
-    else:
-        if result["found"]:
-            print(f"{case.name}: found, {result['length_m']:.2f} m, {result['gear_switches']} gear switches, "
-                  f"min clearance {result['min_clearance_m']:.3f} m, {result['planning_ms']:.1f} ms, "
-                  f"{len(result['poses'])} poses")
-        else:
-            print(f"{case.name}: not found ({result['reason']}), {result['planning_ms']:.1f} ms")
-    return 0 if result["found"] else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -108,8 +108,8 @@ def test_every_slot_parks_through_the_api(lot7):
     # Eq. 10's step is this lot's pixel, not the paper's.
     run = runs[0]
     step = lot.camera.m_per_px
-    f_d, _ = parking.metrics.eq10_eq11(run.trajectory.t_s.to_numpy(), run.trajectory[["x_m", "y_m"]].to_numpy(), step)
-    assert run.metrics.f_d == pytest.approx(f_d)
+    f_d_driven_m, _ = parking.metrics.eq10_eq11(run.trajectory.t_s.to_numpy(), run.trajectory[["x_m", "y_m"]].to_numpy(), step)
+    assert run.metrics.f_d_driven_m == pytest.approx(f_d_driven_m)
 
 
 def test_every_slot_parks_through_the_cli(lot7, capsys):

@@ -156,7 +156,7 @@ def test_table1_reproduced_is_the_results_file(article):
     ours = ours[ours.layout == "u_lot"]
     assert len(rows) == len(ours) == 22
     for cells, (_, r) in zip(rows, ours.iterrows()):
-        expected = [str(r.slot), r.way, str(int(r.paper_td_cm)), f"{r.td_cm:.0f}", f"{r.driven_cm:.0f}",
+        expected = [str(r.slot), r.way, str(int(r.paper_td_cm)), f"{r.f_d_path_m:.0f}", f"{r.driven_cm:.0f}",
                     f"{r.paper_tt_min:.2f}", f"{r.tt_min:.2f}", f"{r.paper_pgt_min:.2f}", f"{r.pgt_ms:.2f}"]
         assert cells == expected
     paper = pd.read_csv(ROOT / "data" / "paper" / "table1.csv")

@@ -46,7 +46,12 @@ def test_plan_command(tmp_path, capsys):
     grid = parking.threshold(parking.render_topview(lot)).inflate(0.297)
     expected = parking.plan(grid.occupancy, grid.cell(lot.start_pose.as_tuple()[:2]), grid.cell((entry.x_m, entry.y_m)))
     expected = parking.path_length(expected.path) * grid.m_per_px
-    assert length_m == pytest.approx(expected, abs=5e-4)
+    # With --smooth the length printed is the smoothed path's, the one written, shorter than A*'s.
+    assert length_m == pytest.approx(np.hypot(*np.diff(points, axis=0).T).sum(), abs=5e-4)
+    assert length_m < expected
+    assert main(["plan", "--slot", "8", "--algorithm", "jps"]) == 0
+    raw_m = float(capsys.readouterr().out.split(": ")[1].split(" m")[0])
+    assert raw_m == pytest.approx(expected, abs=5e-4)
 
 
 def test_plan_command_errors():
@@ -54,7 +59,7 @@ def test_plan_command_errors():
     assert r.returncode == 2 and r.stderr.startswith("error: --slot 15") and "Traceback" not in r.stderr
 
 
-JSON_KEYS = {"slot", "way", "success", "contacts", "line_crossings", "td_cm", "tt_min", "pgt_ms", "f_d", "f_t",
+JSON_KEYS = {"slot", "way", "success", "contacts", "line_crossings", "driven_cm", "tt_min", "pgt_ms", "f_d_driven_m", "f_t_s",
              "energy_j", "final_position_error_m", "final_heading_error_deg"}
 
 
@@ -72,7 +77,7 @@ def test_park_command_json():
     # The driven distance is at least the straight line from the entrance to the slot's centre.
     lot = parking.load_lot()
     s, target = lot.start_pose, lot.slot(2).poses["backward"]
-    assert out["td_cm"] >= 100 * math.hypot(target.x_m - s.x_m, target.y_m - s.y_m)
+    assert out["driven_cm"] >= 100 * math.hypot(target.x_m - s.x_m, target.y_m - s.y_m)
     assert out["final_position_error_m"] <= 0.05 and out["final_heading_error_deg"] <= 5
 
 
@@ -95,6 +100,8 @@ def test_scenario_command_full_lot():
     r = _cli("scenario", "--free")
     assert r.returncode == 3
     assert "full" in r.stderr and "Traceback" not in r.stderr and r.stdout == ""
+    r = _cli("scenario", "--free", "--json")
+    assert r.returncode == 3 and json.loads(r.stdout) == {"ok": False, "error": r.stderr.strip().removeprefix("error: ")}
 
 
 @pytest.mark.parametrize("args, message", [
@@ -117,3 +124,104 @@ def test_park_command_malformed_lot(tmp_path):
     bad.write_text("name = \n")
     r = _cli("park", "--slot", "2", "--way", "forward", "--lot", str(bad))
     assert r.returncode == 2 and "malformed TOML" in r.stderr and r.stderr.count("\n") == 1
+
+
+# ---------------------------------------------------------------- one shape for every command (issue 21)
+
+COMMANDS = ("lot", "plan", "generate-lot", "park", "scenario", "tpcap")
+
+
+@pytest.mark.parametrize("command", (None,) + COMMANDS)
+def test_help_works_everywhere_in_plain_text(command):
+    r = _cli(*([command] if command else []), "--help")
+    assert r.returncode == 0 and r.stdout.startswith("usage: python -m parking") and r.stderr == "", r.stderr
+    # No reStructuredText: double backquotes and :func: roles are for the API docs, not a terminal.
+    assert "``" not in r.stdout and ":func:" not in r.stdout and ":mod:" not in r.stdout
+    if command:
+        assert "--json" in r.stdout
+
+
+def test_help_and_usage_agree_that_park_needs_a_way():
+    r = _cli("park", "--help")
+    usage = " ".join(r.stdout.split("\n\n")[0].split())   # the usage, its line breaks undone
+    assert "--way {forward,backward,parallel}" in usage and "[--way" not in usage   # required in the usage too
+    r = _cli("park", "--slot", "3")
+    assert r.returncode == 2 and "--way is required" in r.stderr
+
+
+def _ok(*args, status=0):
+    r = _cli(*args, "--json")
+    assert r.returncode == status, r.stderr
+    out = json.loads(r.stdout)
+    assert out["ok"] is True
+    return out
+
+
+def test_every_command_has_json_with_the_records_names(tmp_path):
+    from parking.quantities import QUANTITY, RETIRED
+
+    lot = _ok("lot", "--occupied", "2,3", "--grid", str(tmp_path / "g.png"), "--inflate")
+    assert lot["lot"] == "paper_lot" and len(lot["slots"]) == 14 and 0 < lot["grid_obstacle_share"] < 1
+    plan = _ok("plan", "--slot", "8", "--smooth")
+    park = _ok("park", "--slot", "3", "--way", "backward")
+    scenario = _ok("scenario", "--free", "1,5,10")
+    made = _ok("generate-lot", "--seed", "3", "--out", str(tmp_path / "lot.toml"))
+    tpcap = _ok("tpcap", "data/benchmarks/tpcap/Case1.csv")
+    for out in (lot, plan, park, scenario, made, tpcap):
+        assert not set(out) & set(RETIRED), set(out) & set(RETIRED)
+    # The same quantity under the same key everywhere: planning time, nodes expanded, the outcome.
+    for out in (plan, park, tpcap):
+        assert out["pgt_ms"] > 0
+    assert {"found", "failure", "expanded", "path_length_m"} <= set(plan) & set(tpcap)
+    assert {"success", "failure"} <= set(park) & set(scenario)
+    assert "seed" not in park and "seed" not in scenario     # no noise: nothing was seeded
+    assert {k for k in park if k in QUANTITY} >= {"driven_cm", "f_d_path_m", "f_d_driven_m", "tt_min", "pgt_ms"}
+
+
+def test_a_failure_has_one_shape_everywhere(tmp_path):
+    cases = [("lot", "--lot", str(tmp_path / "none.toml")), ("plan", "--slot", "99"),
+             ("generate-lot", "--seed", "-1", "--out", str(tmp_path / "x.toml")),
+             ("park", "--slot", "99", "--way", "forward"), ("scenario", "--free", "99"),
+             ("tpcap", str(tmp_path / "none.csv")), ("park", "--slot", "1")]      # the last: a usage error
+    for args in cases:
+        r = _cli(*args, "--json")
+        assert r.returncode == 2, (args, r.stderr)
+        out = json.loads(r.stdout)
+        assert set(out) == {"ok", "error"} and out["ok"] is False and out["error"], (args, out)
+
+
+def test_plan_smooth_reports_the_smoothed_length(tmp_path):
+    plan = _ok("plan", "--slot", "8", "--smooth", "--csv", str(tmp_path / "p.csv"))
+    points = np.loadtxt(tmp_path / "p.csv", delimiter=",", skiprows=1)
+    assert plan["path_length_m"] == pytest.approx(np.hypot(*np.diff(points, axis=0).T).sum(), abs=1e-5)
+    assert plan["path_length_m"] < plan["astar_length_cm"] / 100        # 7.418 m against A*'s 7.491 m
+
+
+def test_a_closed_pipe_is_not_an_error():
+    # The reader goes away before the command writes (as `python -m parking lot | head` may find it).
+    proc = subprocess.Popen([sys.executable, "-m", "parking", "lot"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0 and err == "", err
+
+
+def test_seed_seeds_the_noise_or_is_refused():
+    r = _cli("park", "--slot", "3", "--way", "backward", "--seed", "3")
+    assert r.returncode == 2 and "--seed 3 seeds nothing" in r.stderr
+    runs = [_ok("park", "--slot", "3", "--way", "backward", "--gps-sigma-m", "0.01", "--seed", str(seed))
+            for seed in (1, 1, 2)]
+    assert runs[0]["seed"] == 1 and runs[0]["driven_cm"] == runs[1]["driven_cm"] != runs[2]["driven_cm"]
+
+
+def test_a_sonar_stop_on_a_generated_lot_names_the_clearance_that_avoids_it(tmp_path):
+    # The README's generated lot: slot 11 stops on its path at an island's curb with the paper lot's 3 cm.
+    lot = tmp_path / "lot.toml"
+    assert _ok("generate-lot", "--seed", "7", "--out", str(lot))["clearance_m"] == 0.08
+    stopped = _ok("park", "--lot", str(lot), "--slot", "11", "--way", "forward", status=1)
+    assert stopped["failure"].startswith("emergency stop in segment 0 (path): sonar")
+    assert "runs onto [[walls]] #1 ('island 1 curb')" in stopped["failure"] and "--clearance-m 0.08" in stopped["failure"]
+    parked = _ok("park", "--lot", str(lot), "--slot", "11", "--way", "forward", "--clearance-m", "0.08")
+    assert parked["success"] is True
+    # On the paper's lot the stop the rays' fault causes (a car in the slot) is no wall's: no hint there.
+    r = _cli("park", "--slot", "3", "--way", "forward", "--clearance-m", "-0.1")
+    assert r.returncode == 2 and r.stderr.startswith("error: --clearance-m")

@@ -49,7 +49,7 @@ def test_empty_map_takes_the_reeds_shepp_path():
     check_path(res, start, goal, obs)
     assert res.expansions == 1  # the shot from the start succeeds at once
     assert res.length_m == pytest.approx(reeds_shepp_length(*start, *goal, R), rel=1e-12)
-    assert res.planning_ms > 0
+    assert res.pgt_ms > 0
 
 
 def test_wall_forces_a_detour():

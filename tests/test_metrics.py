@@ -62,10 +62,10 @@ def test_eq10_eq11_straight_line_closed_form(length, v, h):
     t, xy = straight_run(length, v)
     n = math.floor(length / h)
     assert 0.05 < length / h - n < 0.95                  # well away from a sample on the last point
-    f_d, f_t = eq10_eq11(t, xy, step_m=h)
-    assert f_d == pytest.approx(n * (n + 1) * h / 2, rel=1e-9)
-    assert f_t == pytest.approx(sum(k * h / v for k in range(1, n + 1)), rel=1e-9)
-    assert f_t == pytest.approx(f_d / v, rel=1e-9)
+    f_d_driven_m, f_t_s = eq10_eq11(t, xy, step_m=h)
+    assert f_d_driven_m == pytest.approx(n * (n + 1) * h / 2, rel=1e-9)
+    assert f_t_s == pytest.approx(sum(k * h / v for k in range(1, n + 1)), rel=1e-9)
+    assert f_t_s == pytest.approx(f_d_driven_m / v, rel=1e-9)
 
 
 def test_eq10_eq11_default_step_is_the_paper_pixel():
@@ -84,11 +84,11 @@ def test_eq10_counts_distance_from_the_start_not_along_the_path():
     t = np.arange(0, 4.0 + 1e-12, DT)
     s = v * t
     x = np.where(s <= 0.5, s, 1.0 - s)
-    f_d, f_t = eq10_eq11(t, np.column_stack([x, np.zeros_like(x)]), step_m=h)
+    f_d_driven_m, f_t_s = eq10_eq11(t, np.column_stack([x, np.zeros_like(x)]), step_m=h)
     d = [0.1, 0.2, 0.3, 0.4, 0.5, 0.4, 0.3, 0.2, 0.1, 0.0]     # by hand
-    assert f_d == pytest.approx(sum(d), abs=1e-9)
+    assert f_d_driven_m == pytest.approx(sum(d), abs=1e-9)
     # V_k is the mean speed, 0.25 m/s all the way: F_t = sum D_k / 0.25.
-    assert f_t == pytest.approx(sum(d) / v, abs=1e-9)
+    assert f_t_s == pytest.approx(sum(d) / v, abs=1e-9)
 
 
 def run_with_pause(pause_at_m, pause_s, length_m=1.02, v=0.4, dt=DT):
@@ -116,22 +116,22 @@ def test_standing_still_does_not_change_f_d():
     t, xy = run_with_pause(0.5, 2.0)
     assert np.sum(np.diff(xy[:, 0]) == 0) >= 100              # really standing still for a while
     f_d0, f_t0 = eq10_eq11(t0, xy0, step_m=h)
-    f_d, f_t = eq10_eq11(t, xy, step_m=h)
-    assert f_d == pytest.approx(f_d0, rel=1e-9)
+    f_d_driven_m, f_t_s = eq10_eq11(t, xy, step_m=h)
+    assert f_d_driven_m == pytest.approx(f_d0, rel=1e-9)
     # Sample 0.5 m is reached as the pause begins: the ten samples beyond it are 2 s later.
     ref_d, ref_t = pause_reference(xy, 0.5, 2.0, v, h)
-    assert f_d == pytest.approx(ref_d, rel=1e-9)
-    assert f_t == pytest.approx(ref_t, rel=1e-9)
-    assert f_t - f_t0 == pytest.approx(10 * 2.0, rel=1e-9)
+    assert f_d_driven_m == pytest.approx(ref_d, rel=1e-9)
+    assert f_t_s == pytest.approx(ref_t, rel=1e-9)
+    assert f_t_s - f_t0 == pytest.approx(10 * 2.0, rel=1e-9)
 
 
 def test_f_t_of_a_sample_just_after_standing_still():
     # The pause at 0.548 m; the next step reaches 0.5547 m, so the sample at 0.55 m lies in between.
     h, v = 0.05, 0.4
     t, xy = run_with_pause(0.548, 2.0)
-    _, f_t = eq10_eq11(t, xy, step_m=h)
+    _, f_t_s = eq10_eq11(t, xy, step_m=h)
     _, ref_t = pause_reference(xy, 0.548, 2.0, v, h)
-    assert f_t == pytest.approx(ref_t, rel=1e-6)
+    assert f_t_s == pytest.approx(ref_t, rel=1e-6)
 
 
 def test_eq10_eq11_degenerate_inputs():
@@ -166,15 +166,15 @@ def test_compute_on_a_hand_made_trajectory():
     trajectory = pd.DataFrame(rows, columns=list(TRAJECTORY_COLUMNS))
     m = compute(trajectory, Pose(1.03, 0.0, 0.0), pgt_s=0.0125, energy_j=1.5, braking_j=0.25,
                 contacts=2, line_crossings=3)
-    assert m.td_cm == pytest.approx(100.0, rel=1e-9)
-    assert m.td_manhattan_cm == pytest.approx(100.0, rel=1e-9)
+    assert m.driven_cm == pytest.approx(100.0, rel=1e-9)
+    assert m.driven_manhattan_cm == pytest.approx(100.0, rel=1e-9)
     assert m.tt_min == pytest.approx(2.0 / 60, rel=1e-12)
     assert m.pgt_ms == pytest.approx(12.5)
     assert m.final_position_error_m == pytest.approx(0.03, abs=1e-12)
     assert m.final_heading_error_deg == pytest.approx(2.0, abs=1e-9)
     n = math.floor(1.0 / PAPER_M_PER_PX)
-    assert m.f_d == pytest.approx(n * (n + 1) * PAPER_M_PER_PX / 2, rel=1e-9)
-    assert m.f_t == pytest.approx(m.f_d / 0.5, rel=1e-9)
+    assert m.f_d_driven_m == pytest.approx(n * (n + 1) * PAPER_M_PER_PX / 2, rel=1e-9)
+    assert m.f_t_s == pytest.approx(m.f_d_driven_m / 0.5, rel=1e-9)
     assert (m.energy_j, m.braking_j, m.contacts, m.line_crossings) == (1.5, 0.25, 2, 3)
 
 

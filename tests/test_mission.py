@@ -92,7 +92,7 @@ def test_every_table1_pair_parks_from_the_entrance_in_a_full_lot(number, way):
 
 def test_parking_order_follows_the_slot_numbers_within_each_group():
     # The lot is laid out so that travelled distance grows with the number inside each group.
-    td = {(n, s): run(n, s).metrics.td_cm for n, s in PAIRS}
+    td = {(n, s): run(n, s).metrics.driven_cm for n, s in PAIRS}
     for group in ((1, 2, 3, 4), (5, 6, 7), (8, 9, 10), (11, 12, 13, 14)):
         way = "parallel" if group[0] in range(5, 11) else "forward"
         values = [td[(n, way)] for n in group]
@@ -193,7 +193,7 @@ def test_halving_the_time_step_changes_nothing_material(number, way):
     assert np.diff(fine.trajectory.t_s.to_numpy()) == pytest.approx(1 / 120)
     (xa, ya, _), (xb, yb, _) = final_pose(coarse), final_pose(fine)
     assert math.hypot(xa - xb, ya - yb) <= 0.01
-    assert fine.metrics.td_cm == pytest.approx(coarse.metrics.td_cm, rel=0.01)
+    assert fine.metrics.driven_cm == pytest.approx(coarse.metrics.driven_cm, rel=0.01)
 
 
 # --------------------------------------------------------------------------- noise
@@ -243,7 +243,7 @@ def test_trajectory_columns_time_and_travel_time(number, way):
     xy = tr[["x_m", "y_m"]].to_numpy()
     target = LOT.slot(number).poses[way]
     np.testing.assert_allclose(tr.error_to_goal_m, np.hypot(xy[:, 0] - target.x_m, xy[:, 1] - target.y_m), atol=1e-12)
-    assert r.metrics.td_cm == pytest.approx(100 * sum(math.dist(a, b) for a, b in zip(xy[:-1], xy[1:])), rel=1e-9)
+    assert r.metrics.driven_cm == pytest.approx(100 * sum(math.dist(a, b) for a, b in zip(xy[:-1], xy[1:])), rel=1e-9)
     segments = tr.segment.to_numpy()
     assert segments[0] == 0 and np.all(np.diff(segments) >= 0)          # segments are driven in order
     assert segments[-1] == 1 + len(r.manoeuvre.segments)                 # path + manoeuvre, all done

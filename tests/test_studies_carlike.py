@@ -117,7 +117,7 @@ def test_compare_labels_every_run_and_the_grid_run_is_the_mission_s(lot):
     assert [(r.labels["planner"], r.labels["radius_m"]) for r in records] == [("grid", 0.5), ("hybrid", 0.5)]
     grid = records[0]
     again = park(lot, 14, "forward", occupied_for(lot, 14, "others"), config=with_radius(carlike.MissionConfig(), 0.5))
-    assert grid.success == again.success and grid.metrics.td_cm == again.metrics.td_cm
+    assert grid.success == again.success and grid.metrics.driven_cm == again.metrics.driven_cm
     # The robot chapter's table: the grid plan with R = 0.5 does not park slot 14 forwards; Hybrid A* does.
     assert not grid.success and records[1].success
     with pytest.raises(ValueError):

@@ -20,19 +20,19 @@ def test_paper_decimals_are_read_off_the_papers_text():
 
 
 def test_the_papers_values_keep_its_precision_and_ours_one_precision_per_column():
-    rows = _table("table1_main.csv", "slot,way,paper_td_cm,td_cm,paper_tt_min,tt_min,pgt_ms\n"
+    rows = _table("table1_main.csv", "slot,way,paper_td_cm,f_d_path_m,paper_tt_min,tt_min,pgt_ms\n"
                                      "14,backward,2143,2270.0,2.3,0.47,0.4\n13,backward,1779,2200.0,2.15,0.523,21.44\n")
-    assert rows[0] == ["slot", "way of parking", "TD, paper (as printed)", "TD, ours: Eq. 10, planned path (m)",
-                       "TT, paper (min)", "TT, ours (min)", "PGT, ours (ms)"]
+    assert rows[0] == ["slot", "way of parking", "TD, paper (as printed)", "TD: F_D, Eq. 10 on the planned path (m)",
+                       "TT, paper (min)", "TT (min)", "PGT (ms)"]
     assert rows[1] == ["14", "backward", "2143", "2270", "2.30", "0.470", "0.40"]
     assert rows[2] == ["13", "backward", "1779", "2200", "2.15", "0.523", "21.44"]
 
 
-def test_a_column_name_means_what_its_table_says():
-    # td_cm is the distance driven (Metrics.td_cm), except beside the paper's TD, where it is the reading compared.
-    assert _table("scenarios_12.csv", "paper_slot,td_cm\n1,1\n")[0] == ["slot, paper", "distance driven (cm)"]
-    assert _table("13_my_study.csv", "paper_td_cm,td_cm\n1,1\n")[0] == ["TD, paper (as printed)",
-                                                                       "TD, ours: Eq. 10, planned path (m)"]
+def test_a_column_name_means_the_same_in_every_table():
+    # td_cm once was the distance driven in one table and Eq. 10 on the planned path beside the paper's TD.
+    for name in ("scenarios_12.csv", "13_my_study.csv"):
+        assert _table(name, "paper_td_cm,driven_cm,f_d_path_m\n1,1,1\n")[0] == \
+            ["TD, paper (as printed)", "distance driven (cm)", "TD: F_D, Eq. 10 on the planned path (m)"]
 
 
 def test_whole_numbers_lose_their_point_and_fractions_and_text_are_kept():
@@ -46,13 +46,13 @@ def test_whole_numbers_lose_their_point_and_fractions_and_text_are_kept():
 
 
 def test_the_names_in_the_rank_table_are_the_headers_of_the_comparison():
-    rows = _table("table1_ranks.csv", "ours,paper,spearman_rho,n\ntd_cm,paper_td_cm,0.88,22\n")
+    rows = _table("table1_ranks.csv", "ours,paper,spearman_rho,n\nf_d_path_m,paper_td_cm,0.88,22\n")
     assert rows == [["ours", "paper", "Spearman's rho", "n"],
-                    ["TD, ours: Eq. 10, planned path (m)", "TD, paper (as printed)", "0.88", "22"]]
+                    ["TD: F_D, Eq. 10 on the planned path (m)", "TD, paper (as printed)", "0.88", "22"]]
 
 
 def test_every_header_given_is_human():
     snake = re.compile(r"\b[a-z][a-z0-9]*(?:_[a-z0-9]+)+\b")
-    headers = list(display.HEADERS.values()) + list(display.BESIDE_PAPER.values())
+    headers = list(display.HEADERS.values())
     for header in headers:
         assert not snake.search(re.sub(r"`[^`]*`", "", header)), header

@@ -34,9 +34,9 @@ def test_one_parking_on_a_generated_lot():
     assert row["lot_seed"] == 0 and row["n_slots"] == 18 and row["kind"] == "perpendicular"
     # The robot drove at least the straight line from the entrance to the slot's centre.
     start, target = lot.start_pose, lot.slot(18).poses["backward"]
-    assert row["td_cm"] >= 100 * math.hypot(target.x_m - start.x_m, target.y_m - start.y_m)
+    assert row["driven_cm"] >= 100 * math.hypot(target.x_m - start.x_m, target.y_m - start.y_m)
     # and no less than the planned path (the manoeuvre comes on top of it, less what smoothing cut).
-    assert row["td_per_path_m"] > 0.9
+    assert row["driven_per_astar_length"] > 0.9
     empty = g.park_record(lot, 0, 18, "backward", occupied="none").to_row()
     assert empty["occupied"] == [] and empty["success"] is True
 
@@ -62,12 +62,12 @@ def test_summary_by_hand():
         "kind": ["parallel", "perpendicular", "parallel", "perpendicular"],
         "success": [True, True, False, True], "contacts": [0, 0, 2, 0], "line_crossings": [1, 0, 3, 2],
         "final_position_error_m": [0.01, 0.03, 0.5, 0.02], "final_heading_error_deg": [1.0, 2.0, 90.0, 3.0],
-        "td_per_path_m": [1.2, 1.4, 9.0, 1.0], "tt_s_per_path_m": [3.0, 5.0, 99.0, 4.0],
+        "driven_per_astar_length": [1.2, 1.4, 9.0, 1.0], "tt_s_per_path_m": [3.0, 5.0, 99.0, 4.0],
         "pgt_ms": [10.0, 30.0, 5.0, 20.0], "failure": ["", "", "contact", ""], "error": ["", "", "", ""]})
     s = g.summary(table).iloc[0]
     assert (s.lots, s.runs, s.parked, s.success_pct) == (2, 4, 3, 75.0)
     assert (s.contacts, s.line_crossings) == (2, 6)  # totals over every run
-    assert s.position_error_cm == pytest.approx(2.0) and s.td_per_path_m == pytest.approx(3.6 / 3, abs=1e-3)
+    assert s.position_error_cm == pytest.approx(2.0) and s.driven_per_astar_length == pytest.approx(3.6 / 3, abs=1e-3)
     assert s.pgt_ms_median == 20.0
     by_kind = g.summary(table, "kind").set_index("kind")
     assert by_kind.loc["parallel", "success_pct"] == 50.0 and by_kind.loc["perpendicular", "success_pct"] == 100.0
@@ -88,7 +88,7 @@ def test_records_cover_the_lots_asked_for():
     assert [r.labels["lot_seed"] for r in records] == [2, 5]
     assert all((r.run is None) == r.success for r in records)  # runs are kept to be drawn when they failed
     table = g.bins(g.frame(records))
-    assert set(table.columns) >= {"failure_mode", "size_bin", "density_bin", "td_per_path_m"}
+    assert set(table.columns) >= {"failure_mode", "size_bin", "density_bin", "driven_per_astar_length"}
     assert np.all(table["n_slots"] >= 6)
 
 

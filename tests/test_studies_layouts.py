@@ -44,8 +44,8 @@ def test_backward_rho_of_the_u_by_hand():
     # Our planned backward TDs rise 1, 2, 3, 4, 11, 12, 13, 14; the paper's (254, 524, 917, 1333, 771, 1241,
     # 1779, 2143) rank 1, 2, 4, 6, 3, 5, 7, 8: sum d^2 = 10, rho = 1 - 6 * 10 / (8 * 63).
     b = layouts.planned_tds(parking.load_lot("paper"), ways=("backward",))
-    assert list(b.slot) == [1, 2, 3, 4, 11, 12, 13, 14] and b.td.is_monotonic_increasing
-    assert layouts.spearman(b.td, b.paper_td_cm) == pytest.approx(1 - 60 / 504)
+    assert list(b.slot) == [1, 2, 3, 4, 11, 12, 13, 14] and b.f_d_path_m.is_monotonic_increasing
+    assert layouts.spearman(b.f_d_path_m, b.paper_td_cm) == pytest.approx(1 - 60 / 504)
 
 
 def test_bootstrap_spearman_matches_scipy_and_brackets_it():
@@ -62,7 +62,7 @@ def test_bootstrap_spearman_matches_scipy_and_brackets_it():
 
 def test_held_out_uses_only_the_rows_not_fitted_on():
     t = pd.DataFrame(dict(slot=[1, 2, 3, 1, 2, 3, 5, 6, 7], way=["backward"] * 3 + ["forward"] * 3 + ["parallel"] * 3,
-                          td_cm=[3, 2, 1, 1, 2, 3, 1, 2, 3], paper_td_cm=[1, 2, 3] * 3,
+                          f_d_path_m=[3, 2, 1, 1, 2, 3, 1, 2, 3], paper_td_cm=[1, 2, 3] * 3,
                           tt_min=np.arange(9.0), paper_tt_min=np.arange(9.0)))
     h = layouts.held_out(t, "hand", n=50).set_index("rows")
     assert h.loc["TD, forward and parallel (held out)", "spearman_rho"] == pytest.approx(

@@ -9,7 +9,7 @@ import parking
 from parking.metrics import Metrics
 from parking.studies import records
 
-METRICS = Metrics(td_cm=120.5, td_manhattan_cm=130.25, f_d=99.0, f_t=800.0, tt_min=0.25, pgt_ms=1.5, energy_j=2.0,
+METRICS = Metrics(driven_cm=120.5, driven_manhattan_cm=130.25, f_d_driven_m=99.0, f_t_s=800.0, tt_min=0.25, pgt_ms=1.5, energy_j=2.0,
                   braking_j=1.5, final_position_error_m=0.01, final_heading_error_deg=0.5, contacts=0,
                   line_crossings=2)
 
@@ -29,7 +29,7 @@ def test_to_row_puts_labels_first_and_extra_last():
     keys = list(row)
     assert keys[:6] == ["scenario", "free", "slot", "way", "success", "failure"]
     assert keys[6:8] == ["occupied", "seed"] and keys[-3:] == ["turn_deg", "error", "lot_full"]
-    assert row["contacts"] == 0 and row["path_length_cm"] == 141.9 and row["occupied"] == [1, 2, 3]
+    assert row["contacts"] == 0 and row["astar_length_cm"] == 141.9 and row["occupied"] == [1, 2, 3]
 
 
 def test_an_error_row_has_the_error_and_no_metrics():
@@ -46,10 +46,10 @@ def test_write_then_read_gives_back_lists_and_the_same_values(tmp_path):
     assert list(back.columns) == list(frame.columns)
     assert list(back.occupied[:2]) == [[1, 2, 3], []] and list(back.free) == [[4, 5], [1], [2]]
     assert back.occupied[2] == []                                # an error row has no occupied slots
-    for column in ("slot", "td_cm", "f_d", "tt_min", "turn_deg", "expanded", "seed"):
+    for column in ("slot", "driven_cm", "f_d_driven_m", "tt_min", "turn_deg", "expanded", "seed"):
         pd.testing.assert_series_equal(back[column].iloc[:2], frame[column].iloc[:2], check_dtype=False)
     assert list(back.error.fillna("")) == ["", "", "ValueError: no road"]
-    assert math.isnan(back.td_cm[2])
+    assert math.isnan(back.driven_cm[2])
 
 
 def test_read_frame_of_a_missing_file_names_it(tmp_path):
@@ -67,7 +67,7 @@ def test_from_run_of_a_real_parking(lot):
     run = parking.park(lot, 2, "backward", occupied=[1])
     record = records.RunRecord.from_run(run, measure=lambda r: {"n_rows": len(r.trajectory)}, sweep="s")
     assert record.run is run and (record.slot, record.way, record.occupied) == (2, "backward", [1])
-    assert record.path_length_cm == pytest.approx(100 * run.plan.astar_length_m)
+    assert record.astar_length_cm == pytest.approx(100 * run.plan.astar_length_m)
     row = record.to_row()
     assert row["sweep"] == "s" and row["n_rows"] == len(run.trajectory) and row["success"] == run.success
-    assert row["td_cm"] == run.metrics.td_cm and row["contacts"] == run.metrics.contacts
+    assert row["driven_cm"] == run.metrics.driven_cm and row["contacts"] == run.metrics.contacts

@@ -109,15 +109,15 @@ def test_tuning_marks_default_and_best(lot):
 
 
 def test_td_correlation_by_hand():
-    paper = pd.DataFrame({"slot": [1, 2, 3, 4], "way": ["forward"] * 4, "td_cm_paper": [400.0, 600.0, 800.0, 1000.0],
-                          "tt_min_paper": [1.0, 2.0, 3.0, 4.0]})
-    both = paper.assign(td_cm=paper.td_cm_paper / 2, td_manhattan_cm=[500.0, 300.0, 100.0, 50.0],
-                        f_d=paper.td_cm_paper, f_t=[4.0, 3.0, 2.0, 1.0], tt_min=paper.tt_min_paper / 4)
+    paper = pd.DataFrame({"slot": [1, 2, 3, 4], "way": ["forward"] * 4, "paper_td_cm": [400.0, 600.0, 800.0, 1000.0],
+                          "paper_tt_min": [1.0, 2.0, 3.0, 4.0]})
+    both = paper.assign(driven_cm=paper.paper_td_cm / 2, driven_manhattan_cm=[500.0, 300.0, 100.0, 50.0],
+                        f_d_driven_m=paper.paper_td_cm, f_t_s=[4.0, 3.0, 2.0, 1.0], tt_min=paper.paper_tt_min / 4)
     c = robot.td_correlation(both).set_index("our reading")
-    assert c.loc["TD path (td_cm)", "Spearman rho"] == 1.0 and c.loc["TD path (td_cm)", "median paper / ours"] == 2.0
-    assert c.loc["TD Manhattan (td_manhattan_cm)", "Spearman rho"] == -1.0
-    assert c.loc["F_D, Eq. 10 (f_d)", "median paper / ours"] == 1.0
-    assert c.loc["TT (tt_min)", "median paper / ours"] == 4.0 and c.loc["F_t, Eq. 11 (f_t)", "Spearman rho"] == -1.0
+    assert c.loc["distance driven (driven_cm)", "Spearman rho"] == 1.0 and c.loc["distance driven (driven_cm)", "median paper / ours"] == 2.0
+    assert c.loc["distance driven, Manhattan (driven_manhattan_cm)", "Spearman rho"] == -1.0
+    assert c.loc["F_D, Eq. 10 driven (f_d_driven_m)", "median paper / ours"] == 1.0
+    assert c.loc["TT (tt_min)", "median paper / ours"] == 4.0 and c.loc["F_t, Eq. 11 (f_t_s)", "Spearman rho"] == -1.0
 
 
 def test_scenarios(lot):

@@ -121,7 +121,7 @@ def test_a_lying_ray_sends_the_robot_into_a_car_and_the_sonar_catches_it(lot):
     # The same trial with an honest ray goes to slot 2 at once.
     honest = rb.run_trial(dataclasses.replace(spec, lying=()), lot)
     assert honest["attempts"] == 1 and honest["found_occupied"] == [] and honest["slot"] == 2
-    assert row["td_cm"] > honest["td_cm"]                # the stopped attempt's distance counts too
+    assert row["driven_cm"] > honest["driven_cm"]                # the stopped attempt's distance counts too
 
 
 # --- The sets and the tables -----------------------------------------------------------------------------------
@@ -251,7 +251,7 @@ def test_killing_a_run_midway_loses_nothing_and_counts_nothing_twice(tmp_path):
     for spec in (specs[0], specs[n - 1]):
         fresh = rb.run_trial(spec, lot)
         saved = table[table.trial == spec.trial].iloc[0]
-        for key in ("slot", "success", "contacts", "final_position_error_m", "td_cm", "tt_min"):
+        for key in ("slot", "success", "contacts", "final_position_error_m", "driven_cm", "tt_min"):
             assert saved[key] == pytest.approx(fresh[key]) if isinstance(fresh[key], float) else saved[key] == fresh[key]
 
 

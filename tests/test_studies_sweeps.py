@@ -29,10 +29,10 @@ def test_connectivity_4_takes_no_diagonal_step_and_is_no_shorter(connectivity_re
     assert (s8.sum(axis=1) == 2).any(), "the 8-connected path to slot 7 takes diagonal steps"
     # Path lengths in cells by hand: 1 per straight step, sqrt(2) per diagonal one.
     cm_per_cell = 100 * parking.gridmap.PAPER_M_PER_PX
-    assert four.path_length_cm == pytest.approx(len(s4) * cm_per_cell)
+    assert four.astar_length_cm == pytest.approx(len(s4) * cm_per_cell)
     hand8 = ((s8.sum(axis=1) == 1).sum() + math.sqrt(2) * (s8.sum(axis=1) == 2).sum()) * cm_per_cell
-    assert eight.path_length_cm == pytest.approx(hand8)
-    assert four.path_length_cm > eight.path_length_cm
+    assert eight.astar_length_cm == pytest.approx(hand8)
+    assert four.astar_length_cm > eight.astar_length_cm
     # The goal is down the open north aisle: the 4-connected path is a monotone staircase, as long as the
     # Manhattan distance between its end cells.
     (r0, c0), (r1, c1) = four.run.plan.cells.path[0], four.run.plan.cells.path[-1]
@@ -67,7 +67,7 @@ def test_weight_smooth_zero_returns_the_input_path(lot):
     plan = record.run.plan
     np.testing.assert_array_equal(plan.smoothed.path, plan.cells.path)
     assert record.labels == {"weight_smooth": 0.0, "weight_data": 0.3}
-    assert record.measured["smoothed_length_cm"] == pytest.approx(record.path_length_cm)
+    assert record.measured["smoothed_length_cm"] == pytest.approx(record.astar_length_cm)
     assert record.measured["pinned_share"] == 0 and record.measured["smoother_converged"]
     # The raw path to slot 1's centre (the forward path runs into the slot) is made of grid steps: its
     # sharpest turn is 45 degrees between a straight step and a diagonal one, over their mean length
@@ -89,12 +89,12 @@ def test_summaries_by_hand():
         "heuristic": ["zero", "zero", "manhattan", "manhattan"], "connectivity": [8, 8, 8, 8],
         "slot": [1, 2, 1, 2], "way": ["forward"] * 4, "success": [True, True, True, False],
         "pgt_ms": [4.0, 6.0, 1.0, 3.0], "expanded": [100, 300, 10, 30],
-        "path_length_cm": [100.0, 200.0, 110.0, 200.0], "td_cm": [120.0, 220.0, 130.0, 50.0],
+        "astar_length_cm": [100.0, 200.0, 110.0, 200.0], "driven_cm": [120.0, 220.0, 130.0, 50.0],
         "tt_min": [1.0, 2.0, 1.5, 0.1]})
     s = sweeps.heuristics_summary(table).set_index("heuristic")
     assert s.loc["manhattan", "max_excess_path_pct"] == pytest.approx(10.0)
     assert s.loc["zero", "max_excess_path_pct"] == 0
-    assert s.loc["manhattan", "mean_td_cm"] == 130.0, "means are over the runs that parked"
+    assert s.loc["manhattan", "mean_driven_cm"] == 130.0, "means are over the runs that parked"
     assert s.loc["manhattan", "median_pgt_ms"] == 2.0 and s.loc["zero", "mean_expanded"] == 200
     assert (s.loc["manhattan", "failed_slots"], s.loc["zero", "failed_slots"]) == ("2", "")
     assert (s.loc["manhattan", "succeeded"], s.loc["manhattan", "runs"]) == (1, 2)
@@ -104,7 +104,7 @@ def test_smoothing_summary_omega_by_hand():
     table = pd.DataFrame({
         "weight_smooth": [0.95, 0.5], "weight_data": [0.1, 0.1], "slot": [1, 1], "way": ["forward"] * 2,
         "success": [True, True], "contacts": [0, 1], "smoother_converged": [False, True],
-        "pinned_share": [1.0, 0.2], "smoothed_length_cm": [100.0, 90.0], "path_length_cm": [100.0, 100.0],
+        "pinned_share": [1.0, 0.2], "smoothed_length_cm": [100.0, 90.0], "astar_length_cm": [100.0, 100.0],
         "max_curvature_per_m": [3.0, 1.0], "min_clearance_cm": [30.0, 29.0], "tt_min": [1.0, 1.0]})
     s = sweeps.smoothing_summary(table).set_index("weight_smooth")
     assert s.loc[0.95, "omega"] == pytest.approx(2.0) and s.loc[0.5, "omega"] == pytest.approx(1.1)

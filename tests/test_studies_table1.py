@@ -50,7 +50,7 @@ def _hand_table():
     The paper's: every claim of Section 4 holds; backward PGT longer at slot 2; backward TD far shorter.
     """
     rows = [
-        # slot, way, f_d, tt_min, contacts, expanded, paper_td_cm, paper_tt_min, paper_pgt_min
+        # slot, way, f_d_driven_m, tt_min, contacts, expanded, paper_td_cm, paper_tt_min, paper_pgt_min
         (1, "backward", 99.6, 0.30, 0, 100, 200, 1.0, 1.0),
         (2, "backward", 89.7, 0.20, 0, 120, 300, 1.2, 3.0),
         (1, "forward", 100.0, 0.25, 0, 100, 400, 0.5, 2.0),
@@ -58,12 +58,12 @@ def _hand_table():
         (5, "parallel", 50.0, 0.40, 0, 80, 100, 1.5, 0.5),
         (6, "parallel", 60.0, 0.45, 0, 90, 150, 1.6, 0.6),
     ]
-    return pd.DataFrame(rows, columns=["slot", "way", "f_d", "tt_min", "contacts", "expanded", "paper_td_cm",
+    return pd.DataFrame(rows, columns=["slot", "way", "f_d_driven_m", "tt_min", "contacts", "expanded", "paper_td_cm",
                                        "paper_tt_min", "paper_pgt_min"])
 
 
 def test_claims_on_a_hand_made_table(lot):
-    c = table1.claims(_hand_table(), lot, td_column="f_d", tie_tolerance=0.01)
+    c = table1.claims(_hand_table(), lot, td_column="f_d_driven_m", tie_tolerance=0.01)
     assert len(c) == 6
     assert (c.paper[CLAIM_TIME], c.ours[CLAIM_TIME]) == (True, False)
     assert c.ours_detail[CLAIM_TIME] == "not at slot(s) 2"          # 0.20 == 0.20 is not quicker
@@ -91,39 +91,39 @@ def test_kind_runs_are_the_papers_grouping(lot):
 
 def test_rising_fails_in_the_papers_numbers_at_7_to_8(lot):
     # The paper's parallel TDs 528, 904, 1333, 1241, 1779, 2143: slot 8's is below slot 7's.
-    paper = table1.load_paper_table1()
-    t = paper.rename(columns={"td_cm": "paper_td_cm", "tt_min": "paper_tt_min", "pgt_min": "paper_pgt_min"})
-    t = t.assign(f_d=t.paper_td_cm, tt_min=t.paper_tt_min, contacts=0, expanded=1)
-    c = table1.claims(t, lot, td_column="f_d")
+    t = table1.load_paper_table1()
+    assert list(t.columns) == ["slot", "way", "paper_td_cm", "paper_tt_min", "paper_pgt_min"]
+    t = t.assign(f_d_driven_m=t.paper_td_cm, tt_min=t.paper_tt_min, contacts=0, expanded=1)
+    c = table1.claims(t, lot, td_column="f_d_driven_m")
     assert not c.paper[CLAIM_RISING] and c.paper_detail[CLAIM_RISING] == "not in parallel 5-10 (at 7 → 8)"
 
 
 def test_contact_claim_names_the_line_crossings(lot):
     t = _hand_table().assign(contacts=0, line_crossings=[0, 0, 0, 0, 2, 1])
-    c = table1.claims(t, lot, td_column="f_d")
+    c = table1.claims(t, lot, td_column="f_d_driven_m")
     assert c.ours[CLAIM_CONTACT]
     assert c.ours_detail[CLAIM_CONTACT] == ("0 contacts with walls or cars in 6 parkings; but 2 of them (parallel) "
                                             "drive over a painted line, which the paper's Section 3.1 makes an obstacle")
 
 
 def test_claims_compare_strictly_without_a_tie(lot):
-    c = table1.claims(_hand_table(), lot, td_column="f_d")
+    c = table1.claims(_hand_table(), lot, td_column="f_d_driven_m")
     assert c.ours[CLAIM_TD] and c.ours_detail[CLAIM_TD] == "every slot"   # 99.6 < 100, 89.7 < 90
     assert not c.ours[CLAIM_SAME]
 
 
 def test_claims_name_a_missing_column(lot):
     with pytest.raises(ValueError, match="'expanded'"):
-        table1.claims(_hand_table().drop(columns="expanded"), lot, td_column="f_d")
+        table1.claims(_hand_table().drop(columns="expanded"), lot, td_column="f_d_driven_m")
 
 
 def test_tie_sets_only_close_backward_values_equal():
     t = _hand_table()
     t.loc[(t.slot == 2) & (t.way == "backward"), "tt_min"] = 0.25     # 25 % from forward's 0.20: no tie
     tied = table1.tie(t, 0.01).set_index(["slot", "way"])
-    assert tied.loc[(1, "backward"), "f_d"] == 100.0 and tied.loc[(2, "backward"), "f_d"] == 90.0
+    assert tied.loc[(1, "backward"), "f_d_driven_m"] == 100.0 and tied.loc[(2, "backward"), "f_d_driven_m"] == 90.0
     assert tied.loc[(2, "backward"), "tt_min"] == 0.25 and tied.loc[(1, "backward"), "tt_min"] == 0.30
-    assert tied.loc[(1, "forward"), "f_d"] == 100.0                    # forward rows untouched
+    assert tied.loc[(1, "forward"), "f_d_driven_m"] == 100.0                    # forward rows untouched
     with pytest.raises(ValueError, match="tie tolerance"):
         table1.tie(t, -0.1)
 
@@ -132,9 +132,9 @@ def test_rank_correlations_match_scipy():
     rng = np.random.default_rng(3)
     n = 12
     paper_td = rng.integers(100, 2000, n).astype(float)
-    t = pd.DataFrame(dict(td_cm=paper_td + rng.normal(0, 300, n), td_manhattan_cm=rng.normal(size=n),
+    t = pd.DataFrame(dict(f_d_path_m=paper_td + rng.normal(0, 300, n), driven_manhattan_cm=rng.normal(size=n),
                           driven_cm=rng.normal(size=n),
-                          f_d=np.round(paper_td / 500), f_t=rng.normal(size=n),      # f_d: ties
+                          f_d_driven_m=np.round(paper_td / 500), f_t_s=rng.normal(size=n),      # f_d_driven_m: ties
                           tt_min=rng.normal(size=n), pgt_ms=rng.normal(size=n), paper_td_cm=paper_td,
                           paper_tt_min=rng.normal(size=n), paper_pgt_min=rng.normal(size=n)))
     t.loc[3, "tt_min"] = math.nan                                                   # dropped, pairwise
@@ -148,7 +148,7 @@ def test_rank_correlations_match_scipy():
 
 
 def test_comparison_ratio_by_hand():
-    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d=1, td_cm=1, driven_cm=1, td_manhattan_cm=1,
+    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d_path_m=1, f_d_driven_m=1, driven_cm=1, driven_manhattan_cm=1,
                            paper_tt_min=1, tt_min=1, paper_pgt_min=1.0, pgt_ms=60.0, energy_j=1, contacts=0, extra=5)])
     shown = table1.comparison(t)
     assert list(shown.columns) == list(table1.COMPARISON_COLUMNS[:11]) + ["pgt_ratio", "energy_j", "contacts"]
@@ -156,9 +156,9 @@ def test_comparison_ratio_by_hand():
 
 
 def test_summary_by_hand():
-    t = _hand_table().assign(success=[True] * 5 + [False], td_cm=[100.0, 150.0, 100.0, 100.0, 50.0, 50.0],
+    t = _hand_table().assign(success=[True] * 5 + [False], f_d_path_m=[100.0, 150.0, 100.0, 100.0, 50.0, 50.0],
                              pgt_ms=[100.0] * 6)
-    ranks = pd.DataFrame(dict(ours=["td_cm", "f_d", "driven_cm"], spearman_rho=[0.51234, -0.2, 0.3]))
+    ranks = pd.DataFrame(dict(ours=["f_d_path_m", "f_d_driven_m", "driven_cm"], spearman_rho=[0.51234, -0.2, 0.3]))
     s = table1.summary(t, ranks).set_index("measure").value
     assert s["parkings"] == 6 and s["succeeded"] == 5 and s["contacts with walls or cars"] == 1
     assert s["Spearman rho, TD (Eq. 10, planned path) vs paper TD"] == 0.512
@@ -170,21 +170,21 @@ def test_summary_by_hand():
 
 
 def test_largest_step_within_groups_by_hand(lot):
-    t = _hand_table().rename(columns={"f_d": "td_cm"})
+    t = _hand_table().rename(columns={"f_d_driven_m": "f_d_path_m"})
     # forward 1 -> 2: 90 - 100 = -10; parallel 5 -> 6: +10; backward rows ignored.
     assert table1.largest_step_within_groups(t, lot) == 10.0
 
 
 def test_forward_backward_by_hand():
     t = _hand_table()
-    t = t.assign(td_cm=t.f_d, driven_cm=[190.0, 170.0, 200.0, 180.0, 100.0, 110.0])
+    t = t.assign(f_d_path_m=t.f_d_driven_m, driven_cm=[190.0, 170.0, 200.0, 180.0, 100.0, 110.0])
     turned = pd.DataFrame(dict(slot=[1, 1, 2, 2], way=["forward", "backward"] * 2, turn_deg=[90, 91, 40, 140],
                                drive_in_m=1.0))
     fb = table1.forward_backward(t, turned).set_index("slot")
     assert list(fb.index) == [1, 2]
     assert fb.loc[2, "turn_backward_deg"] == 140 and fb.loc[1, "turn_forward_deg"] == 90
     assert fb.loc[1, "paper_tt_backward_min"] == 1.0 and fb.loc[2, "tt_forward_min"] == 0.20
-    assert fb.loc[1, "td_backward"] == 99.6 and fb.loc[2, "driven_forward_cm"] == 180.0
+    assert fb.loc[1, "f_d_path_backward_m"] == 99.6 and fb.loc[2, "driven_forward_cm"] == 180.0
     assert fb.loc[1, "driven_difference_pct"] == pytest.approx(-5.0)   # 190 against 200
 
 
@@ -207,14 +207,16 @@ def test_td_is_eq10_on_the_planned_path_and_driven_cm_the_driven_length(slot1):
         ks = np.arange(step, s[-1] + 1e-12, step)
         pts = np.column_stack([np.interp(ks, s, path[:, 0]), np.interp(ks, s, path[:, 1])])
         start = r.run.trajectory[["x_m", "y_m"]].to_numpy()[0]
-        assert row.td_cm == pytest.approx(np.hypot(*(pts - start).T).sum(), rel=2e-3)
+        assert row.f_d_path_m == pytest.approx(np.hypot(*(pts - start).T).sum(), rel=2e-3)
         xy = r.run.trajectory[["x_m", "y_m"]].to_numpy()
         assert row.driven_cm == pytest.approx(100 * np.hypot(*np.diff(xy, axis=0).T).sum())
 
 
-def test_unknown_td_reading_is_named(lot):
+def test_unknown_td_reading_is_named():
+    assert [table1.td_reading_column(r) for r in ("path", "driven", "driven_length")] == \
+        ["f_d_path_m", "f_d_driven_m", "driven_cm"]
     with pytest.raises(ValueError, match="unknown TD reading 'cm'"):
-        table1.table1(lot, slots=[1], td_reading="cm")
+        table1.td_reading_column("cm")
 
 
 def test_table1_of_slot_1_beside_the_paper(slot1):
@@ -252,7 +254,7 @@ def test_a_failing_run_gives_an_error_row_and_the_sweep_carries_on(lot, monkeypa
     monkeypatch.setattr(table1, "park", park)
     table = table1.table1(lot, slots=[1]).set_index("way")
     assert table.loc["forward", "error"] == "RuntimeError: motor on fire" and not table.loc["forward", "success"]
-    assert math.isnan(table.loc["forward", "td_cm"])
+    assert math.isnan(table.loc["forward", "f_d_path_m"])
     assert table.loc["backward", "error"] == "" and table.loc["backward", "success"]
     assert table.loc["forward", "paper_td_cm"] == 479                     # still beside the paper's row
 
@@ -278,7 +280,7 @@ def test_to_mouth_keeps_the_earlier_reading(lot):
     records = []
     table = table1.table1(lot, config, slots=[1], records=records).set_index("way")
     # Both ways plan the same path to the mouth: the same planned-path TD.
-    assert table.loc["forward", "td_cm"] == pytest.approx(table.loc["backward", "td_cm"])
+    assert table.loc["forward", "f_d_path_m"] == pytest.approx(table.loc["backward", "f_d_path_m"])
     with pytest.raises(ValueError, match="forward_path"):
         parking.ManoeuvreConfig(forward_path="inside")
 
@@ -289,24 +291,24 @@ def test_forward_quicker_counts_by_hand():
 
 
 def test_split_comparison_shows_every_column_once_beside_slot_and_way():
-    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d=1, td_cm=1, driven_cm=1, td_manhattan_cm=1,
+    t = pd.DataFrame([dict(slot=1, way="forward", paper_td_cm=1, f_d_path_m=1, f_d_driven_m=1, driven_cm=1, driven_manhattan_cm=1,
                            paper_tt_min=1, tt_min=1, paper_pgt_min=1.0, pgt_ms=60.0, energy_j=1, contacts=0)])
     shown = table1.comparison(t)
     main, more = table1.split_comparison(shown)
     assert list(main.columns[:2]) == list(more.columns[:2]) == ["slot", "way"]
     assert sorted(set(main.columns) | set(more.columns)) == sorted(shown.columns)
     assert not (set(main.columns) & set(more.columns)) - {"slot", "way"}
-    assert {"paper_td_cm", "td_cm", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms"} <= set(main.columns)
+    assert {"paper_td_cm", "f_d_path_m", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms"} <= set(main.columns)
     with pytest.raises(ValueError, match="no column.*pgt_ratio"):
         table1.split_comparison(shown.drop(columns="pgt_ratio"))
 
 
 def test_facts_count_what_the_claims_decide(lot):
     t = _hand_table().assign(pgt_ms=[60.0, 120.0, 30.0, 60.0, 6.0, 6.0], driven_cm=[110, 100, 100, 100, 50, 60],
-                             f_t=[30, 20, 25, 19, 40, 45], energy_j=[1.0, 1.0, 2.0, 0.5, 1, 1],
+                             f_t_s=[30, 20, 25, 19, 40, 45], energy_j=[1.0, 1.0, 2.0, 0.5, 1, 1],
                              success=[True, True, True, False, True, True])
-    c = table1.claims(t, lot, td_column="f_d", tie_tolerance=0.01, same_column="driven_cm")
-    f = table1.facts(t, c, 0.01, td_column="f_d", same_column="driven_cm")
+    c = table1.claims(t, lot, td_column="f_d_driven_m", tie_tolerance=0.01, same_column="driven_cm")
+    f = table1.facts(t, c, 0.01, td_column="f_d_driven_m", same_column="driven_cm")
     rows = {r["claim"].split(" (")[0]: r for r in f["claims"]}
     quick = rows["Forward parking takes less time than backward"]
     assert quick["verdict"] == "fails" and quick["numbers"] == "forward quicker at 1 of 2 perpendicular slots; paper: 2 of 2"
@@ -355,4 +357,4 @@ def test_table1_on_another_lot_leaves_the_papers_columns_empty(tmp_path):
     fitted = table1.table1(other, slots=[1], paper=True)
     paper = table1.load_paper_table1().set_index(["slot", "way"])
     for _, row in fitted.iterrows():
-        assert row.paper_td_cm == paper.loc[(1, row.way), "td_cm"]
+        assert row.paper_td_cm == paper.loc[(1, row.way), "paper_td_cm"]

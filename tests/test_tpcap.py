@@ -16,7 +16,13 @@ from shapely.geometry import Polygon, box
 
 from parking.hybrid_astar import footprint_corners
 from parking.paths import ROOT
-from parking.tpcap import CASES_DIR, TPCAP_VEHICLE, main, read_case
+from parking.__main__ import main as cli
+from parking.tpcap import CASES_DIR, TPCAP_VEHICLE, read_case
+
+
+def main(argv):
+    """``python -m parking tpcap ARGV``, in process."""
+    return cli(["tpcap", *argv])
 
 CASES = sorted((p.name for p in CASES_DIR.glob("Case*.csv")), key=lambda n: int(n[4:-4]))
 R_MIN = 2.8 / math.tan(0.75)
@@ -90,7 +96,7 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
 
 def check_solution(name, out):
     case = read_case(CASES_DIR / name)
-    assert out["found"], out["reason"]
+    assert out["found"], out["failure"]
     poses = np.array(out["poses"])
     assert poses.ndim == 2 and poses.shape[1] == 4
     # Start and goal reached (the last piece is an analytic Reeds-Shepp shot that ends exactly).
@@ -113,7 +119,7 @@ def check_solution(name, out):
     assert out["gear_switches"] == changes
     # Length: sum of the arc lengths between poses.
     arc_len = np.where(arcs, turn * R_MIN, chord)
-    assert out["length_m"] >= chord.sum() - 1e-6
+    assert out["path_length_m"] >= chord.sum() - 1e-6
     # Exact clearance with shapely, in the start's frame (precision for cases 13, 14).
     ox, oy = case.start[0], case.start[1]
     obstacles = [Polygon(p - (ox, oy)) for p in case.obstacles]
@@ -129,7 +135,7 @@ def check_solution(name, out):
         clearance = min(clearance, area.exterior.distance(fp))
     assert clearance > 0
     assert out["min_clearance_m"] == pytest.approx(clearance, abs=1e-6)
-    assert arc_len.sum() <= out["length_m"] * (1 + 1e-6)
+    assert arc_len.sum() <= out["path_length_m"] * (1 + 1e-6)
     return out
 
 
@@ -141,7 +147,7 @@ def run_in_process(name, capsys):
 
 
 def test_one_case_through_the_command_line():
-    proc = subprocess.run([sys.executable, "-m", "parking.tpcap", str(CASES_DIR / "Case1.csv"), "--json"],
+    proc = subprocess.run([sys.executable, "-m", "parking", "tpcap", str(CASES_DIR / "Case1.csv"), "--json"],
                           capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.strip().splitlines()
@@ -152,11 +158,13 @@ def test_one_case_through_the_command_line():
 def test_cli_bad_input_through_the_command_line(tmp_path):
     bad = tmp_path / "Bad.csv"
     bad.write_text("1,2,3,4,5,6,1,3,0,0")
-    proc = subprocess.run([sys.executable, "-m", "parking.tpcap", str(bad), "--json"],
+    proc = subprocess.run([sys.executable, "-m", "parking", "tpcap", str(bad), "--json"],
                           capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert proc.returncode == 2
-    assert proc.stdout == ""
-    assert len(proc.stderr.strip().splitlines()) == 1 and proc.stderr.startswith("error: ")
+    message = proc.stderr.strip()
+    assert len(message.splitlines()) == 1 and message.startswith("error: ")
+    # With --json the failure is also the one shape every command prints.
+    assert json.loads(proc.stdout) == {"ok": False, "error": message.removeprefix("error: ")}
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -167,4 +175,4 @@ def test_case_is_solved(name, capsys):
     check_solution(name, out)
     # The planning time is a benchmark's business (notebook 10 and the car-like chapter), not a test's:
     # here it only has to be reported.
-    assert out["planning_ms"] > 0
+    assert out["pgt_ms"] > 0

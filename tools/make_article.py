@@ -172,7 +172,7 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
         rows.append(dict(
             slot=v.put(k + "_slot", int(r.slot)), way=r.way,
             paper_td=v.put(k + "_paper_td", int(r.paper_td_cm)),
-            td=v.put(k + "_td", r.td_cm, "{:.0f}"),
+            td=v.put(k + "_td", r.f_d_path_m, "{:.0f}"),
             driven=v.put(k + "_driven", r.driven_cm, "{:.0f}"),
             paper_tt=v.put(k + "_paper_tt", r.paper_tt_min, "{:.2f}"),
             tt=v.put(k + "_tt", r.tt_min, "{:.2f}"),
@@ -183,14 +183,14 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
 
     # --- ranks and magnitudes
     ranks = t1.rank_correlations(u).set_index("ours").spearman_rho
-    for name in ("td_cm", "f_d", "driven_cm", "td_manhattan_cm", "tt_min", "f_t", "pgt_ms"):
+    for name in ("f_d_path_m", "f_d_driven_m", "driven_cm", "driven_manhattan_cm", "tt_min", "f_t_s", "pgt_ms"):
         v.put(f"rho_{name}", ranks[name], "{:.2f}")
-    assert ranks["td_cm"] > max(ranks["f_d"], ranks["driven_cm"], ranks["td_manhattan_cm"]), \
+    assert ranks["f_d_path_m"] > max(ranks["f_d_driven_m"], ranks["driven_cm"], ranks["driven_manhattan_cm"]), \
         "the article says TD on the planned path ranks the parkings most like the paper's TD"
     assert abs(ranks["pgt_ms"]) < 0.5 < ranks["tt_min"], \
         "the article says our TT ranks like the paper's and our PGT hardly does"
-    v.put("td_ratio_median", (u.paper_td_cm / u.td_cm).median(), "{:.1f}")
-    assert 0.5 < (u.paper_td_cm / u.td_cm).median() < 3, "the article says our TD has the paper's magnitude"
+    v.put("td_ratio_median", (u.paper_td_cm / u.f_d_path_m).median(), "{:.1f}")
+    assert 0.5 < (u.paper_td_cm / u.f_d_path_m).median() < 3, "the article says our TD has the paper's magnitude"
     tt_ratio = u.paper_tt_min / u.tt_min
     assert (tt_ratio > 1).all(), "the article says our robot is quicker than the paper's in every row"
     v.put("tt_ratio_min", tt_ratio.min(), "{:.1f}")
@@ -210,7 +210,7 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     v.put("tie_tolerance_pct", tolerance * 100, "{:.0f}", source="experiments/04_table1.ipynb")
 
     # --- the claims, as the Table 1 notebook checks them
-    claims = t1.claims(u, lot, td_column="td_cm", tie_tolerance=tolerance, same_column="driven_cm")
+    claims = t1.claims(u, lot, td_column="f_d_path_m", tie_tolerance=tolerance, same_column="driven_cm")
     names = ["forward quicker than backward", "backward travels less than forward",
              "TD rises with the slot number within a kind (not stated in Section 4)",
              "no collision (walls and cars)", "forward and backward travel about the same distance",
@@ -274,23 +274,23 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     rho = {}
     for name, t in (("u_lot", u), ("fitted", fitted)):
         held = t[t.way != "backward"]
-        for key, sub, ours, theirs in (("td", held, "td_cm", "paper_td_cm"), ("tt", t, "tt_min", "paper_tt_min")):
+        for key, sub, ours, theirs in (("td", held, "f_d_path_m", "paper_td_cm"), ("tt", t, "tt_min", "paper_tt_min")):
             r, lo, hi = layouts.bootstrap_spearman(sub[ours], sub[theirs])
             rho[name, key] = (r, lo, hi)
             for suffix, x in (("rho", r), ("lo", lo), ("hi", hi)):
                 v.put(f"held_{name}_{key}_{suffix}", x, "{:.2f}")
             v.put(f"held_{name}_{key}_n", len(sub))
         back = t[t.way == "backward"]
-        v.put(f"held_{name}_fit_rho", layouts.spearman(back.td_cm, back.paper_td_cm), "{:.2f}")
+        v.put(f"held_{name}_fit_rho", layouts.spearman(back.f_d_path_m, back.paper_td_cm), "{:.2f}")
         v.put(f"held_{name}_fit_n", len(back))
     assert rho["fitted", "td"][0] > rho["u_lot", "td"][0], \
         "the article says the fitted layout agrees better on the held-out TDs"
     assert rho["fitted", "td"][1] < rho["u_lot", "td"][2], \
         "the article says the held-out intervals of the two layouts overlap"
-    v.put("u_back_td_ratio_median", (u[u.way == "backward"].paper_td_cm / u[u.way == "backward"].td_cm).median(),
+    v.put("u_back_td_ratio_median", (u[u.way == "backward"].paper_td_cm / u[u.way == "backward"].f_d_path_m).median(),
           "{:.1f}")
     v.put("fitted_td_ratio_median", (fitted[fitted.way == "backward"].paper_td_cm
-                                     / fitted[fitted.way == "backward"].td_cm).median(), "{:.1f}")
+                                     / fitted[fitted.way == "backward"].f_d_path_m).median(), "{:.1f}")
     assert float(v.items["fitted_td_ratio_median"].text) > float(v.items["u_back_td_ratio_median"].text), \
         "the article says the fitted layout's distances are shorter than the U's"
     ff, fbk = t1._pairs(fitted, "tt_min")
@@ -469,9 +469,9 @@ def draw_comparison(results: Path, path: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(7.4, 2.9))
     for way, marker in (("forward", "o"), ("backward", "s"), ("parallel", "^")):
         sub = table[table.way == way]
-        axes[0].scatter(sub.paper_td_cm, sub.td_cm, marker=marker, s=22, label=way)
+        axes[0].scatter(sub.paper_td_cm, sub.f_d_path_m, marker=marker, s=22, label=way)
         axes[1].scatter(sub.paper_tt_min, sub.tt_min, marker=marker, s=22, label=way)
-    top = max(table.paper_td_cm.max(), table.td_cm.max()) * 1.05
+    top = max(table.paper_td_cm.max(), table.f_d_path_m.max()) * 1.05
     axes[0].plot([0, top], [0, top], color="0.6", ls=":", lw=1, label="same number")
     axes[0].set(xlabel="paper's TD (as printed, labelled cm)", ylabel="our TD, Eq. 10 (m)",
                 xlim=(0, top), ylim=(0, top))

@@ -64,15 +64,15 @@ config = parking.MissionConfig()
 table = table1.table1(lot, config, occupancy="filling", slots=slots, seed=seed)
 # The book's table: the columns of Table 1 (reproduced); the book gives them their headers (parking.studies.display).
 records.write_frame(table[list(table1.MAIN_COLUMNS)], tables_dir / "{name}.csv")
-table[["slot", "way", "success", "td_cm", "paper_td_cm", "tt_min", "paper_tt_min"]]
+table[["slot", "way", "success", "f_d_path_m", "paper_td_cm", "tt_min", "paper_tt_min"]]
 
 # %%
 fig, ax = plt.subplots(figsize=(5.0, 3.2))
 labels = [f"{{slot}} {{way}}" for slot, way in zip(table["slot"], table["way"])]
-ax.bar(labels, table["td_cm"], label="ours")
+ax.bar(labels, table["f_d_path_m"], label="ours")
 ax.plot(labels, table["paper_td_cm"], "o", color="black", label="paper")
 ax.set_xlabel("slot and way of parking")
-ax.set_ylabel("TD (cm)")
+ax.set_ylabel("TD: ours in m, the paper's as printed")
 ax.legend()
 save_figure(fig, figures_dir / "{name}.png")
 

@@ -151,8 +151,13 @@ class HybridPlan:
         return self.result.length_m if self.result.found else math.nan
 
     @property
+    def astar_length_m(self) -> float:
+        """The search's path length, which a run record keeps (``astar_length_cm``): Hybrid A*'s path here."""
+        return self.length_m
+
+    @property
     def pgt_s(self) -> float:
-        return self.result.planning_ms / 1e3
+        return self.result.pgt_ms / 1e3
 
     @property
     def cells(self) -> _Expanded:
@@ -194,7 +199,7 @@ def park_hybrid(lot: Lot | str, slot: int, way: str, occupied=(), radius_m: floa
     plan = HybridPlan(result, vehicle.min_turn_radius_m)
     if not result.found:
         empty = pd.DataFrame({c: [] for c in metrics_.TRAJECTORY_COLUMNS})
-        m = metrics_.Metrics(0.0, 0.0, 0.0, 0.0, 0.0, result.planning_ms, 0.0, 0.0, math.nan, math.nan, 0, 0)
+        m = metrics_.Metrics(0.0, 0.0, 0.0, 0.0, 0.0, result.pgt_ms, 0.0, 0.0, math.nan, math.nan, 0, 0)
         manoeuvre = Manoeuvre(target_slot.number, way, target, (), target)
         return ParkingRun(target_slot.number, way, False, f"Hybrid A*: {result.reason}", m, empty, plan, manoeuvre,
                           [], (), occupied, seed, 0.0, 0.0, config)
@@ -330,13 +335,13 @@ def frame(records) -> pd.DataFrame:
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Per planner and radius: parkings, successes, contacts, median and total TD, TT, gear switches and PGT."""
+    """Per planner and radius: parkings, successes, contacts, median and total distance driven, TT, gear switches and PGT."""
     rows = []
     for (planner, radius), g in table.groupby(["planner", "radius_m"], sort=True):
         ok = g[g.success.astype(bool)]
         rows.append({"planner": planner, "R (m)": radius, "parkings": len(g), "succeed": int(len(ok)),
                      "contacts": int(g.contacts.fillna(0).sum()),
-                     "median TD (cm)": round(float(ok.td_cm.median()), 1) if len(ok) else math.nan,
+                     "median distance driven (cm)": round(float(ok.driven_cm.median()), 1) if len(ok) else math.nan,
                      "median TT (min)": round(float(ok.tt_min.median()), 3) if len(ok) else math.nan,
                      "gear switches": int(g.gear_switches.fillna(0).sum()),
                      "median PGT (ms)": round(float(g.pgt_ms.median()), 1),
@@ -360,13 +365,13 @@ def wide(table: pd.DataFrame) -> pd.DataFrame:
         g = table[table.planner == planner]
         if not len(g):
             continue
-        sub = g[keys + ["success", "td_cm", "tt_min", "gear_switches", "pgt_ms"]].copy()
-        sub = sub.rename(columns={c: f"{c}_{planner}" for c in ("success", "td_cm", "tt_min", "gear_switches",
+        sub = g[keys + ["success", "driven_cm", "tt_min", "gear_switches", "pgt_ms"]].copy()
+        sub = sub.rename(columns={c: f"{c}_{planner}" for c in ("success", "driven_cm", "tt_min", "gear_switches",
                                                                  "pgt_ms")})
         parts.append(sub.set_index(keys))
     out = pd.concat(parts, axis=1).reset_index()
     for c in out.columns:
-        if c.startswith(("td_cm", "tt_min", "pgt_ms")):
+        if c.startswith(("driven_cm", "tt_min", "pgt_ms")):
             out[c] = out[c].round(3 if c.startswith("tt") else 1)
     return out
 
@@ -464,11 +469,11 @@ def tpcap_records(cases=None) -> list[dict]:
 
 def tpcap_table(results) -> pd.DataFrame:
     """One row per case: found, planning time, length, gear switches, minimum clearance, expansions, tries."""
-    return pd.DataFrame([{"case": r["case"], "found": r["found"], "planning_ms": round(r["planning_ms"], 1),
-                          "length_m": None if r["length_m"] is None else round(r["length_m"], 2),
+    return pd.DataFrame([{"case": r["case"], "found": r["found"], "pgt_ms": round(r["pgt_ms"], 1),
+                          "path_length_m": None if r["path_length_m"] is None else round(r["path_length_m"], 2),
                           "gear_switches": r["gear_switches"],
                           "min_clearance_m": None if r["min_clearance_m"] is None else round(r["min_clearance_m"], 3),
-                          "expansions": r["expansions"], "tries": r["tries"]} for r in results])
+                          "expanded": r["expanded"], "tries": r["tries"]} for r in results])
 
 
 def draw_tpcap(results, columns: int = 4, every_m: float = 1.5):
@@ -501,7 +506,7 @@ def draw_tpcap(results, columns: int = 4, every_m: float = 1.5):
             rev = np.where(poses[:-1, 3] < 0, 1.0, np.nan)
             ax.plot(poses[:-1, 0] * fwd, poses[:-1, 1] * fwd, color="tab:blue", lw=1.0, zorder=5)
             ax.plot(poses[:-1, 0] * rev, poses[:-1, 1] * rev, color="tab:orange", lw=1.0, ls="--", zorder=5)
-            title = f"{r['case']}: {r['length_m']:.1f} m, {r['gear_switches']} sw."
+            title = f"{r['case']}: {r['path_length_m']:.1f} m, {r['gear_switches']} sw."
         else:
             title = f"{r['case']}: not found"
         ax.set_title(title, fontsize=8)

@@ -1,14 +1,14 @@
 """The book's form of a study table: human headers with units, and numbers printed as a reader expects.
 
 The studies write their tables for the book (``book/generated/tables/*.csv``)
-with the names the code uses (``paper_td_cm``, ``f_d``), so that the notebooks
+with the names the code uses (``paper_td_cm``, ``f_d_driven_m``), so that the notebooks
 can assert on them. When the workflow publishes a table into the book
 (:func:`parking.workflow.publish.publish`, called by ``tools/prepare_book.py``),
 :func:`display_csv` rewrites it once, in one place, for its reader:
 
 * every column named in :data:`HEADERS` gets its human header with its unit:
-  ``paper_tt_min`` becomes "TT, paper (min)"; in a table beside the paper's
-  TD, ``td_cm`` is the reading of TD compared (:data:`BESIDE_PAPER`);
+  ``paper_tt_min`` becomes "TT, paper (min)". A measured quantity's header is
+  the one :mod:`parking.quantities` gives it, the same in every table;
 * the paper's own values (the columns of :data:`PAPER_COLUMNS`) are printed at
   the precision of the paper's Table 1 (``data/paper/table1.csv``): TT 2.30,
   not 2.3;
@@ -34,20 +34,14 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-from .. import paths
+from .. import paths, quantities
 
-#: Headers of every display table: the code's column name -> the book's header, with its unit.
+#: Headers of every display table: the code's column name -> the book's header, with its unit. The measured
+#: quantities' come from parking.quantities; the rest are the studies' labels and aggregates.
 HEADERS = {
+    **quantities.headers(),
     "way": "way of parking",
-    "td_cm": "distance driven (cm)",          # Metrics.td_cm: the length of the driven trajectory
-    "td_manhattan_cm": "distance driven, Manhattan (cm)",
-    "f_d": "F_D, Eq. 10 driven (m)",
-    "f_t": "F_t, Eq. 11 (s)",
-    "tt_min": "TT (min)",
     "tt_s": "TT (s)",
-    "pgt_ms": "PGT (ms)",
-    "energy_j": "energy (J)",
-    "line_crossings": "line crossings",
     "lot_full": "lot full",
     "free": "free slots",
     "sensed_free": "rays report free",
@@ -62,7 +56,7 @@ HEADERS = {
     "median_pgt_ms": "median PGT (ms)",
     "mean_expanded": "mean nodes expanded",
     "mean_path_cm": "mean path length (cm)",
-    "mean_td_cm": "mean distance driven (cm)",
+    "mean_driven_cm": f"mean {quantities.QUANTITY['driven_cm'].header}",
     "mean_tt_min": "mean TT (min)",
     "max_excess_path_pct": "max excess over the optimal path (%)",
     "failed_slots": "failed slots",
@@ -76,8 +70,8 @@ HEADERS = {
     "max_curvature_per_m": "max curvature (1/m)",
     "min_clearance_cm": "min clearance (cm)",
     "min_turn_radius_m": "turning radius R (m)",
-    "mean_f_d": "mean F_D, Eq. 10 driven (m)",
-    "mean_f_t": "mean F_t, Eq. 11 (s)",
+    "mean_f_d_driven_m": f"mean {quantities.QUANTITY['f_d_driven_m'].header}",
+    "mean_f_t_s": f"mean {quantities.QUANTITY['f_t_s'].header}",
     "mean_energy_j": "mean energy (J)",
     # Figures 4 and 5
     "start_error_m": "error at the start (m)",
@@ -98,22 +92,18 @@ HEADERS = {
     "success_pct": "success (%)",
     "position_error_cm": "mean position error (cm)",
     "heading_error_deg": "mean heading error (deg)",
-    "td_per_path_m": "distance driven per path length",
+    "driven_per_astar_length": "distance driven per A* path length",
     "tt_s_per_path_m": "TT per metre of path (s/m)",
     "pgt_ms_median": "median PGT (ms)",
     # the car-like robot
     "radius_m": "R (m)",
-    "planning_ms": "planning (ms)",
-    "length_m": "path length (m)",
-    "gear_switches": "gear switches",
-    "min_clearance_m": "min clearance (m)",
     "success_grid": "success, grid A*",
-    "td_cm_grid": "distance driven (cm), grid A*",
+    "driven_cm_grid": "distance driven (cm), grid A*",
     "tt_min_grid": "TT (min), grid A*",
     "gear_switches_grid": "gear switches, grid A*",
     "pgt_ms_grid": "PGT (ms), grid A*",
     "success_hybrid": "success, Hybrid A*",
-    "td_cm_hybrid": "distance driven (cm), Hybrid A*",
+    "driven_cm_hybrid": "distance driven (cm), Hybrid A*",
     "tt_min_hybrid": "TT (min), Hybrid A*",
     "gear_switches_hybrid": "gear switches, Hybrid A*",
     "pgt_ms_hybrid": "PGT (ms), Hybrid A*",
@@ -121,19 +111,9 @@ HEADERS = {
     "optimal_length": "optimal length",
 }
 
-#: Headers of a table that sets our measures beside the paper's TD (it has ``paper_td_cm``): a Table 1
-#: comparison (:func:`parking.studies.table1.table1`), whose ``td_cm`` is the reading of TD compared, Eq. 10
-#: on the planned path in metres, not the distance driven. These replace :data:`HEADERS`' in such a table.
-BESIDE_PAPER = {
-    "td_cm": "TD, ours: Eq. 10, planned path (m)",
-    "tt_min": "TT, ours (min)",
-    "pgt_ms": "PGT, ours (ms)",
-}
-
 #: Headers of the Table 1 chapter's own tables, whose names no other table uses.
 HEADERS.update({
         "paper_td_cm": "TD, paper (as printed)",
-        "driven_cm": "distance driven (cm)",
         "paper_pgt_min": "PGT, paper (min)",
         "pgt_ratio": "PGT, paper / ours",
         "spearman_rho": "Spearman's rho",
@@ -147,8 +127,8 @@ HEADERS.update({
         "turn_backward_deg": "turn on the spot, backward (deg)",
         "paper_td_forward_cm": "TD forward, paper (as printed)",
         "paper_td_backward_cm": "TD backward, paper (as printed)",
-        "td_forward": "TD forward, ours (m)",
-        "td_backward": "TD backward, ours (m)",
+        "f_d_path_forward_m": "TD forward: F_D, Eq. 10 on the planned path (m)",
+        "f_d_path_backward_m": "TD backward: F_D, Eq. 10 on the planned path (m)",
         "driven_forward_cm": "driven forward (cm)",
         "driven_backward_cm": "driven backward (cm)",
         "driven_difference_pct": "driven, backward over forward (%)",
@@ -161,7 +141,7 @@ HEADERS.update({
         "ci_high": "95 % interval, high",
 })
 
-#: Tables whose cells name the columns of a Table 1 comparison (the rank correlations): they get its headers.
+#: Tables whose cells name the columns of a Table 1 comparison (the rank correlations): they get their headers.
 NAME_CELLS = {"table1_ranks": ("ours", "paper")}
 
 #: Columns that hold the paper's own numbers -> the column of its Table 1 whose precision they keep.
@@ -189,11 +169,9 @@ def paper_decimals(path=paths.PAPER_TABLE1) -> dict[str, int]:
     return {column: max(len(r[column].partition(".")[2]) for r in rows) for column in rows[0]}
 
 
-def headers_for(columns, beside_paper: bool | None = None) -> dict[str, str]:
-    """The header map of a table with these ``columns``: :data:`BESIDE_PAPER`'s beside the paper's TD."""
-    if beside_paper is None:
-        beside_paper = "paper_td_cm" in columns
-    return {**HEADERS, **BESIDE_PAPER} if beside_paper else dict(HEADERS)
+def headers_for(columns=()) -> dict[str, str]:
+    """The header map of a table with these ``columns``: one header per column name, in every table."""
+    return dict(HEADERS)
 
 
 def _number(text: str) -> float | None:
@@ -241,7 +219,7 @@ def display_rows(name: str, rows: list[list[str]]) -> list[list[str]]:
     columns = [format_column(h, col) for h, col in zip(header, columns)]
     for i, h in enumerate(header):
         if h in NAME_CELLS.get(name, ()):
-            cells = headers_for((), beside_paper=True)
+            cells = headers_for()
             columns[i] = [cells.get(c, c) for c in columns[i]]
     body = [list(r) for r in zip(*columns)] if body else []
     return [[names.get(h, h) for h in header]] + body

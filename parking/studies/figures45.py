@@ -78,7 +78,7 @@ def summary(records: dict[str, RunRecord]) -> pd.DataFrame:
     ``time_to_5cm_s`` when it first falls to 5 cm. ``paper_tt_min`` is Table 1's
     TT of the same (slot, forward) row.
     """
-    paper = load_paper_table1().set_index(["slot", "way"]).tt_min
+    paper = load_paper_table1().set_index(["slot", "way"]).paper_tt_min
     rows = []
     for name, record in records.items():
         run = record.run

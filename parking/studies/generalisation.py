@@ -25,14 +25,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..config import MissionConfig
+from ..config import SONAR_CLEARANCE_M, MissionConfig  # noqa: F401 - SONAR_CLEARANCE_M: the book names it here
 from ..lotgen import describe, generate_lot
 from ..mission import park
 from .records import RunRecord, to_frame
 
 OCCUPANCY = ("others", "none")
-#: A planner clearance that keeps a robot on its path out of the sonar's stopping reach (measured in the book).
-SONAR_CLEARANCE_M = 0.08
+# SONAR_CLEARANCE_M, the planner clearance that keeps a robot on its path out of the sonar's stopping reach
+# (measured in the book), is declared in parking.config, where the mission's sonar-stop message finds it too.
 #: Failure modes, in the order a run is tested for them (the first that applies names it).
 FAILURE_MODES = ("raised", "no path", "sonar stop on the route", "sonar stop in the manoeuvre", "contact",
                  "timed out", "not in the slot")
@@ -63,7 +63,7 @@ def lot_labels(seed: int, lot) -> dict:
 def _per_metre(run) -> dict:
     path_m = run.plan.astar_length_m
     ok = np.isfinite(path_m) and path_m > 0
-    return {"td_per_path_m": (run.metrics.td_cm / 100 / path_m) if ok else np.nan,
+    return {"driven_per_astar_length": (run.metrics.driven_cm / 100 / path_m) if ok else np.nan,
             "tt_s_per_path_m": (run.metrics.tt_min * 60 / path_m) if ok else np.nan}
 
 
@@ -174,7 +174,7 @@ def summary(table: pd.DataFrame, by=None) -> pd.DataFrame:
             "line_crossings": int(g.get("line_crossings", pd.Series(dtype=float)).fillna(0).sum()),
             "position_error_cm": round(100 * ok["final_position_error_m"].mean(), 2) if len(ok) else np.nan,
             "heading_error_deg": round(ok["final_heading_error_deg"].mean(), 2) if len(ok) else np.nan,
-            "td_per_path_m": round(ok["td_per_path_m"].mean(), 3) if len(ok) else np.nan,
+            "driven_per_astar_length": round(ok["driven_per_astar_length"].mean(), 3) if len(ok) else np.nan,
             "tt_s_per_path_m": round(ok["tt_s_per_path_m"].mean(), 2) if len(ok) else np.nan,
             "pgt_ms_median": round(ok["pgt_ms"].median(), 1) if len(ok) else np.nan,
         })

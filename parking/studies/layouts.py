@@ -35,7 +35,7 @@ from ..metrics import eq10_path
 from ..mission import table1_pairs
 from ..planner import cspace, plan_route, route_goal
 from ..scene import Lot, lot_from_dict
-from .table1 import load_paper_table1, occupied_for, table1
+from .table1 import load_paper_table1, occupied_for, table1, td_reading_column
 
 #: What the paper's text fixes, as generate_lot parameters: one island, rows 1-4 | 5-7 | 8-10 | 11-14, 512 px.
 FIXED = dict(size_m=5.37, islands=1, north_row="perpendicular", south_row="perpendicular",
@@ -133,8 +133,8 @@ def planned_td(lot: Lot, slot: int, way: str, config: MissionConfig = MissionCon
 
 def planned_tds(lot: Lot, config: MissionConfig = MissionConfig(), ways=("backward", "forward", "parallel")):
     """:func:`planned_td` of every Table 1 pair of the given ways, beside the paper's TD."""
-    paper = load_paper_table1().set_index(["slot", "way"]).td_cm
-    rows = [dict(slot=n, way=w, td=planned_td(lot, n, w, config), paper_td_cm=float(paper[(n, w)]))
+    paper = load_paper_table1().set_index(["slot", "way"]).paper_td_cm
+    rows = [dict(slot=n, way=w, f_d_path_m=planned_td(lot, n, w, config), paper_td_cm=float(paper[(n, w)]))
             for n, w in table1_pairs(lot) if w in ways]
     return pd.DataFrame(rows)
 
@@ -156,8 +156,8 @@ def fit(members: list[Member], config: MissionConfig = MissionConfig()) -> pd.Da
         b = planned_tds(m.lot, config, ways=("backward",))
         rows.append(dict(layout=m.name, island=m.island, south_travel=m.south_travel, margin_m=m.margin_m,
                          perpendicular_width_m=m.perpendicular_width_m,
-                         backward_rho=spearman(b.td, b.paper_td_cm),
-                         median_ratio=float((b.paper_td_cm / b.td).median())))
+                         backward_rho=spearman(b.f_d_path_m, b.paper_td_cm),
+                         median_ratio=float((b.paper_td_cm / b.f_d_path_m).median())))
     scores = pd.DataFrame(rows)
     scores["_tie"] = np.abs(np.log(scores.median_ratio))
     scores = scores.sort_values(["backward_rho", "_tie"], ascending=[False, True], kind="stable")
@@ -180,17 +180,17 @@ def bootstrap_spearman(a, b, n: int = 2000, seed: int = 0, level: float = 0.95) 
     return spearman(a, b), float(lo), float(hi)
 
 
-def held_out(table: pd.DataFrame, layout: str, n: int = 2000, seed: int = 0) -> pd.DataFrame:
+def held_out(table: pd.DataFrame, layout: str, n: int = 2000, seed: int = 0, td_column: str = "f_d_path_m") -> pd.DataFrame:
     """Rank agreement on the rows a fit on the backward TDs did not see, with 95 % bootstrap intervals.
 
-    ``table`` is :func:`parking.studies.table1.table1`'s output (``td_cm``,
-    ``tt_min`` and the paper's columns).
+    ``table`` is :func:`parking.studies.table1.table1`'s output (``td_column``, the
+    reading of TD compared, ``tt_min`` and the paper's columns).
     """
-    sets = [("TD, forward and parallel (held out)", "td_cm", "paper_td_cm", table.way != "backward"),
-            ("TD, forward (held out)", "td_cm", "paper_td_cm", table.way == "forward"),
-            ("TD, parallel (held out)", "td_cm", "paper_td_cm", table.way == "parallel"),
+    sets = [("TD, forward and parallel (held out)", td_column, "paper_td_cm", table.way != "backward"),
+            ("TD, forward (held out)", td_column, "paper_td_cm", table.way == "forward"),
+            ("TD, parallel (held out)", td_column, "paper_td_cm", table.way == "parallel"),
             ("TT, all 22 (held out)", "tt_min", "paper_tt_min", table.way.notna()),
-            ("TD, backward (fitted on)", "td_cm", "paper_td_cm", table.way == "backward")]
+            ("TD, backward (fitted on)", td_column, "paper_td_cm", table.way == "backward")]
     rows = []
     for what, ours, theirs, keep in sets:
         sub = table[keep]
@@ -210,7 +210,8 @@ def fit_and_test(u_table: pd.DataFrame, config: MissionConfig = MissionConfig(),
     scores = fit(family(), config)
     chosen = scores.iloc[0]
     lot = layout(chosen.margin_m, chosen.perpendicular_width_m, chosen.island, chosen.south_travel)
-    fitted = table1(lot, config, occupancy=occupancy, seed=seed, td_reading=td_reading, paper=True)  # fitted to it
-    held = pd.concat([held_out(u_table, "u_lot", bootstrap, seed), held_out(fitted, "fitted", bootstrap, seed)],
-                     ignore_index=True)
+    column = td_reading_column(td_reading)
+    fitted = table1(lot, config, occupancy=occupancy, seed=seed, paper=True)  # a layout fitted to the paper's Table 1
+    held = pd.concat([held_out(u_table, "u_lot", bootstrap, seed, column),
+                      held_out(fitted, "fitted", bootstrap, seed, column)], ignore_index=True)
     return scores, fitted, held

@@ -50,7 +50,7 @@ class RunRecord:
     real_time_factor: float = math.nan
     sim_time_s: float = math.nan
     wall_time_s: float = math.nan
-    path_length_cm: float = math.nan
+    astar_length_cm: float = math.nan
     expanded: int = 0
     labels: dict = field(default_factory=dict)
     measured: dict = field(default_factory=dict)
@@ -92,7 +92,7 @@ class RunRecord:
         row.update(occupied=list(self.occupied), seed=self.seed)
         row.update(asdict(self.metrics))
         row.update(emergency_stop=self.emergency_stop, real_time_factor=self.real_time_factor,
-                   sim_time_s=self.sim_time_s, wall_time_s=self.wall_time_s, path_length_cm=self.path_length_cm,
+                   sim_time_s=self.sim_time_s, wall_time_s=self.wall_time_s, astar_length_cm=self.astar_length_cm,
                    expanded=self.expanded)
         row.update(self.measured)
         row["error"] = ""

@@ -135,7 +135,7 @@ def scenarios_table(lot: Lot, scenario_free: dict, config: MissionConfig = Missi
             "rays report free": " ".join(map(str, rec.labels["sensed_free"])) or "none",
             "chosen slot": rec.slot if rec.slot is not None else "– (lot full)", "way of parking": rec.way or "–",
             "success": rec.run.success if rec.run else "–",
-            "TD path (cm)": round(rec.metrics.td_cm, 1) if rec.run else "–",
+            "distance driven (cm)": round(rec.metrics.driven_cm, 1) if rec.run else "–",
             "TT (min)": round(rec.metrics.tt_min, 3) if rec.run else "–",
         })
     return pd.DataFrame(rows)
@@ -253,8 +253,8 @@ class Parkings:
                 "contacts": m.contacts, "line crossings": m.line_crossings,
                 "final position error (cm)": round(100 * m.final_position_error_m, 2),
                 "final heading error (deg)": round(m.final_heading_error_deg, 2),
-                "TD path (cm)": round(m.td_cm, 1), "TD Manhattan (cm)": round(m.td_manhattan_cm, 1),
-                "F_D, Eq. 10 (m)": round(m.f_d, 1), "F_t, Eq. 11 (s)": round(m.f_t, 1),
+                "distance driven (cm)": round(m.driven_cm, 1), "distance driven, Manhattan (cm)": round(m.driven_manhattan_cm, 1),
+                "F_D, Eq. 10 driven (m)": round(m.f_d_driven_m, 1), "F_t, Eq. 11 (s)": round(m.f_t_s, 1),
                 "TT (min)": round(m.tt_min, 3), "PGT (ms)": round(m.pgt_ms, 2),
                 "energy (J)": round(m.energy_j, 3), "braking (J)": round(m.braking_j, 3),
                 "real-time factor": round(rtf[r.slot, r.way]),
@@ -285,30 +285,30 @@ def parkings(lot: Lot, config: MissionConfig = MissionConfig(), seed: int = 0, r
 
 
 def beside_paper(records) -> pd.DataFrame:
-    """Our TD, TD Manhattan, F_D, F_t and TT of each parking beside the paper's TD and TT (``*_paper``)."""
-    ours = pd.DataFrame([{"slot": r.slot, "way": r.way, "td_cm": r.metrics.td_cm,
-                          "td_manhattan_cm": r.metrics.td_manhattan_cm, "f_d": r.metrics.f_d, "f_t": r.metrics.f_t,
+    """Our distance driven (Euclidean and Manhattan), F_D, F_t and TT of each parking beside the paper's TD and TT."""
+    ours = pd.DataFrame([{"slot": r.slot, "way": r.way, "driven_cm": r.metrics.driven_cm,
+                          "driven_manhattan_cm": r.metrics.driven_manhattan_cm, "f_d_driven_m": r.metrics.f_d_driven_m, "f_t_s": r.metrics.f_t_s,
                           "tt_min": r.metrics.tt_min} for r in records])
-    return ours.merge(load_paper_table1(), on=["slot", "way"], suffixes=("", "_paper"), validate="one_to_one")
+    return ours.merge(load_paper_table1(), on=["slot", "way"], validate="one_to_one")
 
 
 def td_vs_paper(both: pd.DataFrame) -> pd.DataFrame:
     """The readings of :func:`beside_paper`, rounded as the book shows them."""
     return pd.DataFrame({
-        "slot": both.slot, "way of parking": both.way, "paper TD (cm)": both.td_cm_paper,
-        "ours: TD path (cm)": both.td_cm.round(1), "ours: TD Manhattan (cm)": both.td_manhattan_cm.round(1),
-        "ours: F_D, Eq. 10 (m)": both.f_d.round(1),
-        "paper TT (min)": both.tt_min_paper, "ours: TT (min)": both.tt_min.round(3),
+        "slot": both.slot, "way of parking": both.way, "paper TD (cm)": both.paper_td_cm,
+        "ours: distance driven (cm)": both.driven_cm.round(1), "ours: distance driven, Manhattan (cm)": both.driven_manhattan_cm.round(1),
+        "ours: F_D, Eq. 10 driven (m)": both.f_d_driven_m.round(1),
+        "paper TT (min)": both.paper_tt_min, "ours: TT (min)": both.tt_min.round(3),
     })
 
 
 def td_correlation(both: pd.DataFrame) -> pd.DataFrame:
     """Spearman's rank correlation of each of our readings with the paper's TD or TT, and the median ratio."""
-    readings = [("TD path (td_cm)", "td_cm", "td_cm_paper", "TD (cm)"),
-                ("TD Manhattan (td_manhattan_cm)", "td_manhattan_cm", "td_cm_paper", "TD (cm)"),
-                ("F_D, Eq. 10 (f_d)", "f_d", "td_cm_paper", "TD (cm)"),
-                ("TT (tt_min)", "tt_min", "tt_min_paper", "TT (min)"),
-                ("F_t, Eq. 11 (f_t)", "f_t", "tt_min_paper", "TT (min)")]
+    readings = [("distance driven (driven_cm)", "driven_cm", "paper_td_cm", "TD (cm)"),
+                ("distance driven, Manhattan (driven_manhattan_cm)", "driven_manhattan_cm", "paper_td_cm", "TD (cm)"),
+                ("F_D, Eq. 10 driven (f_d_driven_m)", "f_d_driven_m", "paper_td_cm", "TD (cm)"),
+                ("TT (tt_min)", "tt_min", "paper_tt_min", "TT (min)"),
+                ("F_t, Eq. 11 (f_t_s)", "f_t_s", "paper_tt_min", "TT (min)")]
     rows = []
     for label, ours, theirs, column in readings:
         rho, p = spearmanr(both[ours], both[theirs])
@@ -356,15 +356,15 @@ def radius_tables(by_radius: dict) -> dict:
             t = tracking(r.run)
             rows.append({"R (m)": radius, "slot": r.slot, "way of parking": r.way, "success": r.success,
                          "failure": r.failure or "–", "contacts": r.metrics.contacts,
-                         "TD path (cm)": round(r.metrics.td_cm, 1), "TT (min)": round(r.metrics.tt_min, 3),
+                         "distance driven (cm)": round(r.metrics.driven_cm, 1), "TT (min)": round(r.metrics.tt_min, 3),
                          "path's final heading (deg)": round(final_heading_offset_deg(r.run), 1),
                          "max cross-track on the path (cm)": round(100 * t["path_max_m"], 1),
                          "max cross-track in the manoeuvre (cm)": round(100 * t["manoeuvre_max_m"], 1)})
     every = pd.DataFrame(rows)
     summary = every.groupby("R (m)").agg(
         parkings=("success", "size"), succeed=("success", "sum"), contacts=("contacts", "sum"),
-        **{"median TD (cm)": ("TD path (cm)", "median"),
-           "total TD (m)": ("TD path (cm)", lambda s: round(s.sum() / 100, 2)),
+        **{"median distance driven (cm)": ("distance driven (cm)", "median"),
+           "total distance driven (m)": ("distance driven (cm)", lambda s: round(s.sum() / 100, 2)),
            "median TT (min)": ("TT (min)", "median"), "total TT (min)": ("TT (min)", lambda s: round(s.sum(), 2)),
            "worst cross-track on the path (cm)": ("max cross-track on the path (cm)", "max"),
            "worst cross-track in the manoeuvre (cm)": ("max cross-track in the manoeuvre (cm)", "max")})
@@ -375,7 +375,7 @@ def radius_tables(by_radius: dict) -> dict:
         failures = pd.DataFrame([{"R (m)": "–", "slot": "–", "way of parking": "–", "failure": "no run failed",
                                   "path's final heading (deg)": "–", "max cross-track in the manoeuvre (cm)": "–"}])
     wide = every.pivot_table(index=["slot", "way of parking"], columns="R (m)",
-                             values=["success", "TD path (cm)", "TT (min)"], aggfunc="first", sort=False)
+                             values=["success", "distance driven (cm)", "TT (min)"], aggfunc="first", sort=False)
     wide.columns = [f"{what}, R = {radius:g} m" for what, radius in wide.columns]
     return {"all": every, "summary": summary, "failures": failures, "wide": wide.reset_index()}
 
@@ -405,17 +405,17 @@ def timestep(lot: Lot, fine_dt_s: float, config: MissionConfig = MissionConfig()
                      "success (fine)": b.success,
                      "final position difference (mm)": 1000 * math.hypot(pa.x_m - pb.x_m, pa.y_m - pb.y_m),
                      "final heading difference (deg)": abs(math.degrees(wrap_angle(pa.theta_rad - pb.theta_rad))),
-                     "TD difference (cm)": abs(a.metrics.td_cm - b.metrics.td_cm),
+                     "distance driven, difference (cm)": abs(a.metrics.driven_cm - b.metrics.driven_cm),
                      "TT difference (s)": abs(60 * (a.metrics.tt_min - b.metrics.tt_min))})
     runs = pd.DataFrame(rows)
-    td_shown = pd.Series([round(r.metrics.td_cm, 1) for r in base])   # the TD of the 22-parkings table
+    td_shown = pd.Series([round(r.metrics.driven_cm, 1) for r in base])   # the TD of the 22-parkings table
     summary = pd.DataFrame([{
         "default step (s)": f"1/{round(1 / config.sim.dt_s)}", "fine step (s)": f"1/{round(1 / fine_dt_s)}",
         "succeed (default)": int(runs["success (default)"].sum()), "succeed (fine)": int(runs["success (fine)"].sum()),
         "max final position difference (mm)": round(runs["final position difference (mm)"].max(), 2),
         "max final heading difference (deg)": round(runs["final heading difference (deg)"].max(), 3),
-        "max TD difference (cm)": round(runs["TD difference (cm)"].max(), 2),
-        "max TD difference (%)": round(100 * (runs["TD difference (cm)"] / td_shown).max(), 3),
+        "max distance driven, difference (cm)": round(runs["distance driven, difference (cm)"].max(), 2),
+        "max distance driven, difference (%)": round(100 * (runs["distance driven, difference (cm)"] / td_shown).max(), 3),
         "max TT difference (s)": round(runs["TT difference (s)"].max(), 3),
     }])
     return {"runs": runs, "summary": summary, "fine": fine}
@@ -457,7 +457,7 @@ def headline(table: pd.DataFrame, radius_summary: pd.DataFrame, correlation: pd.
     """The chapter's headline numbers, from the tables above (``table``: :meth:`Parkings.table`)."""
     n = len(table)
     lot_width_m = lot.interior_m[2] - lot.interior_m[0]
-    f_d = correlation[correlation["our reading"].str.startswith("F_D")].iloc[0]
+    f_d_driven_m = correlation[correlation["our reading"].str.startswith("F_D")].iloc[0]
     rows = [
         {"quantity": "default parkings that succeed", "value": f"{int(table.success.sum())} of {n}"},
         {"quantity": "contacts in the default parkings", "value": int(table.contacts.sum())},
@@ -465,10 +465,10 @@ def headline(table: pd.DataFrame, radius_summary: pd.DataFrame, correlation: pd.
         {"quantity": "largest final heading error, default (deg)", "value": table["final heading error (deg)"].max()},
         *[{"quantity": f"parkings that succeed at R = {float(row['R (m)']):g} m", "value": f"{int(row.succeed)} of {n}"}
           for _, row in radius_summary.iterrows()],
-        {"quantity": "Spearman rho with the paper's TD: F_D (Eq. 10)", "value": float(f_d["Spearman rho"])},
-        {"quantity": "median paper TD / our F_D", "value": float(f_d["median paper / ours"])},
-        {"quantity": "paper's largest TD / lot width", "value": round(both.td_cm_paper.max() / 100 / lot_width_m, 1)},
-        {"quantity": "our longest drive / lot width", "value": round(both.td_cm.max() / 100 / lot_width_m, 1)},
+        {"quantity": "Spearman rho with the paper's TD: F_D (Eq. 10)", "value": float(f_d_driven_m["Spearman rho"])},
+        {"quantity": "median paper TD / our F_D", "value": float(f_d_driven_m["median paper / ours"])},
+        {"quantity": "paper's largest TD / lot width", "value": round(both.paper_td_cm.max() / 100 / lot_width_m, 1)},
+        {"quantity": "our longest drive / lot width", "value": round(both.driven_cm.max() / 100 / lot_width_m, 1)},
         {"quantity": f"max final position difference, dt 1/{round(1 / fine_dt_s)} s vs default (mm)",
          "value": timestep_summary["max final position difference (mm)"].iloc[0]},
         {"quantity": "median real-time factor", "value": speed["median real-time factor"].iloc[0]},

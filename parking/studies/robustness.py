@@ -168,12 +168,12 @@ def run_trial(spec: TrialSpec, lot: Lot | str = "paper", config: MissionConfig =
             line_crossings=sum(a.metrics.line_crossings for a in attempts),
             final_position_error_m=math.nan if result.slot is None else last.metrics.final_position_error_m,
             final_heading_error_deg=math.nan if result.slot is None else last.metrics.final_heading_error_deg,
-            td_cm=sum(a.metrics.td_cm for a in attempts), tt_min=sum(a.metrics.tt_min for a in attempts),
+            driven_cm=sum(a.metrics.driven_cm for a in attempts), tt_min=sum(a.metrics.tt_min for a in attempts),
             pgt_ms=sum(a.metrics.pgt_ms for a in attempts), error="")
     except Exception as exc:  # noqa: BLE001 - a failed trial is a row, the others carry on
         row.update(lot_full=False, slot=None, way=None, found_occupied=[], attempts=0, emergency_stops=0,
                    success=False, failure="", contacts=0, line_crossings=0, final_position_error_m=math.nan,
-                   final_heading_error_deg=math.nan, td_cm=math.nan, tt_min=math.nan, pgt_ms=math.nan,
+                   final_heading_error_deg=math.nan, driven_cm=math.nan, tt_min=math.nan, pgt_ms=math.nan,
                    error=f"{type(exc).__name__}: {exc}")
     row["wall_time_s"] = time.perf_counter() - t0
     return row
@@ -449,7 +449,7 @@ def way_metrics(default: pd.DataFrame) -> pd.DataFrame:
     """TD, TT and PGT of the successful trials per way of parking (the paper's Table 1 measures)."""
     parked = default[default.success]
     metrics = parked.groupby("way").agg(
-        trials=("trial", "size"), **{"median TD (cm)": ("td_cm", "median"), "max TD (cm)": ("td_cm", "max"),
+        trials=("trial", "size"), **{"median distance driven (cm)": ("driven_cm", "median"), "max distance driven (cm)": ("driven_cm", "max"),
                                      "median TT (min)": ("tt_min", "median"), "max TT (min)": ("tt_min", "max"),
                                      "median PGT (ms)": ("pgt_ms", "median"), "max PGT (ms)": ("pgt_ms", "max")})
     return metrics.round(3).reset_index()
@@ -615,7 +615,7 @@ def fault_runs(lot: Lot, cases, seed: int = 0, config: MissionConfig = MissionCo
                 "outcome": ("stopped by the sonar" if attempt.emergency_stop
                             else ("parked" if attempt.success else "failed")),
                 "echo at the stop (m)": float(echo.group(1)) if echo else "–", "sonar": echo.group(2) if echo else "–",
-                "contacts": attempt.metrics.contacts, "TD (cm)": round(attempt.metrics.td_cm, 1),
+                "contacts": attempt.metrics.contacts, "distance driven (cm)": round(attempt.metrics.driven_cm, 1),
                 "TT (min)": round(attempt.metrics.tt_min, 3)})
     return pd.DataFrame(rows), results
 

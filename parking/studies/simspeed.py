@@ -53,14 +53,24 @@ REPEATED = (14, "backward")
 
 #: The metrics every compared tree computes from the drive (later ones add readings of the plan, such as
 #: Eq. 10 on the planned path, which the loop does not touch); PGT, a time measured on the computer, is left out.
-DIGEST_METRICS = ("td_cm", "td_manhattan_cm", "f_d", "f_t", "tt_min", "energy_j", "braking_j",
-                  "final_position_error_m", "final_heading_error_deg", "contacts", "line_crossings")
+#: Each is (its name now, its name in the trees before parking.quantities renamed it): the compared trees are
+#: older commits, whose Metrics still use the old names.
+DIGEST_METRICS = (("driven_cm", "td_cm"), ("driven_manhattan_cm", "td_manhattan_cm"), ("f_d_driven_m", "f_d"),
+                  ("f_t_s", "f_t"), "tt_min", "energy_j", "braking_j", "final_position_error_m",
+                  "final_heading_error_deg", "contacts", "line_crossings")
+
+
+def _metric(metrics, name):
+    """The value of metric ``name`` (a name, or a pair of the name now and the name before) in any tree."""
+    now, before = (name, name) if isinstance(name, str) else name
+    return getattr(metrics, now) if hasattr(metrics, now) else getattr(metrics, before)
 
 
 def _digest(run) -> str:
     """A digest of what a run's loop computed: its trajectory's bytes and the metrics of the drive."""
     h = hashlib.sha256(np.ascontiguousarray(run.trajectory.to_numpy(dtype=float)).tobytes())
-    fields = {name: getattr(run.metrics, name) for name in DIGEST_METRICS}
+    # Keyed by the older names, so that a digest is the one it was before the renaming (the results record them).
+    fields = {(name if isinstance(name, str) else name[1]): _metric(run.metrics, name) for name in DIGEST_METRICS}
     h.update(repr(sorted(fields.items())).encode())
     h.update(repr((run.success, run.failure, run.emergency_stop, run.sim_time_s)).encode())
     return h.hexdigest()[:16]

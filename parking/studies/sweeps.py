@@ -38,7 +38,7 @@ SWEEPS = ("heuristics", "smoothing", "ways")
 #: The slots the book's heuristic and smoothing sweeps drive to: two before the island, one on it, three behind.
 BOOK_SLOTS = (1, 4, 7, 8, 11, 14)
 #: Columns a run measures whose means the summaries take over the runs that parked only.
-PARKED_COLUMNS = ("td_cm", "tt_min", "f_d", "f_t", "energy_j")
+PARKED_COLUMNS = ("driven_cm", "tt_min", "f_d_driven_m", "f_t_s", "energy_j")
 
 
 def _check_sweep(sweep: str) -> None:
@@ -189,8 +189,8 @@ def failed_slots(table: pd.DataFrame, summary: pd.DataFrame, keys: list[str]) ->
 
 def excess_path_pct(table: pd.DataFrame) -> pd.Series:
     """Each run's A* path length over Dijkstra's (heuristic "zero") on the same connectivity and slot, in per cent."""
-    optimal = table[table.heuristic == "zero"].set_index(["connectivity", "slot"]).path_length_cm.to_dict()
-    return pd.Series([100 * (r.path_length_cm / optimal[(r.connectivity, r.slot)] - 1)
+    optimal = table[table.heuristic == "zero"].set_index(["connectivity", "slot"]).astar_length_cm.to_dict()
+    return pd.Series([100 * (r.astar_length_cm / optimal[(r.connectivity, r.slot)] - 1)
                       if (r.connectivity, r.slot) in optimal else math.nan for r in table.itertuples()],
                      index=table.index, dtype=float)
 
@@ -201,8 +201,8 @@ def heuristics_summary(table: pd.DataFrame) -> pd.DataFrame:
     keys = ["heuristic", "connectivity"]
     summary = (table.groupby(keys, sort=False)
                .agg(runs=("slot", "size"), succeeded=("success", "sum"), median_pgt_ms=("pgt_ms", "median"),
-                    mean_expanded=("expanded", "mean"), mean_path_cm=("path_length_cm", "mean"),
-                    mean_td_cm=("td_cm_parked", "mean"), mean_tt_min=("tt_min_parked", "mean"))
+                    mean_expanded=("expanded", "mean"), mean_path_cm=("astar_length_cm", "mean"),
+                    mean_driven_cm=("driven_cm_parked", "mean"), mean_tt_min=("tt_min_parked", "mean"))
                .reset_index())
     table["excess_path_pct"] = excess_path_pct(table)
     summary["max_excess_path_pct"] = table.groupby(keys, sort=False).excess_path_pct.max().values
@@ -218,7 +218,7 @@ def smoothing_summary(table: pd.DataFrame) -> pd.DataFrame:
                     runs_diverged=("smoother_converged", lambda ok: int((~ok.astype(bool)).sum())),
                     max_pinned_share=("pinned_share", "max"),
                     mean_smoothed_length_cm=("smoothed_length_cm", "mean"),
-                    mean_astar_length_cm=("path_length_cm", "mean"),
+                    mean_astar_length_cm=("astar_length_cm", "mean"),
                     max_curvature_per_m=("max_curvature_per_m", "max"),
                     min_clearance_cm=("min_clearance_cm", "min"), mean_tt_min=("tt_min_parked", "mean"))
                .reset_index())
@@ -233,8 +233,8 @@ def ways_summary(table: pd.DataFrame) -> pd.DataFrame:
     keys = ["min_turn_radius_m", "way"]
     summary = (table.groupby(keys)
                .agg(runs=("slot", "size"), succeeded=("success", "sum"), contacts=("contacts", "sum"),
-                    mean_td_cm=("td_cm_parked", "mean"), mean_f_d=("f_d_parked", "mean"),
-                    mean_f_t=("f_t_parked", "mean"), mean_tt_min=("tt_min_parked", "mean"),
+                    mean_driven_cm=("driven_cm_parked", "mean"), mean_f_d_driven_m=("f_d_driven_m_parked", "mean"),
+                    mean_f_t_s=("f_t_s_parked", "mean"), mean_tt_min=("tt_min_parked", "mean"),
                     mean_energy_j=("energy_j_parked", "mean"))
                .reset_index())
     return failed_slots(table, summary, keys)
@@ -264,7 +264,7 @@ def heuristics_claims(table: pd.DataFrame, summary: pd.DataFrame) -> pd.DataFram
              (summary.max_excess_path_pct.abs() < 1e-9).all())]
     for c, sub in summary.groupby("connectivity"):
         ok = table[(table.connectivity == c) & parked(table)]
-        spread = ok.groupby("slot").td_cm.agg(lambda td: td.max() - td.min())
+        spread = ok.groupby("slot").driven_cm.agg(lambda td: td.max() - td.min())
         by = sub.set_index("heuristic").mean_expanded
         rows += [(f"{c}-connected: equal path lengths", sub.mean_path_cm.max() - sub.mean_path_cm.min() < 1e-6),
                  (f"{c}-connected: the driven distance still differs between heuristics", (spread > 1).any()),
@@ -324,9 +324,9 @@ def ways_claims(table: pd.DataFrame) -> pd.DataFrame:
     # parking cuts the corner into the slot and turns while it drives; backward drives to the mouth, turns there
     # and reverses straight in.
     shorter = all(getattr(at[0.0, n, "forward"], c) < getattr(at[0.0, n, "backward"], c)
-                  for n in perpendicular for c in ("td_cm", "f_d", "f_t"))
+                  for n in perpendicular for c in ("driven_cm", "f_d_driven_m", "f_t_s"))
     energy_north = [at[0.0, n, "backward"].energy_j for n in north]
-    f_d_north = [at[0.0, n, "backward"].f_d for n in north]
+    f_d_north = [at[0.0, n, "backward"].f_d_driven_m for n in north]
     rows = [
         ("every parking succeeds at R = 0", spot.success.all() and spot.contacts.sum() == 0),
         ("a run that parks gives back about all the energy it was given",
@@ -350,10 +350,10 @@ def ways_claims(table: pd.DataFrame) -> pd.DataFrame:
             ("a car-like radius costs some parkings",
              not table[table.min_turn_radius_m == R].success.astype(bool).all()),
             ("with a radius backward parking drives further",
-             bool(both) and all(at[R, n, "backward"].td_cm > at[R, n, "forward"].td_cm for n in both)),
+             bool(both) and all(at[R, n, "backward"].driven_cm > at[R, n, "forward"].driven_cm for n in both)),
             ("with a radius backward's F_D and F_t are the larger",
-             all(at[R, n, "backward"].f_d > at[R, n, "forward"].f_d
-                 and at[R, n, "backward"].f_t > at[R, n, "forward"].f_t for n in both)),
+             all(at[R, n, "backward"].f_d_driven_m > at[R, n, "forward"].f_d_driven_m
+                 and at[R, n, "backward"].f_t_s > at[R, n, "forward"].f_t_s for n in both)),
             ("with a radius the north-row parkings park with less energy than on the spot",
              all(at[R, n, w].success and at[R, n, w].energy_j < at[0.0, n, w].energy_j
                  for n in north for w in ("forward", "backward"))),

@@ -33,43 +33,58 @@ OCCUPANCIES = ("filling", "others", "empty")
 #: The paper's order of rows: backward, forward, parallel.
 WAY_ORDER = {"backward": 0, "forward": 1, "parallel": 2}
 #: The columns of the book's table, ours beside the paper's (``pgt_ratio`` goes after ``pgt_ms``).
-COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "td_cm", "f_d", "driven_cm", "td_manhattan_cm", "paper_tt_min",
-                      "tt_min", "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
+COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "f_d_path_m", "f_d_driven_m", "driven_cm", "driven_manhattan_cm",
+                      "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms", "energy_j", "contacts")
 #: The book's Table 1 (reproduced), the columns shown in the page: the paper's three measures beside ours, and
 #: the contacts (its claim of no collision). The rest of :data:`COMPARISON_COLUMNS` is :data:`MORE_COLUMNS`.
-MAIN_COLUMNS = ("slot", "way", "paper_td_cm", "td_cm", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms", "contacts")
+MAIN_COLUMNS = ("slot", "way", "paper_td_cm", "f_d_path_m", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms", "contacts")
 #: Our other readings of the same 22 parkings, the book's second table (after :func:`comparison`'s ``pgt_ratio``).
-MORE_COLUMNS = ("slot", "way", "f_d", "driven_cm", "td_manhattan_cm", "pgt_ratio", "energy_j")
+MORE_COLUMNS = ("slot", "way", "f_d_driven_m", "driven_cm", "driven_manhattan_cm", "pgt_ratio", "energy_j")
 #: How the claims name each of our readings of TD.
-TD_NAMES = {"f_d": "F_D driven", "f_d_path": "F_D", "td_cm": "TD", "driven_cm": "distance driven",
-            "td_manhattan_cm": "Manhattan TD"}
-#: The readings of the paper's TD that :func:`table1` can put in its ``td_cm`` column, and the Metrics field
-#: each comes from. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
+TD_NAMES = {"f_d_driven_m": "F_D driven", "f_d_path_m": "TD", "driven_cm": "distance driven",
+            "driven_manhattan_cm": "distance driven, Manhattan"}
+#: The readings of the paper's TD that the claims can compare with it (:func:`td_column`), and the column
+#: (a Metrics field) each is. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
 #: "static index ... of the optimal path" and "distance on a path" of Sections 3.3 and 4. "driven": Eq. 10 on
 #: the trajectory the robot drove, manoeuvre included (this project's reading before issue 12).
 #: "driven_length": the length of the driven trajectory, in cm.
-TD_READINGS = {"path": "f_d_path", "driven": "f_d", "driven_length": "driven_cm"}
+TD_READINGS = {"path": "f_d_path_m", "driven": "f_d_driven_m", "driven_length": "driven_cm"}
 #: How the paper's unit label "TD (cm)" is read: its numbers are compared as they stand with F_D, a sum of
 #: distances in metres (Eq. 10 over one-cell steps); the label is taken as a slip (book: Reproduction notes).
 TD_UNIT_READING = "label_slip"
 #: The unit of each of our columns (the book's table caption and the Reproduction notes say the same).
-UNITS = {"td_cm": "m (Eq. 10: a sum of distances; named after the paper's column, see TD_UNIT_READING)",
-         "f_d": "m (Eq. 10 sum)", "f_d_path": "m (Eq. 10 sum)", "driven_cm": "cm", "td_manhattan_cm": "cm",
-         "tt_min": "min (simulated)", "pgt_ms": "ms (CPU time)", "f_t": "s (Eq. 11 sum)", "energy_j": "J",
+UNITS = {"f_d_driven_m": "m (Eq. 10 sum)",
+         "f_d_path_m": "m (Eq. 10: a sum of distances; the paper's TD, labelled cm there, see TD_UNIT_READING)", "driven_cm": "cm", "driven_manhattan_cm": "cm",
+         "tt_min": "min (simulated)", "pgt_ms": "ms (CPU time)", "f_t_s": "s (Eq. 11 sum)", "energy_j": "J",
          "paper_td_cm": "as printed, labelled cm", "paper_tt_min": "min", "paper_pgt_min": "min"}
 #: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
 RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
                   "is the same but the traveled distance on a path is different")
 
 
+#: The paper's columns as its Table 1 (our copy, ``data/paper/table1.csv``) names them -> ours for them.
+PAPER_COLUMNS = {"td_cm": "paper_td_cm", "tt_min": "paper_tt_min", "pgt_min": "paper_pgt_min"}
+
+
 def load_paper_table1(path=paths.PAPER_TABLE1) -> pd.DataFrame:
-    """The paper's Table 1 (our copy): slot, way, td_cm, tt_min, pgt_min."""
+    """The paper's Table 1 (our copy): slot, way, paper_td_cm, paper_tt_min, paper_pgt_min.
+
+    The file keeps the paper's labels (TD in "cm"); the frame prefixes them with
+    ``paper_``, so that no column of ours is named like one of the paper's.
+    """
     table = pd.read_csv(path).rename(columns={"way_of_parking": "way"})
-    expected = {"slot", "way", "td_cm", "tt_min", "pgt_min"}
+    expected = {"slot", "way", *PAPER_COLUMNS}
     missing = expected - set(table.columns)
     if missing:
         raise ValueError(f"{path}: missing column(s) {sorted(missing)}")
-    return table[["slot", "way", "td_cm", "tt_min", "pgt_min"]]
+    return table[["slot", "way", *PAPER_COLUMNS]].rename(columns=PAPER_COLUMNS)
+
+
+def td_reading_column(td_reading: str = "path") -> str:
+    """The column of the reading of TD ``td_reading`` names (:data:`TD_READINGS`); ValueError naming it otherwise."""
+    if td_reading not in TD_READINGS:
+        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
+    return TD_READINGS[td_reading]
 
 
 def occupied_for(lot: Lot, slot: int, occupancy: str) -> list[int]:
@@ -126,16 +141,13 @@ def is_paper_layout(lot: Lot) -> bool:
             and same(lot.start_pose.as_tuple(), paper.start_pose.as_tuple()))
 
 
-PAPER_COLUMNS = {"td_cm": "paper_td_cm", "tt_min": "paper_tt_min", "pgt_min": "paper_pgt_min"}
-
-
 def beside_paper(ours: pd.DataFrame, attach: bool = True) -> pd.DataFrame:
     """Our rows with the paper's TD, TT and PGT beside them, in the paper's order of rows.
 
     With ``attach=False`` the paper's columns are there but empty (NaN): the
     paper's numbers belong to its lot's slots, not to slots of the same number elsewhere.
     """
-    paper = load_paper_table1().rename(columns=PAPER_COLUMNS)
+    paper = load_paper_table1()
     if not attach:
         paper[list(PAPER_COLUMNS.values())] = math.nan
     table = ours.merge(paper, on=["slot", "way"], how="left")
@@ -143,41 +155,23 @@ def beside_paper(ours: pd.DataFrame, attach: bool = True) -> pd.DataFrame:
     return table.sort_values(["_order", "slot"], kind="stable").drop(columns="_order").reset_index(drop=True)
 
 
-def td_columns(frame: pd.DataFrame, td_reading: str = "path") -> pd.DataFrame:
-    """A records frame with ``driven_cm`` (the driven length) and ``td_cm`` set to the reading of TD compared.
-
-    A records frame's ``td_cm`` is :class:`~parking.metrics.Metrics`' driven
-    length; here it moves to ``driven_cm`` and ``td_cm`` becomes the reading
-    ``td_reading`` names in :data:`TD_READINGS` (default: Eq. 10 on the planned path).
-    """
-    if td_reading not in TD_READINGS:
-        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
-    out = frame.copy()
-    out["driven_cm"] = out["td_cm"] if "td_cm" in out else math.nan
-    source = TD_READINGS[td_reading]
-    out["td_cm"] = out[source] if source in out else math.nan
-    return out
-
-
 def table1(lot: Lot, config: MissionConfig = MissionConfig(), occupancy: str = "filling", slots=None,
-           seed: int = 0, records: list | None = None, td_reading: str = "path",
-           paper: bool | None = None) -> pd.DataFrame:
+           seed: int = 0, records: list | None = None, paper: bool | None = None) -> pd.DataFrame:
     """Our Table 1 beside the paper's: one row per (slot, way) pair, in the paper's order.
 
-    ``td_cm`` is the reading of TD ``td_reading`` names (:data:`TD_READINGS`;
-    default Eq. 10 on the planned, smoothed path), ``driven_cm`` the length
-    driven. Pass ``records`` (a list) to also receive the records, with their runs.
+    Every reading of TD is a column of its own (:data:`TD_READINGS`): ``f_d_path_m``
+    (Eq. 10 on the planned, smoothed path, the one the book compares),
+    ``f_d_driven_m``, ``driven_cm`` and ``driven_manhattan_cm``. Pass ``records``
+    (a list) to also receive the records, with their runs.
     The paper's columns are filled when ``paper`` is True (a layout fitted to
     the paper's Table 1, :mod:`parking.studies.layouts`), or, by default, when
     ``lot`` is the paper's lot (:func:`is_paper_layout`); otherwise they are empty.
     """
-    if td_reading not in TD_READINGS:
-        raise ValueError(f"unknown TD reading {td_reading!r}; choose from {', '.join(TD_READINGS)}")
     found = table1_records(lot, config, occupancy, slots, seed)
     if records is not None:
         records.extend(found)
     attach = is_paper_layout(lot) if paper is None else bool(paper)
-    return beside_paper(td_columns(to_frame(found), td_reading), attach)
+    return beside_paper(to_frame(found), attach)
 
 
 def groups(lot: Lot) -> list[list[int]]:
@@ -252,7 +246,7 @@ def _same(a: pd.Series, b: pd.Series, tolerance: float) -> pd.Series:
     return (b - a).abs() <= tolerance * a.abs()
 
 
-def tie(table: pd.DataFrame, tolerance: float, columns=("f_d", "tt_min")) -> pd.DataFrame:
+def tie(table: pd.DataFrame, tolerance: float, columns=("f_d_driven_m", "tt_min")) -> pd.DataFrame:
     """A copy in which a backward value within ``tolerance`` (relative) of the same slot's forward one equals it.
 
     So that a difference far below what the table shows (the drive into the
@@ -268,7 +262,7 @@ def tie(table: pd.DataFrame, tolerance: float, columns=("f_d", "tt_min")) -> pd.
     return tied
 
 
-def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_tolerance: float = 0.0,
+def claims(table: pd.DataFrame, lot: Lot, td_column: str = "f_d_path_m", tie_tolerance: float = 0.0,
            same_column: str | None = None) -> pd.DataFrame:
     """Each claim the paper makes about Table 1, checked on ours and on the paper's numbers.
 
@@ -345,8 +339,8 @@ def claims(table: pd.DataFrame, lot: Lot, td_column: str = "td_cm", tie_toleranc
 
 def rank_correlations(table: pd.DataFrame) -> pd.DataFrame:
     """Spearman rank correlation of each of our measures with the paper's column it compares with."""
-    pairs = [("td_cm", "paper_td_cm"), ("f_d", "paper_td_cm"), ("driven_cm", "paper_td_cm"),
-             ("td_manhattan_cm", "paper_td_cm"), ("tt_min", "paper_tt_min"), ("f_t", "paper_tt_min"),
+    pairs = [("f_d_path_m", "paper_td_cm"), ("f_d_driven_m", "paper_td_cm"), ("driven_cm", "paper_td_cm"),
+             ("driven_manhattan_cm", "paper_td_cm"), ("tt_min", "paper_tt_min"), ("f_t_s", "paper_tt_min"),
              ("pgt_ms", "paper_pgt_min")]
     rows = []
     for ours, theirs in pairs:
@@ -363,11 +357,11 @@ def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
         dict(measure="parkings", value=len(table)),
         dict(measure="succeeded", value=int(table.success.sum())),
         dict(measure="contacts with walls or cars", value=int(table.contacts.fillna(0).sum())),
-        dict(measure="Spearman rho, TD (Eq. 10, planned path) vs paper TD", value=round(float(rho["td_cm"]), 3)),
-        dict(measure="Spearman rho, F_D driven (Eq. 10) vs paper TD", value=round(float(rho["f_d"]), 3)),
+        dict(measure="Spearman rho, TD (Eq. 10, planned path) vs paper TD", value=round(float(rho["f_d_path_m"]), 3)),
+        dict(measure="Spearman rho, F_D driven (Eq. 10) vs paper TD", value=round(float(rho["f_d_driven_m"]), 3)),
         dict(measure="Spearman rho, distance driven vs paper TD", value=round(float(rho["driven_cm"]), 3)),
         dict(measure="median paper TD (as printed) / our TD (m)",
-             value=round(float((table.paper_td_cm / table.td_cm).median()), 3)),
+             value=round(float((table.paper_td_cm / table.f_d_path_m).median()), 3)),
         dict(measure="sum of paper PGT + TT (min)",
              value=round(float((table.paper_pgt_min + table.paper_tt_min).sum()), 1)),
         dict(measure="sum of our PGT (s)", value=round(float(table.pgt_ms.sum()) / 1e3, 3)),
@@ -375,7 +369,7 @@ def summary(table: pd.DataFrame, ranks: pd.DataFrame) -> pd.DataFrame:
     ])
 
 
-def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "td_cm") -> float:
+def largest_step_within_groups(table: pd.DataFrame, lot: Lot, column: str = "f_d_path_m") -> float:
     """The largest rise of ``column`` from one slot to the next within a group, forward or parallel rows."""
     values = table[table.way != "backward"].set_index("slot")[column]
     steps = [values.reindex(g).diff().max() for g in groups(lot)]
@@ -426,7 +420,7 @@ def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
         "turn_forward_deg": angle.forward.values, "turn_backward_deg": angle.backward.values,
         "paper_td_forward_cm": pairs.paper_td_cm.forward.values,
         "paper_td_backward_cm": pairs.paper_td_cm.backward.values,
-        "td_forward": pairs.td_cm.forward.values, "td_backward": pairs.td_cm.backward.values,
+        "f_d_path_forward_m": pairs.f_d_path_m.forward.values, "f_d_path_backward_m": pairs.f_d_path_m.backward.values,
         "driven_forward_cm": pairs.driven_cm.forward.values, "driven_backward_cm": pairs.driven_cm.backward.values,
         "driven_difference_pct": (100 * (pairs.driven_cm.backward / pairs.driven_cm.forward - 1)).values,
     })
@@ -450,7 +444,7 @@ def _range_pct(diff: pd.Series) -> str:
     return f"the backward parkings drive from {-low} % less to {high} % farther"
 
 
-def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float = 0.0, td_column: str = "td_cm",
+def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float = 0.0, td_column: str = "f_d_path_m",
           same_column: str = "driven_cm", where: str = "table1.md#the-papers-claims") -> dict:
     """The numbers behind each claim of :func:`claims` and the headline comparisons, as the book prints them.
 
@@ -487,8 +481,8 @@ def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float 
     rows.append(dict(claim="No collision in any parking, of all three ways (Abstract, Conclusion)",
                      verdict=verdict(c.ours[3]), where=where,
                      numbers=f"{contacts} contacts with walls or cars in {len(table)} parkings"))
-    if {"f_t", "energy_j"} <= set(table.columns):
-        f, b = _pairs(table, "f_t")
+    if {"f_t_s", "energy_j"} <= set(table.columns):
+        f, b = _pairs(table, "f_t_s")
         ef, eb = _pairs(table, "energy_j")
         rows.append(dict(claim="Backward parking costs more energy than forward, since it takes longer (Section 4, "
                                "Eq. 10-11, Conclusion)", verdict=verdict(bool((f < b).all())),
