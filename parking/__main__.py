@@ -184,7 +184,7 @@ def _plan(args) -> dict:
            "algorithm": args.algorithm, "heuristic": args.heuristic, "connectivity": args.connectivity,
            "smoothed": bool(args.smooth), "path_length_m": route.length_m,
            "astar_length_cm": 100 * route.astar_length_m, "expanded": int(route.cells.expanded),
-           "pgt_ms": 1e3 * route.pgt_s, "cells": len(route.path_m)}
+           "pgt_ms": route.pgt_ms, "cells": len(route.path_m)}
     if args.smooth:
         out["smoother_converged"] = route.smoother_converged
     if not route.found:

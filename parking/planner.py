@@ -73,6 +73,11 @@ class WorldPlan:
         return float(np.hypot(d[:, 0], d[:, 1]).sum())
 
     @property
+    def pgt_ms(self) -> float:
+        """:attr:`pgt_s` in milliseconds, the unit of the ``pgt_ms`` column and ``--json`` key."""
+        return 1e3 * self.pgt_s
+
+    @property
     def smoother_converged(self) -> bool | None:
         """Whether the Eq. 6-7 smoother converged (None when the route was not smoothed)."""
         return None if self.smoothed is None else bool(self.smoothed.converged)
@@ -111,7 +116,11 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
     ``config`` names the algorithm, heuristic, connectivity and the Eq. 6-7
     weights. The smoothed path stays collision-free on ``grid``. A start or
     goal off the view or on an obstacle raises ``ValueError`` naming it; an
-    unreachable goal gives ``found == False``.
+    unreachable goal gives ``found == False``. ``start`` and ``goal`` may be
+    poses (:class:`~parking.scene.Pose`). The PGT (``pgt_s``) is the CPU time of the
+    search and the smoothing; numba's kernels are loaded (:func:`warm_kernels`)
+    before the clock starts, so the first route's PGT is no different. A smoother
+    that does not converge gives a :class:`~parking.errors.SmoothingWarning`.
     """
     if not isinstance(config, PlannerConfig):
         raise ValueError(f"config must be a PlannerConfig; got {config!r}")

@@ -155,9 +155,12 @@ RETIRED: dict[str, str] = {
     "length_m": "path_length_m",
 }
 
-#: Words a book header may not use for a quantity whose own header says otherwise: "TD" alone is the paper's
-#: column; the length driven is "distance driven". (Checked by the tests on every table the book shows.)
-RETIRED_HEADER_WORDS = ("median TD", "max TD", "mean TD", "TD path", "TD Manhattan", "TD (cm)", "planning (ms)")
+#: Phrases no book header may use: they called the length driven "TD", which is the paper's column (ours:
+#: f_d_path_m); the length driven is "distance driven". "planning (ms)" was PGT under another name. A header
+#: that is exactly "TD (cm)" is refused too; "paper TD (cm)", the paper's own label, is not. (Checked by the
+#: tests on every table the book shows.)
+RETIRED_HEADER_WORDS = ("median TD (cm)", "max TD (cm)", "mean TD (cm)", "total TD", "TD path", "TD Manhattan",
+                        "TD difference", "planning (ms)")
 
 
 def check_column(name: str) -> None:

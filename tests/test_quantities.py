@@ -124,10 +124,10 @@ def test_no_book_table_header_uses_a_retired_name_or_phrase():
         with open(path, newline="", encoding="utf-8") as f:
             header = next(csv.reader(f), [])
         for h in header:
-            if h in quantities.RETIRED or any(p in h for p in quantities.RETIRED_HEADER_WORDS):
+            if h in quantities.RETIRED or h == "TD (cm)" or any(p in h for p in quantities.RETIRED_HEADER_WORDS):
                 problems.append(f"{path.name}: {h!r}")
             # A measured quantity is headed as the glossary heads it, wherever it is.
-            if h in quantities.QUANTITY:
+            if h in quantities.QUANTITY and h != quantities.QUANTITY[h].header:
                 problems.append(f"{path.name}: {h!r} was not given its header")
     assert not problems, "\n".join(problems)
 

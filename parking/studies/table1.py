@@ -43,7 +43,7 @@ MORE_COLUMNS = ("slot", "way", "f_d_driven_m", "driven_cm", "driven_manhattan_cm
 #: How the claims name each of our readings of TD.
 TD_NAMES = {"f_d_driven_m": "F_D driven", "f_d_path_m": "TD", "driven_cm": "distance driven",
             "driven_manhattan_cm": "distance driven, Manhattan"}
-#: The readings of the paper's TD that the claims can compare with it (:func:`td_column`), and the column
+#: The readings of the paper's TD that the claims can compare with it (:func:`td_reading_column`), and the column
 #: (a Metrics field) each is. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
 #: "static index ... of the optimal path" and "distance on a path" of Sections 3.3 and 4. "driven": Eq. 10 on
 #: the trajectory the robot drove, manoeuvre included (this project's reading before issue 12).
