@@ -133,6 +133,8 @@ def test_a_chapter_must_link_and_offer_the_notebooks_it_names():
     assert check_book.download_problems(offered) == []
     # A name that is no notebook of experiments/ (the new-notebook page's example) is not asked for.
     assert check_book.download_problems("<code>experiments/13_my_study.ipynb</code>") == []
+    # Nor is one inside a literal block (a command to type), as downloads.py does not link it either.
+    assert check_book.download_problems('<div><pre><span>make</span> experiments/04_table1.ipynb\n</pre></div>') == []
 
 
 def _downloads():
@@ -170,9 +172,10 @@ def test_notebook_numbers_must_follow_the_chapters(tmp_path, monkeypatch):
     (book / "_toc.yml").write_text("parts:\n  - chapters:\n      - file: lot\n      - file: plan\n      - file: perf\n")
     (book / "lot.md").write_text("`experiments/01_lot.ipynb`")
     (book / "plan.md").write_text("`experiments/03_plan.ipynb`, and `experiments/01_lot.ipynb` again")
-    (book / "perf.md").write_text("`experiments/02_perf.ipynb`")
+    (book / "perf.md").write_text("`experiments/02_perf.ipynb`\n\n```console\nrun experiments/01_lot.ipynb\n```\n")
     monkeypatch.setattr(check_book, "EXPERIMENTS", experiments)
     problems = check_book.order_problems(book)
+    assert not any("(lot, plan, perf)" in p for p in problems)    # perf names 01_lot only in a command
     assert problems[0] == "the notebooks' numbers do not follow the chapters: in chapter order they are 01_lot, 03_plan, 02_perf"
     assert "experiments/01_lot.ipynb is named by 2 chapters (lot, plan); one is its own" in problems
     assert "experiments/04_extra.ipynb is named by no chapter" in problems

@@ -127,10 +127,15 @@ NOT_CHAPTERS = _downloads.NOT_CHAPTERS
 
 
 def download_problems(html: str) -> list[str]:
-    """A chapter's notebooks that it names but does not link (executed page) or offer (.ipynb download)."""
+    """A chapter's notebooks that it names but does not link (executed page) or offer (.ipynb download).
+
+    A name inside a literal block (``<pre>``: a command to type, a page to write) is not the chapter
+    naming its notebook, as book/_ext/downloads.py does not link it either.
+    """
     problems = []
     hrefs = re.findall(r'<a [^>]*href="([^"]+)"', html)
-    for stem in sorted(set(NOTEBOOK_MENTION.findall(html))):
+    prose = re.sub(r"<pre\b.*?</pre>", "", html, flags=re.S)
+    for stem in sorted(set(NOTEBOOK_MENTION.findall(prose))):
         if not (EXPERIMENTS / f"{stem}.ipynb").is_file():
             continue  # an example name, such as the new-notebook page's
         if not any(re.search(rf"(^|/)notebooks/{stem}\w*\.html", h) for h in hrefs):
@@ -151,7 +156,11 @@ def order_problems(book: Path) -> list[str]:
         source = book / f"{chapter}.md"
         if not source.is_file():
             continue
-        for stem in sorted(set(NOTEBOOK_MENTION.findall(source.read_text(encoding="utf-8")))):
+        # Outside literal blocks, as downloads.py reads a chapter: the own-experiment page's commands name
+        # its example notebook, which a reader who follows them creates, without that page being its chapter.
+        text = "".join(line for line, literal in _downloads.myst_blocks.literal_flags(
+            source.read_text(encoding="utf-8"), keepends=True) if not literal)
+        for stem in sorted(set(NOTEBOOK_MENTION.findall(text))):
             if (EXPERIMENTS / f"{stem}.ipynb").is_file():
                 seen.setdefault(stem, []).append(chapter)
     order = [stem for chapter in chapters for stem in sorted(s for s, where in seen.items() if where[0] == chapter)]
