@@ -149,24 +149,37 @@ def test_help_and_usage_agree_that_park_needs_a_way():
     assert r.returncode == 2 and "--way is required" in r.stderr
 
 
-def _ok(*args, status=0):
-    r = _cli(*args, "--json")
-    assert r.returncode == status, r.stderr
-    out = json.loads(r.stdout)
-    assert out["ok"] is True
-    return out
+def _run(capsys, *args):
+    """``python -m parking ARGS``, in process (a subprocess per command would load numba each time):
+    (exit status, stdout, stderr)."""
+    capsys.readouterr()
+    try:
+        status = main(list(args))
+    except SystemExit as exc:                 # argparse's own exit: --help, or a usage error
+        status = exc.code
+    out, err = capsys.readouterr()
+    return status, out, err
 
 
-def test_every_command_has_json_with_the_records_names(tmp_path):
+def _ok(capsys, *args, status=0):
+    code, out, err = _run(capsys, *args, "--json")
+    assert code == status, err
+    result = json.loads(out)
+    assert result["ok"] is True
+    return result
+
+
+def test_every_command_has_json_with_the_records_names(tmp_path, capsys):
+    from parking.paths import ROOT
     from parking.quantities import QUANTITY, RETIRED
 
-    lot = _ok("lot", "--occupied", "2,3", "--grid", str(tmp_path / "g.png"), "--inflate")
+    lot = _ok(capsys, "lot", "--occupied", "2,3", "--grid", str(tmp_path / "g.png"), "--inflate")
     assert lot["lot"] == "paper_lot" and len(lot["slots"]) == 14 and 0 < lot["grid_obstacle_share"] < 1
-    plan = _ok("plan", "--slot", "8", "--smooth")
-    park = _ok("park", "--slot", "3", "--way", "backward")
-    scenario = _ok("scenario", "--free", "1,5,10")
-    made = _ok("generate-lot", "--seed", "3", "--out", str(tmp_path / "lot.toml"))
-    tpcap = _ok("tpcap", "data/benchmarks/tpcap/Case1.csv")
+    plan = _ok(capsys, "plan", "--slot", "8", "--smooth")
+    park = _ok(capsys, "park", "--slot", "3", "--way", "backward")
+    scenario = _ok(capsys, "scenario", "--free", "1,5,10")
+    made = _ok(capsys, "generate-lot", "--seed", "3", "--out", str(tmp_path / "lot.toml"))
+    tpcap = _ok(capsys, "tpcap", str(ROOT / "data" / "benchmarks" / "tpcap" / "Case1.csv"))
     for out in (lot, plan, park, scenario, made, tpcap):
         assert not set(out) & set(RETIRED), set(out) & set(RETIRED)
     # The same quantity under the same key everywhere: planning time, nodes expanded, the outcome.
@@ -178,20 +191,20 @@ def test_every_command_has_json_with_the_records_names(tmp_path):
     assert {k for k in park if k in QUANTITY} >= {"driven_cm", "f_d_path_m", "f_d_driven_m", "tt_min", "pgt_ms"}
 
 
-def test_a_failure_has_one_shape_everywhere(tmp_path):
+def test_a_failure_has_one_shape_everywhere(tmp_path, capsys):
     cases = [("lot", "--lot", str(tmp_path / "none.toml")), ("plan", "--slot", "99"),
              ("generate-lot", "--seed", "-1", "--out", str(tmp_path / "x.toml")),
              ("park", "--slot", "99", "--way", "forward"), ("scenario", "--free", "99"),
              ("tpcap", str(tmp_path / "none.csv")), ("park", "--slot", "1")]      # the last: a usage error
     for args in cases:
-        r = _cli(*args, "--json")
-        assert r.returncode == 2, (args, r.stderr)
-        out = json.loads(r.stdout)
-        assert set(out) == {"ok", "error"} and out["ok"] is False and out["error"], (args, out)
+        code, out, err = _run(capsys, *args, "--json")
+        assert code == 2, (args, err)
+        result = json.loads(out)
+        assert set(result) == {"ok", "error"} and result["ok"] is False and result["error"], (args, result)
 
 
-def test_plan_smooth_reports_the_smoothed_length(tmp_path):
-    plan = _ok("plan", "--slot", "8", "--smooth", "--csv", str(tmp_path / "p.csv"))
+def test_plan_smooth_reports_the_smoothed_length(tmp_path, capsys):
+    plan = _ok(capsys, "plan", "--slot", "8", "--smooth", "--csv", str(tmp_path / "p.csv"))
     points = np.loadtxt(tmp_path / "p.csv", delimiter=",", skiprows=1)
     assert plan["path_length_m"] == pytest.approx(np.hypot(*np.diff(points, axis=0).T).sum(), abs=1e-5)
     assert plan["path_length_m"] < plan["astar_length_cm"] / 100        # 7.418 m against A*'s 7.491 m
@@ -205,23 +218,22 @@ def test_a_closed_pipe_is_not_an_error():
     assert proc.wait(timeout=120) == 0 and err == "", err
 
 
-def test_seed_seeds_the_noise_or_is_refused():
-    r = _cli("park", "--slot", "3", "--way", "backward", "--seed", "3")
-    assert r.returncode == 2 and "--seed 3 seeds nothing" in r.stderr
-    runs = [_ok("park", "--slot", "3", "--way", "backward", "--gps-sigma-m", "0.01", "--seed", str(seed))
+def test_seed_seeds_the_noise_or_is_refused(capsys):
+    code, _, err = _run(capsys, "park", "--slot", "3", "--way", "backward", "--seed", "3")
+    assert code == 2 and "--seed 3 seeds nothing" in err
+    runs = [_ok(capsys, "park", "--slot", "3", "--way", "backward", "--gps-sigma-m", "0.01", "--seed", str(seed))
             for seed in (1, 1, 2)]
     assert runs[0]["seed"] == 1 and runs[0]["driven_cm"] == runs[1]["driven_cm"] != runs[2]["driven_cm"]
 
 
-def test_a_sonar_stop_on_a_generated_lot_names_the_clearance_that_avoids_it(tmp_path):
+def test_a_sonar_stop_on_a_generated_lot_names_the_clearance_that_avoids_it(tmp_path, capsys):
     # The README's generated lot: slot 11 stops on its path at an island's curb with the paper lot's 3 cm.
     lot = tmp_path / "lot.toml"
-    assert _ok("generate-lot", "--seed", "7", "--out", str(lot))["clearance_m"] == 0.08
-    stopped = _ok("park", "--lot", str(lot), "--slot", "11", "--way", "forward", status=1)
+    assert _ok(capsys, "generate-lot", "--seed", "7", "--out", str(lot))["clearance_m"] == 0.08
+    stopped = _ok(capsys, "park", "--lot", str(lot), "--slot", "11", "--way", "forward", status=1)
     assert stopped["failure"].startswith("emergency stop in segment 0 (path): sonar")
     assert "runs onto [[walls]] #1 ('island 1 curb')" in stopped["failure"] and "--clearance-m 0.08" in stopped["failure"]
-    parked = _ok("park", "--lot", str(lot), "--slot", "11", "--way", "forward", "--clearance-m", "0.08")
+    parked = _ok(capsys, "park", "--lot", str(lot), "--slot", "11", "--way", "forward", "--clearance-m", "0.08")
     assert parked["success"] is True
-    # On the paper's lot the stop the rays' fault causes (a car in the slot) is no wall's: no hint there.
-    r = _cli("park", "--slot", "3", "--way", "forward", "--clearance-m", "-0.1")
-    assert r.returncode == 2 and r.stderr.startswith("error: --clearance-m")
+    code, _, err = _run(capsys, "park", "--slot", "3", "--way", "forward", "--clearance-m", "-0.1")
+    assert code == 2 and err.startswith("error: --clearance-m")
