@@ -117,7 +117,7 @@ def test_compare_labels_every_run_and_the_grid_run_is_the_mission_s(lot):
     assert [(r.labels["planner"], r.labels["radius_m"]) for r in records] == [("grid", 0.5), ("hybrid", 0.5)]
     grid = records[0]
     again = park(lot, 14, "forward", occupied_for(lot, 14, "others"), config=with_radius(carlike.MissionConfig(), 0.5))
-    assert grid.success == again.success and grid.metrics.td_cm == again.metrics.td_cm
+    assert grid.success == again.success and grid.metrics.driven_cm == again.metrics.driven_cm
     # The robot chapter's table: the grid plan with R = 0.5 does not park slot 14 forwards; Hybrid A* does.
     assert not grid.success and records[1].success
     with pytest.raises(ValueError):
@@ -148,7 +148,7 @@ def test_timing_claims_pair_the_planners_by_parking():
     rows = [dict(planner=p, radius_m=r, slot=s, way="forward", pgt_ms=ms * (10 if p == "hybrid" else 1))
             for p in ("grid", "hybrid") for r in (0.3, 0.8) for s, ms in ((1, 1.0), (4, 2.0), (11, 4.0))]
     rows[-1]["pgt_ms"], rows[-2]["pgt_ms"] = 4.0, 2.0   # hybrid at R = 0.8, slots 11 and 4: as fast as the grid
-    times = pd.DataFrame([dict(round=r, case=c, planning_ms=ms + r) for r in range(3)
+    times = pd.DataFrame([dict(round=r, case=c, pgt_ms=ms + r) for r in range(3)
                           for c, ms in (("Case1", 100.0), ("Case7", 998.0))])
     pgt, tpcap = carlike.timing_claims(pd.DataFrame(rows), times).values()
     assert pgt["R = 0.3 m"].median == 10.0 and pgt["R = 0.3 m"].verdict == "holds"
