@@ -28,6 +28,7 @@ dependencies:
       - snakemake==9.27.1
       - tqdm==4.70.1
       - selenium==4.50.0
+      - pypdf==7.1.0
       # tests
       - pytest==9.2.0
       - pytest-xdist==3.9.0
