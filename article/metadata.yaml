@@ -15,7 +15,8 @@ code:
 data:
   results: "data/results/: table1.csv, scenarios.csv, figure4.csv, figure5.csv, lot_summary.json"
   rebuilt_by: make reproduce (results), make article (this article)
-licence: MIT (code and article); the paper's text is not reproduced
+# {{ licence }}: CITATION.cff's licences, in the words of the book's footer (book/_ext/provenance.py).
+licence: "{{ licence }} The paper's text is not reproduced."
 contributors:
   editor: not yet assigned
   reviewers: not yet assigned

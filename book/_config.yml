@@ -50,6 +50,8 @@ sphinx:
     papernumbers: _ext
     findings: _ext
     downloads: _ext
+    # Version, commit and date in every page's footer (the theme's extra_footer), from the checkout.
+    provenance: _ext
   config:
     intersphinx_mapping: {}
     # Links to a section of another page ([text](table1.md#the-papers-claims)), as the findings on the

@@ -45,6 +45,8 @@ ROOT = Path(__file__).resolve().parent.parent
 ARTICLE = ROOT / "article"
 OUT = ARTICLE / "_build"
 RESULTS = ROOT / "data" / "results"
+sys.path.insert(0, str(ROOT / "book" / "_ext"))
+import provenance  # noqa: E402  (the licence statement, from CITATION.cff, as the book prints it)
 #: The article should fill 6 to 10 A4 pages (the issue's aim); outside that the build fails.
 PAGES = (6, 10)
 
@@ -62,6 +64,7 @@ ALLOWED: list[tuple[str, str]] = [
     (r"\b(?:512\s*[x×]\s*512|512\s*px)\b", "the top-view image size the paper's Eq. 9 fixes (256 is its centre)"),
     (r"\bfactor 93\b|\b2\.74 m\b|\b256 px\b", "the constants printed in the paper's Eqs. 8 and 9"),
     (r"\bF1000Research\b", "a journal's name"),
+    (r"\bCC BY 4\.0\b", "the text's licence, named as CITATION.cff lists it (CC-BY-4.0)"),
     (r"[\w./-]+\.(?:csv|json|png|ipynb|py|md|toml|html|pdf)\b", "a file name"),
     (r"\b[Ss]cenarios?\s+[123]\b", "the paper's scenario numbers"),
     (r"\b8-connected\b", "the grid's connectivity, a fact of the method"),
@@ -384,6 +387,7 @@ def render(results: Path = RESULTS, source: str | None = None) -> tuple[str, Val
         raise ValueError(f"article.md has no {FRONT_END!r} line, which ends the first page's column")
     front, body = (md.render(part) for part in body_md.split(FRONT_END, 1))
     meta = yaml.safe_load((ARTICLE / "metadata.yaml").read_text(encoding="utf-8"))
+    meta["licence"] = env.from_string(meta["licence"]).render(licence=provenance.licence_statement())
     replication_type = env.from_string(meta["replication"]["type"]).render(v=values, **ctx)
     page = env.from_string((ARTICLE / "template.html").read_text(encoding="utf-8")).render(
         front=front, body=body, meta=meta, replication_type=replication_type,
