@@ -119,18 +119,22 @@ clean:
 distclean: clean
 	rm -rf $(VENV)
 
-# The whole book as one PDF, offline: the single-page build printed by
-# Debian's headless Chromium (tools/make_pdf.py, print rules in
-# book/_static/publish.css), then checked page by page (tools/check_pdf.py,
-# with Debian's poppler-utils). Needs book/generated and the executed notebooks.
+# The book as two PDFs, offline: the chapters (book.pdf) and the API reference with the executed
+# notebooks (book-appendix.pdf), each with a cover, a contents with page numbers, page numbers and
+# bookmarks. The single-page build printed by Debian's headless Chromium (tools/make_pdf.py, print
+# rules in book/_static/publish.css), then read back and checked (tools/check_pdf.py, with Debian's
+# poppler-utils and pypdf); copied into the HTML book, whose first page links them. Needs
+# book/generated and the executed notebooks.
 PDF := book/_build/pdf/book.pdf
+PDF_APPENDIX := book/_build/pdf/book-appendix.pdf
 .PHONY: pdf pdf-tools
 pdf: $(STAMP) browser pdf-tools
 	$(PY) tools/prepare_book.py
 	$(VENV)/bin/jupyter-book build book --builder singlehtml --warningiserror --nitpick --keep-going
-	$(PY) tools/make_pdf.py book/_build/singlehtml $(PDF)
-	$(PY) tools/check_pdf.py $(PDF)
-	@echo "The book as a PDF: $(PDF)"
+	$(PY) tools/make_pdf.py book/_build/singlehtml book/_build/pdf
+	$(PY) tools/check_pdf.py $(PDF) $(PDF_APPENDIX)
+	mkdir -p book/_build/html && cp $(PDF) $(PDF_APPENDIX) book/_build/html/
+	@echo "The book as PDFs: $(PDF) and $(PDF_APPENDIX) (and in book/_build/html/, which the first page links)"
 
 pdf-tools:
 	@command -v pdftoppm >/dev/null && command -v pdftotext >/dev/null || \
@@ -145,4 +149,5 @@ ARTICLE_PDF := article/_build/article.pdf
 article: $(STAMP) browser pdf-tools
 	test -f data/results/table1.csv || $(MAKE) reproduce
 	$(PY) tools/make_article.py
-	@echo "The article: $(ARTICLE_PDF)"
+	mkdir -p book/_build/html && cp $(ARTICLE_PDF) book/_build/html/article.pdf
+	@echo "The article: $(ARTICLE_PDF) (and book/_build/html/article.pdf, which the book's first page links)"

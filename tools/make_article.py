@@ -16,7 +16,7 @@ the notebooks assert their chapters' sentences, so the build stops rather than
 print a stale sentence.
 
 The page is printed by Debian's headless Chromium with the book's print driver
-(``tools/make_pdf.py``) and then checked: page count within
+(``tools/make_pdf.py``, ``print_page``) and then checked: page count within
 :data:`PAGES`, every page rendered and not blank.
 """
 
@@ -538,7 +538,7 @@ def main(argv=None) -> int:
     import make_pdf
 
     pdf = out / "article.pdf"
-    status = make_pdf.main(str(out), str(pdf))
+    status = make_pdf.print_page(str(out), str(pdf))
     if status:
         return status
     pages, problems = check_pages(pdf)
