@@ -202,6 +202,10 @@ def _driver() -> webdriver.Chrome:
     return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
 
 
+#: Files of the site root that other targets write (and the first page links): missing until they ran.
+BUILT_BY_OTHER_TARGETS = {"book.pdf": "make pdf", "book-appendix.pdf": "make pdf", "article.pdf": "make article"}
+
+
 def _check_link(root: Path, page: Path, base_url: str, page_url: str, href: str) -> str | None:
     """None if the link is fine (or leaves the book), else what is wrong with it."""
     target = urljoin(page_url, href)
@@ -213,6 +217,8 @@ def _check_link(root: Path, page: Path, base_url: str, page_url: str, href: str)
     if path.is_dir():
         path = path / "index.html"
     if not path.is_file():
+        if rel in BUILT_BY_OTHER_TARGETS:
+            return None  # the first page links the PDFs; `make book` alone does not build them
         return f"link {href!r} points at {rel!r}, which does not exist"
     if parts.fragment and path.suffix == ".html" and unquote(parts.fragment) not in _ids(path):
         return f"link {href!r}: no anchor #{parts.fragment} on {path.relative_to(root)}"
