@@ -192,3 +192,14 @@ def test_the_two_pdfs_share_out_the_table_of_contents():
     assert main[0] == "intro" and "api" in appendix and "glossary" in main
     assert not set(main) & set(appendix)
     assert all(name.startswith("notebooks/") for name in appendix if name != "api")
+
+
+def test_check_book_lets_only_the_pdfs_be_missing_until_they_are_built(tmp_path):
+    import check_book_browser
+
+    page = tmp_path / "intro.html"
+    page.write_text("<p>x</p>")
+    base = "http://127.0.0.1:8000/"
+    for name in ("book.pdf", "book-appendix.pdf", "article.pdf"):
+        assert check_book_browser._check_link(tmp_path, page, base, base + "intro.html", name) is None
+    assert "does not exist" in check_book_browser._check_link(tmp_path, page, base, base + "intro.html", "other.pdf")

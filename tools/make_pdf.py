@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import base64
 import io
-import json
+import logging
 import sys
 import time
 from pathlib import Path
@@ -52,6 +52,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "book" / "_ext")
 import check_book_browser as browser  # noqa: E402  (the server and the driver)
 import check_pdf  # noqa: E402  (which documents go to which PDF, and reading a PDF's outline)
 import provenance  # noqa: E402  (the cover's metadata, as in the HTML footers)
+
+# Chromium's PDFs declare a trailer /Size smaller than their object count; pypdf reads them all the same and
+# would log "Object count ... exceeds defined trailer size" at each of the four reads of a build.
+logging.getLogger("pypdf").setLevel(logging.ERROR)
 
 READY_JS = """
 const maths = document.querySelectorAll('div.math.notranslate, span.math.notranslate');
