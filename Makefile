@@ -42,7 +42,7 @@ test-all: $(STAMP)
 
 # The main job under load, from a fresh clone of HEAD: three `make reproduce FORCE=1` with a busy loop
 # pinned on one core, their results compared, then an interrupted run and the run after it
-# (tools/stress.sh; about 25 minutes on the project's 2-core machine).
+# (tools/stress.sh; 48 minutes on the project's 2-core machine, shared with other work; the README quotes its log).
 stress:
 	bash tools/stress.sh
 
