@@ -94,6 +94,11 @@ def test_no_retired_name_in_the_code_notebooks_book_article_or_readme():
     assert not found, found
 
 
+def _header(path) -> list[str]:
+    with open(path, newline="", encoding="utf-8") as f:
+        return next(csv.reader(f), [])
+
+
 def _results_tables():
     return sorted(RESULTS.rglob("*.csv")) if RESULTS.is_dir() else []
 
@@ -102,9 +107,7 @@ def _results_tables():
 def test_every_results_column_is_a_quantity_or_a_label():
     problems = []
     for path in _results_tables():
-        with open(path, newline="", encoding="utf-8") as f:
-            header = next(csv.reader(f), [])
-        for column in header:
+        for column in _header(path):
             try:
                 quantities.check_column(column)
             except ValueError as exc:
@@ -121,9 +124,7 @@ def _book_tables():
 def test_no_book_table_header_uses_a_retired_name_or_phrase():
     problems = []
     for path in _book_tables():
-        with open(path, newline="", encoding="utf-8") as f:
-            header = next(csv.reader(f), [])
-        for h in header:
+        for h in _header(path):
             if h in quantities.RETIRED or h == "TD (cm)" or any(p in h for p in quantities.RETIRED_HEADER_WORDS):
                 problems.append(f"{path.name}: {h!r}")
             # A measured quantity is headed as the glossary heads it, wherever it is.
