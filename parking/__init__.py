@@ -5,34 +5,34 @@ experiments are in :mod:`parking.studies`; the build that runs them is
 :mod:`parking.workflow`.
 """
 
-from .astar import plan
-from .config import (
+from parking.grid.astar import plan
+from parking.config import (
     ControlConfig, ManoeuvreConfig, MissionConfig, PIDGains, PlannerConfig, Pioneer3DX, RobotDynamics, SafetyConfig,
     SimConfig,
 )
-from .geometry import wrap_angle
-from .gridmap import GridMap
-from .gridsearch import Plan, SearchContext, heuristic_admissible, heuristic_distance, heuristic_names, path_length
-from .hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, plan_hybrid
-from .lotgen import generate_lot
-from .manoeuvres import Manoeuvre, plan_manoeuvre
-from .metrics import Metrics
-from .mission import LotFull, ParkingRun, ScenarioResult, choose_slot, judge, park, run_scenario, table1_pairs
-from .movingai import BenchmarkQuery, read_map, read_scenarios
-from .planner import WorldPlan, cspace, plan_route, route_goal
-from .reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
-from .robot import Robot, footprint_world
-from .route import Drive, Turn
-from . import quantities
-from .errors import SlotError, SmoothingWarning
-from .scene import WAYS, Lot, LotError, Pose, Slot, load_lot
-from .sensors import PoseSensor, SlotRays
-from .sim import World
-from .smoothing import (
+from parking.geometry import wrap_angle
+from parking.lot.gridmap import GridMap
+from parking.grid.context import Plan, SearchContext, heuristic_admissible, heuristic_distance, heuristic_names, path_length
+from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, plan_hybrid
+from parking.lot.generate import generate_lot
+from parking.mission.manoeuvres import Manoeuvre, plan_manoeuvre
+from parking.mission.metrics import Metrics
+from parking.mission.scenario import LotFull, ParkingRun, ScenarioResult, choose_slot, judge, park, run_scenario, table1_pairs
+from parking.grid.movingai import BenchmarkQuery, read_map, read_scenarios
+from parking.mission.planner import WorldPlan, cspace, plan_route, route_goal
+from parking.carlike.reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
+from parking.sim.robot import Robot, footprint_world
+from parking.sim.route import Drive, Turn
+from parking import quantities
+from parking.errors import SlotError, SmoothingWarning
+from parking.lot.model import WAYS, Lot, LotError, Pose, Slot, load_lot
+from parking.sim.sensors import PoseSensor, SlotRays
+from parking.sim.world import World
+from parking.grid.smoothing import (
     PAPER_WEIGHT_DATA, PAPER_WEIGHT_SMOOTH, SmoothResult, is_collision_free, path_collisions, smooth,
     smooth_report, smoothing_converges, smoothing_orders, smoothing_spectral_radius, smoothing_weight_limit,
 )
-from .topview import read_image, render_topview, threshold, write_image
+from parking.lot.topview import read_image, render_topview, threshold, write_image
 
 __all__ = [
     "BenchmarkQuery", "ControlConfig", "Drive", "GridMap", "HybridConfig", "HybridResult", "Lot", "LotError", "LotFull",

@@ -12,7 +12,7 @@
 
     python -m parking generate-lot --seed 3 --out lot.toml [--size 7] [--slots 18] [--islands 1]
                                    [--resolution 664] [--entrance west] [--clearance-m 0.08] [--json]
-        generate a lot of the paper's kind (parking.lotgen), check it as any
+        generate a lot of the paper's kind (parking.lot.generate), check it as any
         lot is checked, and write it as a lot file.
 
     python -m parking park --slot 6 --way parallel [--occupied 5,7] [--clearance-m 0.08] [--json]
@@ -40,13 +40,13 @@ import sys
 
 import numpy as np
 
-from . import __version__
-from .config import ALGORITHMS, HEURISTICS, SONAR_CLEARANCE_M, ManoeuvreConfig, MissionConfig, PlannerConfig
-from .errors import LotError
-from .planner import cspace, plan_route, route_goal
-from .quantities import QUANTITY
-from .scene import WAYS, load_lot
-from .topview import render_topview, threshold, write_image
+from parking import __version__
+from parking.config import ALGORITHMS, HEURISTICS, SONAR_CLEARANCE_M, ManoeuvreConfig, MissionConfig, PlannerConfig
+from parking.errors import LotError
+from parking.mission.planner import cspace, plan_route, route_goal
+from parking.quantities import QUANTITY
+from parking.lot.model import WAYS, load_lot
+from parking.lot.topview import render_topview, threshold, write_image
 
 EXIT_LOT_FULL = 3
 MAX_RESOLUTION_PX = 8192
@@ -206,7 +206,7 @@ def _plan(args) -> dict:
 
 
 def _generate_lot(args) -> dict:
-    from .lotgen import describe, generate_lot_dict, lot_from_dict, write_lot
+    from parking.lot.generate import describe, generate_lot_dict, lot_from_dict, write_lot
 
     _check_seed(args.seed)
     params = {k: v for k, v in (("size_m", args.size), ("slots", args.slots), ("islands", args.islands),
@@ -315,7 +315,7 @@ def _run_out(run, config: MissionConfig, seed) -> dict:
 
 
 def _park(args) -> dict:
-    from .mission import park
+    from parking.mission.scenario import park
 
     config = _config(args)
     lot = load_lot(args.lot)
@@ -325,7 +325,7 @@ def _park(args) -> dict:
 
 
 def _scenario(args) -> dict:
-    from .mission import run_scenario
+    from parking.mission.scenario import run_scenario
 
     config = _config(args)
     lot = load_lot(args.lot)
@@ -345,7 +345,7 @@ def _scenario(args) -> dict:
 
 
 def _tpcap(args) -> dict:
-    from .tpcap import read_case, solve_case, warm_up
+    from parking.carlike.tpcap import read_case, solve_case, warm_up
 
     case = read_case(args.case)
     warm_up()  # pgt_ms then excludes numba's compilation / cache loading
@@ -416,7 +416,7 @@ def _parser() -> argparse.ArgumentParser:
     q.add_argument("--csv", help="write the path's (x, y) metres here (the smoothed path with --smooth)")
     q.set_defaults(run=_plan)
     g = sub.add_parser("generate-lot", parents=[common], help="generate a lot of the paper's kind and write it",
-                       description="Generate a lot of the paper's kind (parking.lotgen), check it as any lot file is "
+                       description="Generate a lot of the paper's kind (parking.lot.generate), check it as any lot file is "
                                    "checked and check that a path reaches every slot with the planner clearance of "
                                    "--clearance-m, then write it as a lot file.")
     g.add_argument("--seed", type=int, required=True, help="the generator's seed: one seed, one lot")

@@ -23,11 +23,11 @@ from typing import Annotated, Literal
 import pydantic
 from pydantic import ConfigDict, Field, ValidationError, model_validator
 
-from .validation import reason
+from parking.validation import reason
 
-#: Heuristic names the grid planner accepts (the kernels' order; see parking.gridsearch).
+#: Heuristic names the grid planner accepts (the kernels' order; see parking.grid.context).
 HEURISTICS = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
-#: Grid search algorithms (parking.plan): A*, Jump Point Search and JPS+ (both in parking.jps).
+#: Grid search algorithms (parking.plan): A*, Jump Point Search and JPS+ (both in parking.grid.jps).
 ALGORITHMS = ("astar", "jps", "jps_plus")
 #: Where a forward parking's planned path ends (ManoeuvreConfig.forward_path).
 FORWARD_PATHS = ("into_slot", "to_mouth")

@@ -10,10 +10,10 @@ matplotlib.use("Agg")  # headless: figures are saved, never shown
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .figure_text import figure_text_record  # noqa: E402
-from .gridmap import GridMap  # noqa: E402
-from .scene import Lot  # noqa: E402
-from .topview import camera_scale  # noqa: E402
+from parking.figure_text import figure_text_record  # noqa: E402
+from parking.lot.gridmap import GridMap  # noqa: E402
+from parking.lot.model import Lot  # noqa: E402
+from parking.lot.topview import camera_scale  # noqa: E402
 
 
 def _axis(ax):
@@ -130,7 +130,7 @@ def draw_lot(lot: Lot, occupied=(), ax=None, numbers: bool = True, title: str | 
 def _footprint_patch(pose, robot, **kwargs):
     from matplotlib.patches import Polygon
 
-    from .robot import footprint_world
+    from parking.sim.robot import footprint_world
 
     return Polygon(footprint_world(pose, robot), closed=True, **kwargs)
 
@@ -187,7 +187,7 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(3
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from .robot import footprint_world
+    from parking.sim.robot import footprint_world
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -265,8 +265,8 @@ def draw_position_error(run, title: str | None = None):
 # ---------------------------------------------------------------- the chapter "Robot and control"
 
 def draw_rays(world, ax=None, title: str | None = None):
-    """The lot of a :class:`~parking.sim.World` with each slot's IR ray: red where it hits a car, green where free."""
-    from .sensors import SlotRays
+    """The lot of a :class:`~parking.sim.world.World` with each slot's IR ray: red where it hits a car, green where free."""
+    from parking.sim.sensors import SlotRays
 
     rays = SlotRays(world)
     readings = rays.read()

@@ -1,7 +1,7 @@
 """The measured quantities, each named once: its key, its unit, the book's header and its definition.
 
 Every name a measured quantity goes by outside this module comes from here:
-the fields of :class:`parking.metrics.Metrics` and the run records' columns
+the fields of :class:`parking.mission.metrics.Metrics` and the run records' columns
 (and so every CSV of ``data/results``), the command line's ``--json`` keys,
 the headers of the book's tables (:mod:`parking.studies.display`) and the
 table of the book's glossary page (:func:`glossary_table`; a test keeps the
@@ -121,7 +121,7 @@ LABELS: dict[str, str] = {
     "lot_seed": "generator seed", "size_m": "lot size (m)", "n_slots": "number of slots", "islands": "islands",
     "slots_per_10m2": "slot density", "resolution_px": "camera image size (px)", "kind": "slot kind",
     "size_bin": "lot size class", "density_bin": "slot density class",
-    # a trajectory's samples (parking.metrics.TRAJECTORY_COLUMNS)
+    # a trajectory's samples (parking.mission.metrics.TRAJECTORY_COLUMNS)
     "t_s": "time (s)", "x_m": "x (m)", "y_m": "y (m)", "theta_rad": "heading (rad)", "v_m_s": "speed (m/s)",
     "omega_rad_s": "turn rate (rad/s)", "error_to_goal_m": "distance to the target pose (m)",
     "segment": "route segment (0: the planned path)",
@@ -221,6 +221,6 @@ def write_glossary(path) -> bool:
 
 
 if __name__ == "__main__":
-    from .paths import BOOK
+    from parking.paths import BOOK
 
     print("book/glossary.md", "written" if write_glossary(BOOK / "glossary.md") else "already up to date")

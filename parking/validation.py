@@ -1,7 +1,7 @@
 """pydantic's validation errors as the project's one-line messages.
 
 Not a section of the paper: the checks its inputs get. The lot file's schema
-(:mod:`parking.scene`) and the configurations (:mod:`parking.config`) are
+(:mod:`parking.lot.model`) and the configurations (:mod:`parking.config`) are
 declared with pydantic, whose ``ValidationError`` lists every problem over
 several lines. The project's rule is one line that names the problem: each
 caller names where the first error lies (``slot 5: 'kind'``,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import parking
-from parking import lotgen
+import parking.lot.generate as lotgen
 from parking.__main__ import main
 from parking.paths import SCENES
 
@@ -108,7 +108,7 @@ def test_every_slot_parks_through_the_api(lot7):
     # Eq. 10's step is this lot's pixel, not the paper's.
     run = runs[0]
     step = lot.camera.m_per_px
-    f_d_driven_m, _ = parking.metrics.eq10_eq11(run.trajectory.t_s.to_numpy(), run.trajectory[["x_m", "y_m"]].to_numpy(), step)
+    f_d_driven_m, _ = parking.mission.metrics.eq10_eq11(run.trajectory.t_s.to_numpy(), run.trajectory[["x_m", "y_m"]].to_numpy(), step)
     assert run.metrics.f_d_driven_m == pytest.approx(f_d_driven_m)
 
 

@@ -1,4 +1,4 @@
-"""Tests for parking.astar and parking.gridsearch (paper Section 2, Eqs. 1-5)."""
+"""Tests for parking.grid.astar and parking.grid.context (paper Section 2, Eqs. 1-5)."""
 
 import math
 
@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from strategies import draw_endpoints
 
-from parking.astar import plan
-from parking.gridsearch import (
+from parking.grid.astar import plan
+from parking.grid.context import (
     Plan,
     heuristic_admissible,
     heuristic_distance,

@@ -1,4 +1,4 @@
-"""Tests for parking.control: PID, angle wrapping, resampling and the path follower.
+"""Tests for parking.sim.control: PID, angle wrapping, resampling and the path follower.
 
 The follower is driven on a pure kinematic unicycle integrated here
 (x += v cos(theta) dt, y += v sin(theta) dt, theta += omega dt): no pymunk,
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from parking.config import ControlConfig, PIDGains
-from parking.control import PID, Follower
+from parking.sim.control import PID, Follower
 from parking.geometry import wrap_angle
-from parking.route import Drive, Turn, resample
+from parking.sim.route import Drive, Turn, resample
 
 CFG = ControlConfig()
 DT = 1 / 60

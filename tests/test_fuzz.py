@@ -39,8 +39,8 @@ import parking
 from parking.__main__ import main
 from parking.config import ControlConfig, MissionConfig, Pioneer3DX, SimConfig
 from parking.paths import ROOT, SCENES
-from parking.scene import LotError
-from parking.topview import COLOURS_RGB
+from parking.lot.model import LotError
+from parking.lot.topview import COLOURS_RGB
 
 PAPER_PATH = SCENES / "paper_lot.toml"
 PAPER_TEXT = PAPER_PATH.read_text(encoding="utf-8")

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from parking.gridmap import GridMap
-from parking.hybrid_astar import (HybridConfig, Obstacles, Vehicle, footprint_corners, min_clearance_m,
+from parking.lot.gridmap import GridMap
+from parking.carlike.hybrid_astar import (HybridConfig, Obstacles, Vehicle, footprint_corners, min_clearance_m,
                                   plan_hybrid)
-from parking.reeds_shepp import reeds_shepp_length
+from parking.carlike.reeds_shepp import reeds_shepp_length
 
 CAR = Vehicle()  # the TPCAP car: R_min = 2.8 / tan(0.75)
 R = CAR.min_turn_radius_m

@@ -3,7 +3,7 @@
 The graph is read from the source with ``ast`` (nothing is imported): one node
 per module of ``parking/**/*.py``, one edge per intra-package import, relative
 (``from .astar import plan``, ``from . import paths``) or absolute
-(``import parking.jps``, ``from parking.gridsearch import Plan``), at module
+(``import parking.grid.jps``, ``from parking.grid.context import Plan``), at module
 level and inside functions alike. A deferred import inside a function hides a
 cycle from the interpreter but not from this test.
 """
@@ -87,7 +87,7 @@ def find_cycle(graph: dict[str, set[str]]):
 
 def test_parking_has_no_import_cycle():
     graph = import_graph(ROOT, PACKAGE)
-    assert "parking.jps" in graph["parking.astar"]  # the parser sees the edges
+    assert "parking.grid.jps" in graph["parking.grid.astar"]  # the parser sees the edges
     cycle = find_cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(cycle)
 
@@ -96,9 +96,9 @@ def test_planner_layering():
     # gridsearch is the bottom layer of the grid search; jps builds on it, and
     # astar (the public plan()) on both.
     graph = import_graph(ROOT, PACKAGE)
-    assert graph["parking.gridsearch"] == {"parking.config"}  # the names of heuristics and algorithms
-    assert graph["parking.jps"] == {"parking.gridsearch"}
-    assert graph["parking.astar"] == {"parking.gridsearch", "parking.jps"}
+    assert graph["parking.grid.context"] == {"parking.config"}  # the names of heuristics and algorithms
+    assert graph["parking.grid.jps"] == {"parking.grid.context"}
+    assert graph["parking.grid.astar"] == {"parking.grid.context", "parking.grid.jps"}
 
 
 @pytest.mark.parametrize(

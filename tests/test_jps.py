@@ -1,4 +1,4 @@
-"""Tests for Jump Point Search and JPS+: ``plan(..., algorithm="jps" | "jps_plus")`` (parking/jps.py)."""
+"""Tests for Jump Point Search and JPS+: ``plan(..., algorithm="jps" | "jps_plus")`` (parking/grid/jps.py)."""
 
 import math
 from pathlib import Path
@@ -10,10 +10,11 @@ from hypothesis import strategies as st
 
 from strategies import draw_endpoints
 
-from parking.astar import plan
-from parking.gridsearch import Plan, heuristic_admissible, heuristic_names, path_length
-from parking import SearchContext, jps
-from parking.movingai import read_map, read_scenarios
+from parking.grid.astar import plan
+from parking.grid.context import Plan, heuristic_admissible, heuristic_names, path_length
+from parking import SearchContext
+import parking.grid.jps as jps
+from parking.grid.movingai import read_map, read_scenarios
 
 try:
     from tests import naive
@@ -23,7 +24,7 @@ except ImportError:  # tests/ itself on sys.path (pytest rootdir-less import)
 SQRT2 = math.sqrt(2.0)
 DATA = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "movingai"
 MAPS = sorted(p.name for p in DATA.glob("*.map"))
-JUMP = ("jps", "jps_plus")  # the two algorithms of parking.jps
+JUMP = ("jps", "jps_plus")  # the two algorithms of parking.grid.jps
 PROPERTY = settings(
     max_examples=200,
     derandomize=True,
@@ -172,7 +173,7 @@ def test_larger_grids_match_astar(algorithm):
 
 
 def test_heap_helpers_sort_and_grow():
-    from parking.gridsearch import _heap_pop, _heap_push
+    from parking.grid.context import _heap_pop, _heap_push
 
     rng = np.random.default_rng(0)
     keys = rng.integers(0, 50, size=(5000, 2))  # many equal first words
@@ -346,7 +347,7 @@ def test_movingai_optimal_lengths(name, algorithm):
 
 
 def slow_straight(blocked, r, c, dr, dc, goal):
-    """The cell-by-cell jump of parking.jps's docstring, on a padded bool grid."""
+    """The cell-by-cell jump of parking.grid.jps's docstring, on a padded bool grid."""
     lr, lc = (1, 0) if dr == 0 else (0, 1)
     side_a, side_b = blocked[r + lr, c + lc], blocked[r - lr, c - lc]
     while True:
@@ -381,7 +382,7 @@ def test_block_scan_equals_the_cell_by_cell_jump(seed):
 
 
 def slow_jump_table(blocked):
-    """JPS+ distances by walking each line cell by cell (the rules of parking.jps's docstring)."""
+    """JPS+ distances by walking each line cell by cell (the rules of parking.grid.jps's docstring)."""
     H, W = blocked.shape
     dirs = list(zip((-1, 1, 0, 0, -1, -1, 1, 1), (0, 0, -1, 1, -1, 1, -1, 1)))
     table = np.zeros((H, W, 8), dtype=np.int64)
@@ -428,7 +429,7 @@ def test_prepare_refuses_other_algorithms():
 
 
 def test_the_paper_lot_queries_match_astar():
-    from parking.scene import load_lot
+    from parking.lot.model import load_lot
     from parking.studies.benchmark import lot_problem
 
     problem = lot_problem(load_lot())

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import parking
-from parking.gridsearch import SearchContext
+from parking.grid.context import SearchContext
 
 FIXTURE = Path(__file__).parent / "data" / "lot_astar_paths.npz"
 

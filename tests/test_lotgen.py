@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import parking
-from parking import lotgen
-from parking.scene import LOT_SCHEMA
+import parking.lot.generate as lotgen
+from parking.lot.model import LOT_SCHEMA
 
 SEEDS = range(60)
 SCHEMA = json.loads(LOT_SCHEMA.read_text(encoding="utf-8"))

@@ -1,4 +1,4 @@
-"""Tests for parking.manoeuvres: forward, backward and parallel parking as segments.
+"""Tests for parking.mission.manoeuvres: forward, backward and parallel parking as segments.
 
 Every (slot, way) pair of the paper lot is planned with the robot turning on
 the spot (min_turn_radius_m = 0) and car-like (0.5 m). The references are
@@ -13,8 +13,8 @@ import pytest
 
 import parking
 from parking.config import ManoeuvreConfig
-from parking.route import Drive, Turn
-from parking.manoeuvres import plan_manoeuvre
+from parking.sim.route import Drive, Turn
+from parking.mission.manoeuvres import plan_manoeuvre
 
 LOT = parking.load_lot("paper")
 PAIRS = parking.table1_pairs(LOT)

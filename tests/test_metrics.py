@@ -1,4 +1,4 @@
-"""Tests for parking.metrics: TD, Eq. 10 and 11, heading error, and the Metrics record.
+"""Tests for parking.mission.metrics: TD, Eq. 10 and 11, heading error, and the Metrics record.
 
 References are hand computations and closed forms: on a straight line driven
 at constant speed v, the k-th position h k along the path is D_k = k h from
@@ -12,9 +12,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from parking.gridmap import PAPER_M_PER_PX
-from parking.metrics import TRAJECTORY_COLUMNS, compute, eq10_eq11, heading_error_deg, manhattan_length_m, path_length_m
-from parking.scene import Pose
+from parking.lot.gridmap import PAPER_M_PER_PX
+from parking.mission.metrics import TRAJECTORY_COLUMNS, compute, eq10_eq11, heading_error_deg, manhattan_length_m, path_length_m
+from parking.lot.model import Pose
 
 DT = 1 / 60
 
@@ -183,7 +183,7 @@ def test_trajectory_columns():
 
 
 def test_eq10_on_a_planned_path_by_hand():
-    from parking.metrics import eq10_path
+    from parking.mission.metrics import eq10_path
     # An L: 1 m east, 1 m north; positions 0.5 m apart at (0.5, 0), (1, 0), (1, 0.5), (1, 1).
     xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
     assert eq10_path(xy, step_m=0.5) == pytest.approx(0.5 + 1.0 + math.sqrt(1.25) + math.sqrt(2.0))

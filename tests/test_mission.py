@@ -1,4 +1,4 @@
-"""Tests for parking.mission: the parking runs of Table 1 and the paper's scenarios.
+"""Tests for parking.mission.scenario: the parking runs of Table 1 and the paper's scenarios.
 
 Each full run takes about 0.1 s; runs used by several tests are cached. The
 success criteria are re-checked here from the trajectory with our own
@@ -16,7 +16,7 @@ import pytest
 
 import parking
 from parking import LotFull, MissionConfig, SimConfig, choose_slot, park, run_scenario
-from parking.metrics import TRAJECTORY_COLUMNS
+from parking.mission.metrics import TRAJECTORY_COLUMNS
 
 LOT = parking.load_lot("paper")
 PAIRS = parking.table1_pairs(LOT)

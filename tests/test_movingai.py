@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from parking.astar import plan
-from parking.movingai import BenchmarkQuery, read_map, read_scenarios
+from parking.grid.astar import plan
+from parking.grid.movingai import BenchmarkQuery, read_map, read_scenarios
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "benchmarks" / "movingai"
 MAPS = sorted(p.name for p in DATA.glob("*.map"))

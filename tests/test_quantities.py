@@ -10,7 +10,7 @@ import pytest
 
 import parking
 from parking import quantities
-from parking.metrics import TRAJECTORY_COLUMNS, Metrics
+from parking.mission.metrics import TRAJECTORY_COLUMNS, Metrics
 from parking.paths import BOOK, RESULTS, ROOT
 from parking.studies import display
 from parking.studies.records import RunRecord

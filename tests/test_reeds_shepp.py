@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from parking.reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
+from parking.carlike.reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
 
 N_PAIRS = 10_000
 REL_TOL = 1e-9

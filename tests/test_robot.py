@@ -1,7 +1,7 @@
-"""Tests for parking.robot: the Pioneer 3-DX as a pymunk body driven by two wheels.
+"""Tests for parking.sim.robot: the Pioneer 3-DX as a pymunk body driven by two wheels.
 
 Every test puts one Robot in its own empty, gravity-free pymunk.Space and
-steps it the way parking.sim.World does: ``apply_wheels`` then ``Space.step``.
+steps it the way parking.sim.world.World does: ``apply_wheels`` then ``Space.step``.
 References are analytic: differential-drive kinematics, the datasheet
 dimensions, the kinetic energy of a uniform plate, the friction limit.
 """
@@ -13,8 +13,8 @@ import pymunk
 import pytest
 
 from parking.config import Pioneer3DX, RobotDynamics
-from parking.robot import Robot, WheelState, circle_radius_m, footprint_m, footprint_world, wheel_speeds
-from parking.scene import Pose
+from parking.sim.robot import Robot, WheelState, circle_radius_m, footprint_m, footprint_world, wheel_speeds
+from parking.lot.model import Pose
 
 GEOM = Pioneer3DX()
 DYN = RobotDynamics()

@@ -5,9 +5,9 @@ import pytest
 
 import parking
 from parking.config import MissionConfig, SafetyConfig, SimConfig
-from parking.scene import Pose
-from parking.sensors import SONAR_BEAM_RADIUS_M, SonarRing
-from parking.sim import World
+from parking.lot.model import Pose
+from parking.sim.sensors import SONAR_BEAM_RADIUS_M, SonarRing
+from parking.sim.world import World
 
 
 def test_sonar_ranges_match_the_geometry(lot):

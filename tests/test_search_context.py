@@ -1,4 +1,4 @@
-"""The reusable search context (parking.gridsearch.SearchContext) gives what a fresh search gives.
+"""The reusable search context (parking.grid.context.SearchContext) gives what a fresh search gives.
 
 References: a fresh context per query (nothing reused), the plain-array face of
 parking.plan, a slow cell-by-cell model of the straight jump, and scipy's
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import parking
-from parking import gridsearch as gs
-from parking import jps
+import parking.grid.context as gs
+import parking.grid.jps as jps
 
 
 def random_grid(seed, shape=(37, 53), p=0.3):
@@ -87,8 +87,8 @@ def test_grid_map_plans_through_a_kept_context(lot):
     start = lot.start_pose.as_tuple()
     goal = parking.route_goal(lot.slots[8], lot.slots[8].ways_of_parking[0])
     a = parking.plan_route(grid, start, goal.as_tuple(), smooth=False)
-    ctx = parking.planner.search_context(grid)
-    assert parking.planner.search_context(grid) is ctx
+    ctx = parking.mission.planner.search_context(grid)
+    assert parking.mission.planner.search_context(grid) is ctx
     b = parking.plan(grid.occupancy, grid.cell(start[:2]), grid.cell((goal.x_m, goal.y_m)))
     assert same(a.cells, b)
 

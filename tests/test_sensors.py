@@ -1,4 +1,4 @@
-"""Tests for parking.sensors: one IR ray per slot, and the GPS / gyroscope pose sensor.
+"""Tests for parking.sim.sensors: one IR ray per slot, and the GPS / gyroscope pose sensor.
 
 The slot rays are checked against the occupancy the world was built with
 (the set given, not anything the world reports); the pose sensor against
@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from parking.scene import Pose
-from parking.sensors import PoseSensor, SlotRays, ray_endpoints
-from parking.sim import World
+from parking.lot.model import Pose
+from parking.sim.sensors import PoseSensor, SlotRays, ray_endpoints
+from parking.sim.world import World
 
 ALL = tuple(range(1, 15))
 PATTERNS = {

@@ -1,4 +1,4 @@
-"""Tests for parking.sim: the pymunk world built from the lot.
+"""Tests for parking.sim.world: the pymunk world built from the lot.
 
 References are the lot's own geometry (walls, slot rectangles, painted lines)
 and what the robot was made to do: drive straight into a wall, a car, or
@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from parking.config import SimConfig
-from parking.scene import Pose
-from parking.sim import CAR_COLLISION_TYPE, LINE_COLLISION_TYPE, WALL_COLLISION_TYPE, World
+from parking.lot.model import Pose
+from parking.sim.world import CAR_COLLISION_TYPE, LINE_COLLISION_TYPE, WALL_COLLISION_TYPE, World
 
 HALF_LENGTH, HALF_WIDTH = 0.455 / 2, 0.381 / 2
 

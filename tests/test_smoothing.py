@@ -1,4 +1,4 @@
-"""Tests for parking.smoothing (paper Section 2, Eqs. 6-7)."""
+"""Tests for parking.grid.smoothing (paper Section 2, Eqs. 6-7)."""
 
 import math
 import warnings
@@ -8,8 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from parking.astar import plan
-from parking.smoothing import (
+from parking.grid.astar import plan
+from parking.grid.smoothing import (
     is_collision_free,
     path_collisions,
     smooth,

@@ -136,7 +136,7 @@ def test_environment_has_machine_and_library_versions():
     import numba
     assert env["versions"]["numba"] == numba.__version__ and env["versions"]["numpy"] == np.__version__
     assert env["logical_cpus"] >= 1 and env["python"].count(".") == 2
-    assert all(len(env[f"parking_{m}_sha256"]) == 64 for m in ("astar", "gridsearch", "jps"))
+    assert all(len(env[f"parking_grid_{m}_sha256"]) == 64 for m in ("astar", "context", "jps"))
 
 
 def test_timing_and_rows_reject_bad_input():

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from parking.config import Pioneer3DX
-from parking.hybrid_astar import HybridConfig, footprint_corners, min_clearance_m
-from parking.robot import footprint_m
-from parking.route import Drive
-from parking.scene import load_lot
+from parking.carlike.hybrid_astar import HybridConfig, footprint_corners, min_clearance_m
+from parking.sim.robot import footprint_m
+from parking.sim.route import Drive
+from parking.lot.model import load_lot
 from parking.studies import carlike
 from parking.studies.table1 import occupied_for
 
@@ -110,7 +110,7 @@ def test_a_parking_that_fails_is_recorded_not_raised(lot):
 
 
 def test_compare_labels_every_run_and_the_grid_run_is_the_mission_s(lot):
-    from parking.mission import park
+    from parking.mission.scenario import park
     from parking.studies.robot import with_radius
 
     records = carlike.compare(lot, radii_m=[0.5], pairs=[(14, "forward")])

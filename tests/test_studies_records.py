@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 import parking
-from parking.metrics import Metrics
+from parking.mission.metrics import Metrics
 from parking.studies import records
 
 METRICS = Metrics(driven_cm=120.5, driven_manhattan_cm=130.25, f_d_driven_m=99.0, f_t_s=800.0, tt_min=0.25, pgt_ms=1.5, energy_j=2.0,

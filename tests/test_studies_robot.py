@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 import parking
-from parking.route import Turn
+from parking.sim.route import Turn
 from parking.studies import robot
 
 DEFAULT = parking.MissionConfig()

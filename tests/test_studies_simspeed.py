@@ -10,9 +10,9 @@ import pytest
 
 import parking
 from parking.config import MissionConfig
-from parking.scene import Pose
-from parking.sensors import SONAR_BEAM_RADIUS_M, SonarRing
-from parking.sim import World
+from parking.lot.model import Pose
+from parking.sim.sensors import SONAR_BEAM_RADIUS_M, SonarRing
+from parking.sim.world import World
 from parking.studies import simspeed
 
 DT = 1 / 60

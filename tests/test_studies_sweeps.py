@@ -28,7 +28,7 @@ def test_connectivity_4_takes_no_diagonal_step_and_is_no_shorter(connectivity_re
     assert (s4.sum(axis=1) == 1).all(), "a 4-connected path moves one row or one column per step"
     assert (s8.sum(axis=1) == 2).any(), "the 8-connected path to slot 7 takes diagonal steps"
     # Path lengths in cells by hand: 1 per straight step, sqrt(2) per diagonal one.
-    cm_per_cell = 100 * parking.gridmap.PAPER_M_PER_PX
+    cm_per_cell = 100 * parking.lot.gridmap.PAPER_M_PER_PX
     assert four.astar_length_cm == pytest.approx(len(s4) * cm_per_cell)
     hand8 = ((s8.sum(axis=1) == 1).sum() + math.sqrt(2) * (s8.sum(axis=1) == 2).sum()) * cm_per_cell
     assert eight.astar_length_cm == pytest.approx(hand8)
@@ -73,9 +73,9 @@ def test_weight_smooth_zero_returns_the_input_path(lot):
     # sharpest turn is 45 degrees between a straight step and a diagonal one, over their mean length
     # (1 + sqrt 2) / 2 cells; its clearance from the camera's obstacles is at least the inflation radius
     # less one cell.
-    cell = parking.gridmap.PAPER_M_PER_PX
+    cell = parking.lot.gridmap.PAPER_M_PER_PX
     assert record.measured["max_curvature_per_m"] == pytest.approx((math.pi / 4) / ((1 + math.sqrt(2)) / 2 * cell))
-    assert record.measured["min_clearance_cm"] >= 29.7 - 100 * parking.gridmap.PAPER_M_PER_PX
+    assert record.measured["min_clearance_cm"] >= 29.7 - 100 * parking.lot.gridmap.PAPER_M_PER_PX
 
 
 def test_ways_sweep_labels_the_radius_and_parks_every_way(lot):

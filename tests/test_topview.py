@@ -6,7 +6,7 @@ import pytest
 from matplotlib.path import Path as MplPath
 
 import parking
-from parking.topview import COLOURS_RGB, DEFAULT_HSV_RANGES
+from parking.lot.topview import COLOURS_RGB, DEFAULT_HSV_RANGES
 
 S, OFF = 0.01075269, 2.74
 

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon, box
 
-from parking.hybrid_astar import footprint_corners
+from parking.carlike.hybrid_astar import footprint_corners
 from parking.paths import ROOT
 from parking.__main__ import main as cli
-from parking.tpcap import CASES_DIR, TPCAP_VEHICLE, read_case
+from parking.carlike.tpcap import CASES_DIR, TPCAP_VEHICLE, read_case
 
 
 def main(argv):

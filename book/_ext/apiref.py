@@ -9,9 +9,9 @@ source is not changed).
 
 Second, it resolves references to names the package re-exports.
 
-The docstrings say ``parking.plan`` or, inside ``parking.control``, ``Drive``:
+The docstrings say ``parking.plan`` or, inside ``parking.sim.control``, ``Drive``:
 names that are importable there but documented where they are defined
-(``parking.astar.plan``, ``parking.route.Drive``). When Sphinx finds no target,
+(``parking.grid.astar.plan``, ``parking.sim.route.Drive``). When Sphinx finds no target,
 this imports the name, takes the module that defines it, and resolves the
 reference to that definition.
 """

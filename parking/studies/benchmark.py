@@ -39,15 +39,15 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from .. import paths
-from ..astar import plan
-from ..config import MissionConfig, PlannerConfig
-from ..gridsearch import heuristic_admissible, heuristic_names, path_length
-from ..movingai import read_map, read_scenarios
-from ..planner import cspace, plan_route, route_goal
-from ..scene import Lot
-from . import timing as timing_
-from .timing import quartiles
+from parking import paths
+from parking.grid.astar import plan
+from parking.config import MissionConfig, PlannerConfig
+from parking.grid.context import heuristic_admissible, heuristic_names, path_length
+from parking.grid.movingai import read_map, read_scenarios
+from parking.mission.planner import cspace, plan_route, route_goal
+from parking.lot.model import Lot
+from parking.studies import timing as timing_
+from parking.studies.timing import quartiles
 
 SQRT2 = math.sqrt(2.0)
 #: The libraries whose versions the record keeps.
@@ -114,9 +114,9 @@ def environment() -> dict:
         "python": platform.python_version(),
         "versions": {name: version(name) for name in LIBRARIES},
     }
-    for module in ("astar", "gridsearch", "jps"):
-        source = paths.ROOT / "parking" / f"{module}.py"
-        env[f"parking_{module}_sha256"] = hashlib.sha256(source.read_bytes()).hexdigest()
+    for module in ("astar", "context", "jps"):
+        source = paths.ROOT / "parking" / "grid" / f"{module}.py"
+        env[f"parking_grid_{module}_sha256"] = hashlib.sha256(source.read_bytes()).hexdigest()
     return env
 
 
@@ -1068,16 +1068,16 @@ def grid_search_sota(maps, scenarios, row_step: int = 7, repeats: int = 3) -> pd
     """Our A*, JPS and JPS+ per Moving AI map beside warthog's quoted times: one row per (map, query, algorithm).
 
     Each query runs through the public face, ``parking.plan`` with the map's
-    :class:`~parking.gridsearch.SearchContext` (built once per map, outside the
+    :class:`~parking.grid.context.SearchContext` (built once per map, outside the
     timing, with the jump tables of JPS and JPS+), the three algorithms in turn,
     ``repeats`` calls each; a query's time is the median of its calls. Costs are
     checked against the optimal lengths. ``prepare_ms`` is the per-map
     preprocessing each algorithm needs, timed once: for A* the context (node
     arrays and marks), for JPS its stop bits, for JPS+ its jump table
-    (:func:`parking.jps.prepare`; both on top of the context).
+    (:func:`parking.grid.jps.prepare`; both on top of the context).
     """
-    from ..gridsearch import SearchContext
-    from ..jps import prepare
+    from parking.grid.context import SearchContext
+    from parking.grid.jps import prepare
 
     for algorithm in ("jps", "jps_plus"):  # compile the builders outside the timing
         prepare(SearchContext(np.zeros((4, 4), dtype=np.uint8)), algorithm)
@@ -1157,7 +1157,7 @@ def trivial_queries(repeats: int = 2000, size: int = 512) -> pd.DataFrame:
     quartiles and count (``ratio_median``, ``ratio_q1``, ``ratio_q3``,
     ``pairs``), the spread a timing claim needs (:mod:`parking.studies.timing`).
     """
-    from ..gridsearch import SearchContext
+    from parking.grid.context import SearchContext
 
     occ = np.zeros((size, size), dtype=np.uint8)
     ctx = SearchContext(occ)
@@ -1211,7 +1211,7 @@ def planner_at(commit: str, dest):
     import sys
     from pathlib import Path
 
-    from .simspeed import tree_at
+    from parking.studies.simspeed import tree_at
 
     root = tree_at(commit, Path(dest) / "tree")
     name = f"parking_at_{commit}"
@@ -1240,8 +1240,8 @@ def jps_before_after(maps, scenarios, before, row_step: int = 7, repeats: int = 
     round-to-round spread of :func:`before_after_table`'s medians). One row per
     (round, map, query, planner).
     """
-    from ..gridsearch import SearchContext
-    from ..jps import prepare
+    from parking.grid.context import SearchContext
+    from parking.grid.jps import prepare
 
     if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
         raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")

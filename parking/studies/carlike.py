@@ -4,14 +4,14 @@ Section 3.2 of the paper plans with A* on a grid and lets the Pioneer turn on
 the spot. A car cannot: with a minimum turning radius R the grid planner, which
 knows nothing of headings, fails some of Table 1's parkings (the robot chapter's
 car-like table). This study plans the same parkings with
-:func:`parking.hybrid_astar.plan_hybrid`, from the lot's start pose straight to
+:func:`parking.carlike.hybrid_astar.plan_hybrid`, from the lot's start pose straight to
 the slot's target pose (``slot.poses[way]``), and drives the plan:
 
 * The car: the Pioneer's 0.455 x 0.381 m body rectangle (``Pioneer3DX``; the
   physics body is that rectangle with chamfered corners, so the planner's
   rectangle is conservative), referenced at its centre, which is the wheel
-  axle's centre about which the Pioneer turns (:mod:`parking.robot`). In
-  :class:`~parking.hybrid_astar.Vehicle` terms: rear overhang L/2, wheelbase
+  axle's centre about which the Pioneer turns (:mod:`parking.sim.robot`). In
+  :class:`~parking.carlike.hybrid_astar.Vehicle` terms: rear overhang L/2, wheelbase
   L/2, no front overhang, and the steering limit that gives the planning
   radius. The planner plans with ``plan_radius_factor`` * R, a little more
   than the follower's limit R, so that the follower has turn rate to spare to
@@ -19,25 +19,25 @@ the slot's target pose (``slot.poses[way]``), and drives the plan:
 * The obstacles (:func:`lot_obstacles`): the walls (with the island), a car in
   every occupied slot and every painted slot line, as exact polygons. The
   paper's thresholded top view shows the lines as obstacles, and so does
-  :func:`parking.planner.cspace`; we keep them all, the target slot's three
+  :func:`parking.mission.planner.cspace`; we keep them all, the target slot's three
   lines included, since a parking must end inside them. A slot's opening has
-  no line (:mod:`parking.scene`), so the target slot is open on its mouth
+  no line (:mod:`parking.lot.model`), so the target slot is open on its mouth
   only. The map is the outer walls' square, so the start pose, whose tail
   stands in the entrance gap, is inside it.
 * The drive (:func:`park_hybrid`): the poses are split wherever the direction
-  changes into :class:`parking.route.Drive` segments (reverse = -1), driven
-  by :class:`parking.control.Follower` with ``min_turn_radius_m = R`` (turn
+  changes into :class:`parking.sim.route.Drive` segments (reverse = -1), driven
+  by :class:`parking.sim.control.Follower` with ``min_turn_radius_m = R`` (turn
   rate capped at |v| / R, no turn on the spot) through
-  :func:`parking.closedloop.drive_route`, measured with
-  :func:`parking.metrics.compute` and judged with :func:`parking.mission.judge`,
-  exactly as :func:`parking.mission.park` does for the grid planner.
+  :func:`parking.sim.closedloop.drive_route`, measured with
+  :func:`parking.mission.metrics.compute` and judged with :func:`parking.mission.scenario.judge`,
+  exactly as :func:`parking.mission.scenario.park` does for the grid planner.
 * :func:`compare` parks every pair with both planners at each radius and
   returns :class:`~parking.studies.records.RunRecord`\\ s labelled ``planner``
   and ``radius_m``, with the gear switches as an extra column; a run that
   raises is recorded, never raised. :func:`frame`, :func:`wide`, :func:`failures` and
   :func:`summary` are the book's tables.
 * :func:`tpcap_records` solves the TPCAP parking cases
-  (:mod:`parking.tpcap`) and :func:`draw_tpcap` draws them.
+  (:mod:`parking.carlike.tpcap`) and :func:`draw_tpcap` draws them.
 """
 
 from __future__ import annotations
@@ -49,19 +49,19 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .. import metrics as metrics_
-from ..closedloop import drive_route
-from ..config import MissionConfig, Pioneer3DX
-from ..control import Follower
-from ..hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, footprint_corners, plan_hybrid
-from ..manoeuvres import Manoeuvre
-from ..mission import ParkingRun, judge, slot_numbers, table1_pairs
-from ..route import Drive
-from ..scene import Lot, load_lot
-from ..sensors import PoseSensor, SonarRing
-from ..sim import World
-from .records import RunRecord, to_frame
-from .table1 import occupied_for, park_record
+import parking.mission.metrics as metrics_
+from parking.sim.closedloop import drive_route
+from parking.config import MissionConfig, Pioneer3DX
+from parking.sim.control import Follower
+from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, footprint_corners, plan_hybrid
+from parking.mission.manoeuvres import Manoeuvre
+from parking.mission.scenario import ParkingRun, judge, slot_numbers, table1_pairs
+from parking.sim.route import Drive
+from parking.lot.model import Lot, load_lot
+from parking.sim.sensors import PoseSensor, SonarRing
+from parking.sim.world import World
+from parking.studies.records import RunRecord, to_frame
+from parking.studies.table1 import occupied_for, park_record
 
 #: The search on the lot: a 5 cm, 5 degree lattice of 10 cm primitives, searched from the slot out
 #: (leaving a slot is the easy direction) with partial steps, so the car can shuffle in a tight slot.
@@ -131,7 +131,7 @@ class _Expanded:
 
 @dataclass(frozen=True, eq=False)
 class HybridPlan:
-    """A Hybrid A* plan in the place of a run's :class:`~parking.planner.WorldPlan`.
+    """A Hybrid A* plan in the place of a run's :class:`~parking.mission.planner.WorldPlan`.
 
     ``length_m`` and ``pgt_s`` (planning CPU time, the PGT) as a WorldPlan has them;
     ``cells.expanded`` counts the search's expansions; ``smoothed_m`` is empty (the
@@ -174,7 +174,7 @@ def park_hybrid(lot: Lot | str, slot: int, way: str, occupied=(), radius_m: floa
                 plan_radius_factor: float = PLAN_RADIUS_FACTOR, cruise_from_m: float = CRUISE_FROM_M) -> ParkingRun:
     """Plan with Hybrid A* from the lot's start pose to the slot's target pose and drive it with radius R.
 
-    Mirrors :func:`parking.mission.park` (same world, sensors, sonar, metrics and
+    Mirrors :func:`parking.mission.scenario.park` (same world, sensors, sonar, metrics and
     judge); the route is the Hybrid A* path split by direction, with no manoeuvre
     after it. ``config``'s own turning radius is replaced by ``radius_m``.
     """
@@ -255,7 +255,7 @@ def hybrid_record(lot: Lot, slot: int, way: str, occupied, radius_m: float, conf
 
 def grid_record(lot: Lot, slot: int, way: str, occupied, radius_m: float, config: MissionConfig = MissionConfig(),
                 seed: int = 0) -> RunRecord:
-    """One grid A* + smoothing parking (:func:`parking.mission.park`) at radius R as a record."""
+    """One grid A* + smoothing parking (:func:`parking.mission.scenario.park`) at radius R as a record."""
     record = park_record(lot, slot, way, occupied, with_radius(config, float(radius_m)), seed,
                          planner="grid", radius_m=float(radius_m))
     if record.run is not None:
@@ -266,7 +266,7 @@ def grid_record(lot: Lot, slot: int, way: str, occupied, radius_m: float, config
 
 def warm_up(lot: Lot, hybrid: HybridConfig = LOT_HYBRID) -> None:
     """Load (or compile) the planners' numba kernels, so that no PGT counts it: one short plan each."""
-    from ..planner import warm_kernels
+    from parking.mission.planner import warm_kernels
 
     warm_kernels()
     slot = lot.slots[0]
@@ -383,7 +383,7 @@ def driven_curvature(trajectory: pd.DataFrame, spacing_m: float = 0.02, speed_m_
 
     The trajectory is cut where the sign of the speed changes (a gear switch is a
     cusp, not a turn); each stretch's positions are kept ``spacing_m`` apart and
-    measured with :func:`parking.metrics.curvature_per_m`.
+    measured with :func:`parking.mission.metrics.curvature_per_m`.
     """
     v = trajectory.v_m_s.to_numpy()
     xy = trajectory[["x_m", "y_m"]].to_numpy()
@@ -449,8 +449,8 @@ def pick(records, radius_m: float, pairs) -> list:
 # ---------------------------------------------------------------- TPCAP
 
 def tpcap_records(cases=None) -> list[dict]:
-    """Every TPCAP case (or the named ones) solved by :func:`parking.tpcap.solve_case`, after a warm-up."""
-    from ..tpcap import CASES_DIR, read_case, solve_case, warm_up
+    """Every TPCAP case (or the named ones) solved by :func:`parking.carlike.tpcap.solve_case`, after a warm-up."""
+    from parking.carlike.tpcap import CASES_DIR, read_case, solve_case, warm_up
 
     names = sorted((p.stem for p in CASES_DIR.glob("Case*.csv")), key=lambda s: int(s[4:])) if cases is None \
         else [str(c) for c in cases]
@@ -481,7 +481,7 @@ def draw_tpcap(results, columns: int = 4, every_m: float = 1.5):
     import matplotlib.pyplot as plt
     from matplotlib.patches import Polygon
 
-    from ..tpcap import TPCAP_VEHICLE
+    from parking.carlike.tpcap import TPCAP_VEHICLE
 
     rows = -(-len(results) // columns)
     fig, axes = plt.subplots(rows, columns, figsize=(2.6 * columns, 2.5 * rows), squeeze=False)
@@ -522,7 +522,7 @@ def draw_lot_runs(records, lot: Lot, columns: int = 4):
     """A grid of Hybrid A* parkings drawn over the lot (:func:`parking.plotting.draw_run`), one per record."""
     import matplotlib.pyplot as plt
 
-    from ..plotting import draw_run
+    from parking.plotting import draw_run
 
     records = [r for r in records if r.run is not None]
     rows = max(1, -(-len(records) // columns))
@@ -544,7 +544,7 @@ def draw_closeups(records, lot: Lot, slot: int, way: str, planner: str = "hybrid
     every ``every_s`` seconds."""
     import matplotlib.pyplot as plt
 
-    from ..plotting import _zoom, draw_run
+    from parking.plotting import _zoom, draw_run
 
     chosen = [r for r in records if (r.slot, r.way) == (int(slot), str(way)) and r.run is not None
               and r.labels.get("planner") == planner]
@@ -569,7 +569,7 @@ def tpcap_again(results, rounds: int = 2) -> pd.DataFrame:
     """Every solved case of :func:`tpcap_records` solved again, ``rounds`` times over (all cases once per
     round): one row per (round, case) with ``pgt_ms`` (CPU time), round 0 being the first solve. The
     search is deterministic, so each solve must expand what the first did (a difference raises)."""
-    from ..tpcap import solve_case
+    from parking.carlike.tpcap import solve_case
 
     if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 0:
         raise ValueError(f"rounds must be an integer >= 0, got {rounds!r}")
@@ -587,7 +587,7 @@ def timing_claims(table: pd.DataFrame, tpcap_times: pd.DataFrame) -> dict:
     """The chapter's timing claims as :class:`parking.studies.timing.Comparison`\\ s: Hybrid A*'s PGT over the
     grid planner's above 1 at each radius (the per-pair ratios of ``table``, :func:`frame`'s, over the pairs
     both planners planned), and each TPCAP case under a second (its solves of :func:`tpcap_again`)."""
-    from . import timing
+    from parking.studies import timing
 
     keys = ["radius_m", "slot", "way"]
     pgt = table.pivot_table(index=keys, columns="planner", values="pgt_ms", aggfunc="first").dropna()
@@ -602,7 +602,7 @@ def timing_claims(table: pd.DataFrame, tpcap_times: pd.DataFrame) -> dict:
 
 def timing_facts(claims: dict) -> dict:
     """The chapter's two timing sentences, worded by :func:`timing_claims`' verdicts, and their numbers."""
-    from . import timing
+    from parking.studies import timing
 
     pgt, tpcap = claims.values()
     slowest = max(tpcap.values(), key=lambda c: c.median)

@@ -34,7 +34,7 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-from .. import paths, quantities
+from parking import paths, quantities
 
 #: Headers of every display table: the code's column name -> the book's header, with its unit. The measured
 #: quantities' come from parking.quantities; the rest are the studies' labels and aggregates.

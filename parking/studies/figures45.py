@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..config import MissionConfig
-from ..route import Drive
-from ..scene import Lot
-from .records import RunRecord
-from .scenarios import scenario_record
-from .table1 import load_paper_table1
+from parking.config import MissionConfig
+from parking.sim.route import Drive
+from parking.lot.model import Lot
+from parking.studies.records import RunRecord
+from parking.studies.scenarios import scenario_record
+from parking.studies.table1 import load_paper_table1
 
 #: The paper's Figures 4 and 5: which slots are free (scenarios 1 and 2).
 PAPER_FIGURES = {"figure4": [1, 5, 10], "figure5": [11, 12, 13]}
@@ -122,7 +122,7 @@ def phase_labels(run, merge_s: float | None = None) -> list[tuple[float, str]]:
 
     Lines closer than ``merge_s`` (default 4 % of the run) share one label: "path ends, then square up".
     """
-    from ..plotting import segment_names
+    from parking.plotting import segment_names
 
     ends = segment_ends(run)
     names = segment_names(run)
@@ -146,7 +146,7 @@ def draw(record: RunRecord, paper_tt_min: float | None = None):
     """
     import matplotlib.pyplot as plt
 
-    from ..plotting import draw_position_error
+    from parking.plotting import draw_position_error
 
     run = record.run
     fig = draw_position_error(run)

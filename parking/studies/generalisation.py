@@ -1,4 +1,4 @@
-"""Beyond the paper: other lots. The mission of Section 3.2 on lots from :mod:`parking.lotgen`.
+"""Beyond the paper: other lots. The mission of Section 3.2 on lots from :mod:`parking.lot.generate`.
 
 The paper parks in one lot. This study parks on many generated lots of the
 same kind (perpendicular and parallel slots, walls, islands, one entrance;
@@ -25,10 +25,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..config import SONAR_CLEARANCE_M, MissionConfig  # noqa: F401 - SONAR_CLEARANCE_M: the book names it here
-from ..lotgen import describe, generate_lot
-from ..mission import park
-from .records import RunRecord, to_frame
+from parking.config import SONAR_CLEARANCE_M, MissionConfig  # noqa: F401 - SONAR_CLEARANCE_M: the book names it here
+from parking.lot.generate import describe, generate_lot
+from parking.mission.scenario import park
+from parking.studies.records import RunRecord, to_frame
 
 OCCUPANCY = ("others", "none")
 # SONAR_CLEARANCE_M, the planner clearance that keeps a robot on its path out of the sonar's stopping reach

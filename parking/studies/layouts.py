@@ -29,13 +29,13 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..config import MissionConfig
-from ..lotgen import generate_lot_dict
-from ..metrics import eq10_path
-from ..mission import table1_pairs
-from ..planner import cspace, plan_route, route_goal
-from ..scene import Lot, lot_from_dict
-from .table1 import load_paper_table1, occupied_for, table1, td_reading_column
+from parking.config import MissionConfig
+from parking.lot.generate import generate_lot_dict
+from parking.mission.metrics import eq10_path
+from parking.mission.scenario import table1_pairs
+from parking.mission.planner import cspace, plan_route, route_goal
+from parking.lot.model import Lot, lot_from_dict
+from parking.studies.table1 import load_paper_table1, occupied_for, table1, td_reading_column
 
 #: What the paper's text fixes, as generate_lot parameters: one island, rows 1-4 | 5-7 | 8-10 | 11-14, 512 px.
 FIXED = dict(size_m=5.37, islands=1, north_row="perpendicular", south_row="perpendicular",

@@ -16,10 +16,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from ..config import MissionConfig
-from ..gridmap import PAPER_EQ9_OFFSET_PX, PAPER_PX_PER_M, GridMap
-from ..scene import Lot
-from ..topview import render_topview, threshold
+from parking.config import MissionConfig
+from parking.lot.gridmap import PAPER_EQ9_OFFSET_PX, PAPER_PX_PER_M, GridMap
+from parking.lot.model import Lot
+from parking.lot.topview import render_topview, threshold
 
 #: The pixels at which the chapter shows Eq. 8, our inverse and Eq. 9 as printed.
 SAMPLE_PIXELS = ((0, 0), (256, 256), (511, 511), (140, 159))

@@ -13,11 +13,11 @@ import dataclasses
 
 import pandas as pd
 
-from ..config import (
+from parking.config import (
     ControlConfig, ManoeuvreConfig, MissionConfig, Pioneer3DX, PlannerConfig, RobotDynamics, SafetyConfig, SimConfig,
 )
-from ..scene import Lot, load_lot
-from ..sim import World
+from parking.lot.model import Lot, load_lot
+from parking.sim.world import World
 
 #: The table's name of each configuration's group of rows.
 GROUPS = {Pioneer3DX: "robot", RobotDynamics: "drive", SimConfig: "world", ControlConfig: "controller",
@@ -67,11 +67,11 @@ def _pymunk_rows(config: MissionConfig, lot: Lot) -> list[dict]:
     group = "world (pymunk)"
     return [
         dict(group=group, parameter="solver iterations", value=world.space.iterations, unit="–",
-             source="ours (parking/sim.py)"),
+             source="ours (parking/sim/world.py)"),
         dict(group=group, parameter="wall and car friction", value=car.friction, unit="–",
-             source="ours (parking/sim.py)"),
+             source="ours (parking/sim/world.py)"),
         dict(group=group, parameter="robot body friction", value=world.robot.shape.friction, unit="–",
-             source="ours (parking/robot.py)"),
+             source="ours (parking/sim/robot.py)"),
         dict(group=group, parameter="elasticity of every shape", value=world.robot.shape.elasticity, unit="–",
              source="ours: no bounce"),
     ]

@@ -28,15 +28,15 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from .. import smoothing as smoothing_
-from .. import heuristic_admissible, heuristic_names, plan
-from ..config import ManoeuvreConfig, MissionConfig, PlannerConfig
-from ..gridmap import GridMap
-from .. import read_map, read_scenarios
-from ..planner import cspace, plan_route, route_goal
-from ..scene import Lot, Pose
-from ..topview import render_topview, threshold
-from .sweeps import way_of
+import parking.grid.smoothing as smoothing_
+from parking import heuristic_admissible, heuristic_names, plan
+from parking.config import ManoeuvreConfig, MissionConfig, PlannerConfig
+from parking.lot.gridmap import GridMap
+from parking import read_map, read_scenarios
+from parking.mission.planner import cspace, plan_route, route_goal
+from parking.lot.model import Lot, Pose
+from parking.lot.topview import render_topview, threshold
+from parking.studies.sweeps import way_of
 
 #: Equation of each of the paper's heuristics.
 EQUATION = {"manhattan": 3, "diagonal": 4, "euclidean": 5}

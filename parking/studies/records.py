@@ -2,7 +2,7 @@
 
 Every study builds its tables from :class:`RunRecord`\\ s, so a column means
 the same thing in every CSV of ``data/results``. A record keeps the
-:class:`~parking.mission.ParkingRun` it came from (``record.run``), so a
+:class:`~parking.mission.scenario.ParkingRun` it came from (``record.run``), so a
 notebook can draw a parking it has tabulated without driving it again.
 
 Lists (the occupied slots, the free slots) stay lists in records and frames.
@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..metrics import Metrics
-from ..workflow.results import write_csv
+from parking.mission.metrics import Metrics
+from parking.workflow.results import write_csv
 
 #: Columns that measure the computer rather than the robot: they differ between two runs.
 WALL_CLOCK_COLUMNS = ("pgt_ms", "real_time_factor", "wall_time_s")
@@ -59,7 +59,7 @@ class RunRecord:
 
     @classmethod
     def from_run(cls, run, measure=None, **labels) -> RunRecord:
-        """The record of a finished :class:`~parking.mission.ParkingRun`; ``measure(run) -> dict`` adds columns."""
+        """The record of a finished :class:`~parking.mission.scenario.ParkingRun`; ``measure(run) -> dict`` adds columns."""
         return cls(run.slot, run.way, bool(run.success), run.failure, "", list(run.occupied), run.seed, run.metrics,
                    run.emergency_stop, run.real_time_factor, run.sim_time_s, run.wall_time_s,
                    100 * run.plan.astar_length_m, int(run.plan.cells.expanded), dict(labels),
@@ -72,7 +72,7 @@ class RunRecord:
 
     @classmethod
     def from_scenario(cls, result, seed=0, **labels) -> RunRecord:
-        """The record of a :class:`~parking.mission.ScenarioResult`: the last attempt, or a full lot."""
+        """The record of a :class:`~parking.mission.scenario.ScenarioResult`: the last attempt, or a full lot."""
         labels["sensed_free"] = [n for n, taken in sorted(result.readings.items()) if not taken]
         if result.slot is None:
             return cls(None, None, failure=result.full, labels=labels, extra={"lot_full": True})

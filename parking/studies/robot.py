@@ -30,15 +30,15 @@ import pandas as pd
 import pymunk
 from scipy.stats import spearmanr
 
-from ..config import MissionConfig
-from ..geometry import wrap_angle
-from ..mission import ParkingRun, park, table1_pairs
-from ..plotting import cross_track_m
-from ..route import Drive, Turn
-from ..scene import WAYS, Lot
-from .records import RunRecord
-from .scenarios import scenario_record
-from .table1 import load_paper_table1, occupied_for
+from parking.config import MissionConfig
+from parking.geometry import wrap_angle
+from parking.mission.scenario import ParkingRun, park, table1_pairs
+from parking.plotting import cross_track_m
+from parking.sim.route import Drive, Turn
+from parking.lot.model import WAYS, Lot
+from parking.studies.records import RunRecord
+from parking.studies.scenarios import scenario_record
+from parking.studies.table1 import load_paper_table1, occupied_for
 
 
 def park_others(lot: Lot, slot: int, way: str, config: MissionConfig = MissionConfig(), seed: int = 0, measure=None,
@@ -101,7 +101,7 @@ class TurnResponse:
 
 
 def turn_response(run: ParkingRun) -> TurnResponse:
-    """The step response of the heading loop: the run's first :class:`~parking.route.Turn`."""
+    """The step response of the heading loop: the run's first :class:`~parking.sim.route.Turn`."""
     found = [(i, s) for i, s in enumerate(run.manoeuvre.segments, start=1) if isinstance(s, Turn)]
     if not found:
         raise ValueError(f"slot {run.slot} {run.way}: the manoeuvre has no turn on the spot")

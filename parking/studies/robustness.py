@@ -18,7 +18,7 @@ which order, or on which worker:
   wrongly reports it free.
 
 The mission then reads the rays, chooses, plans, drives and parks
-(:func:`parking.mission.run_scenario`). Every finished trial is written at
+(:func:`parking.mission.scenario.run_scenario`). Every finished trial is written at
 once to its own small JSON file, atomically (temporary file, then rename), in
 the output directory; a rerun skips the trials already there, so a run killed
 halfway resumes where it stopped, and no trial is lost or counted twice.
@@ -60,11 +60,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..config import MissionConfig, NonNegative, _p, _record
-from ..mission import choose_slot, run_scenario
-from ..robot import footprint_world
-from ..scene import Lot, Pose, load_lot
-from ..workflow.results import write_text
+from parking.config import MissionConfig, NonNegative, _p, _record
+from parking.mission.scenario import choose_slot, run_scenario
+from parking.sim.robot import footprint_world
+from parking.lot.model import Lot, Pose, load_lot
+from parking.workflow.results import write_text
 
 
 @_record
@@ -330,7 +330,7 @@ def run_set(name: str, specs, trials_root, lot_name: str = "paper", client=None,
     the old files are removed first, so a table never mixes results of two versions.
     """
     if source is None:
-        from ..workflow.runner import source_hash
+        from parking.workflow.runner import source_hash
 
         source = source_hash()
     out = Path(trials_root) / name
@@ -356,7 +356,7 @@ def run_set(name: str, specs, trials_root, lot_name: str = "paper", client=None,
 
 def run_sets(sets: dict, trials_root, lot_name: str = "paper", client=None) -> tuple[dict, pd.DataFrame]:
     """:func:`run_set` for every set of :func:`trial_sets`: the tables by name and the timing table."""
-    from ..workflow.runner import source_hash
+    from parking.workflow.runner import source_hash
 
     source = source_hash()
     tables, timing = {}, []
@@ -778,7 +778,7 @@ def faults_figure(lot: Lot, cases, results):
     """Each fault-injection run over the lot, attempt by attempt; the attempts the sonar stopped in red."""
     import matplotlib.pyplot as plt
 
-    from ..plotting import draw_run
+    from parking.plotting import draw_run
 
     fig, axes = plt.subplots(1, len(cases), figsize=(3.6 * len(cases), 4.6), squeeze=False)
     for ax, (free, lies, _), result in zip(axes[0], cases, results):

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..config import MissionConfig
-from ..mission import run_scenario
-from ..scene import Lot
-from .records import RunRecord, to_frame
+from parking.config import MissionConfig
+from parking.mission.scenario import run_scenario
+from parking.lot.model import Lot
+from parking.studies.records import RunRecord, to_frame
 
 #: The slot the paper's robot chooses in scenarios 1 (slots 1, 5, 10 free) and 2 (11, 12, 13 free), Section 4.
 PAPER_CHOICE = {"1": 1, "2": 11}
@@ -113,7 +113,7 @@ def facts(table: pd.DataFrame, lot: Lot, where: str = "table1.md#scenarios-1-and
 
     ``claims``: one row per scenario for the book's findings table (claim, verdict, numbers, where).
     """
-    from .table1 import verdict
+    from parking.studies.table1 import verdict
 
     rows = []
     for _, r in choices(table).iterrows():

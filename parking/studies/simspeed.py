@@ -163,7 +163,7 @@ def loop_times(lot, pairs=None, repeated=REPEATED, repeats: int = 10, occupancy:
     of what it computed. Planning's numba kernels
     are warmed first, by one untimed parking.
     """
-    from parking import mission
+    import parking.mission.scenario as mission
     from parking.studies.table1 import occupied_for
 
     if repeats < 1:
@@ -202,11 +202,11 @@ def breakdown(lot, slot: int = REPEATED[0], way: str = REPEATED[1], occupancy: s
     import pymunk
     from pymunk._chipmunk_cffi import lib
 
-    from parking import mission
-    from parking.control import Follower
-    from parking.scene import Pose
-    from parking.sensors import SonarRing
-    from parking.sim import World
+    import parking.mission.scenario as mission
+    from parking.sim.control import Follower
+    from parking.lot.model import Pose
+    from parking.sim.sensors import SonarRing
+    from parking.sim.world import World
     from parking.studies.table1 import occupied_for
 
     if repeats < 1:
@@ -415,7 +415,7 @@ def timing_claims(loops: pd.DataFrame, profiles: pd.DataFrame, before: str = "be
 
     The factors and ratios are judged on a logarithmic scale, the share on its own.
     """
-    from . import timing
+    from parking.studies import timing
 
     f = loops.assign(cpu_rtf=1e3 * loops.sim_s / loops.loop_cpu_ms)
     f = f.assign(run=f.groupby(["tree", "round", "kind", "slot", "way"]).cumcount())
@@ -437,7 +437,7 @@ def timing_claims(loops: pd.DataFrame, profiles: pd.DataFrame, before: str = "be
 
 def timing_facts(claims: dict) -> dict:
     """The section's sentences, worded by :func:`timing_claims`' verdicts, and the claims' numbers."""
-    from . import timing
+    from parking.studies import timing
 
     floor, speedup, share = claims.values()
     return {"over_1000x": "one parking ran at over 1,000 times real time on one core, counted in CPU time, "

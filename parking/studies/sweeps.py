@@ -24,15 +24,15 @@ from dataclasses import replace
 
 import pandas as pd
 
-from .. import metrics
-from ..config import MissionConfig
-from ..errors import SmoothingWarning
-from ..gridmap import PAPER_M_PER_PX
-from ..mission import table1_pairs
-from ..scene import Lot
-from ..topview import render_topview, threshold
-from .records import RunRecord, to_frame
-from .table1 import occupied_for, park_record
+import parking.mission.metrics as metrics
+from parking.config import MissionConfig
+from parking.errors import SmoothingWarning
+from parking.lot.gridmap import PAPER_M_PER_PX
+from parking.mission.scenario import table1_pairs
+from parking.lot.model import Lot
+from parking.lot.topview import render_topview, threshold
+from parking.studies.records import RunRecord, to_frame
+from parking.studies.table1 import occupied_for, park_record
 
 SWEEPS = ("heuristics", "smoothing", "ways")
 #: The slots the book's heuristic and smoothing sweeps drive to: two before the island, one on it, three behind.

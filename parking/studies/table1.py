@@ -21,13 +21,13 @@ import math
 import numpy as np
 import pandas as pd
 
-from .. import paths
-from ..config import MissionConfig
-from ..geometry import wrap_angle
-from ..mission import park, table1_pairs
-from ..route import Drive, Turn
-from ..scene import Lot
-from .records import RunRecord, to_frame
+from parking import paths
+from parking.config import MissionConfig
+from parking.geometry import wrap_angle
+from parking.mission.scenario import park, table1_pairs
+from parking.sim.route import Drive, Turn
+from parking.lot.model import Lot
+from parking.studies.records import RunRecord, to_frame
 
 OCCUPANCIES = ("filling", "others", "empty")
 #: The paper's order of rows: backward, forward, parallel.
@@ -129,7 +129,7 @@ def is_paper_layout(lot: Lot) -> bool:
     elsewhere is the paper's lot, and a lot named ``paper_lot`` with one slot
     moved is not, since the paper's numbers belong to its slots.
     """
-    from ..scene import load_lot
+    from parking.lot.model import load_lot
 
     paper = load_lot(paths.SCENES / "paper_lot.toml")
     if len(lot.slots) != len(paper.slots) or len(lot.walls) != len(paper.walls):
@@ -514,7 +514,7 @@ def pgt_rounds(lot: Lot, records, rounds: int = 5) -> pd.DataFrame:
     planning thread's CPU time as in the table, and ``expanded``, which must equal the record's (the
     same search; a difference raises).
     """
-    from ..planner import cspace, plan_route
+    from parking.mission.planner import cspace, plan_route
 
     if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
         raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
@@ -543,7 +543,7 @@ def pgt_claims(table: pd.DataFrame, again: pd.DataFrame, far_from: int = 8) -> d
     round, the sum); slots ``far_from`` and up taking over three times the PGT of the others (per round, the
     ratio of the two groups' medians, judged on a logarithmic scale); and our PGT's rank correlation with the
     paper's below 0.5 in size (per round)."""
-    from . import timing
+    from parking.studies import timing
 
     paper = table.set_index(["slot", "way"]).paper_pgt_min * 60_000
     again = again.join(paper.rename("paper_pgt_ms"), on=["slot", "way"])
@@ -567,7 +567,7 @@ def pgt_claims(table: pd.DataFrame, again: pd.DataFrame, far_from: int = 8) -> d
 def pgt_facts(claims: dict, table: pd.DataFrame, far_from: int = 8) -> dict:
     """The chapter's sentences on PGT, worded by :func:`pgt_claims`' verdicts, with the deterministic count the
     far-slot claim rests on (nodes expanded)."""
-    from . import timing
+    from parking.studies import timing
 
     ratio, total, far, rho = (next(iter(m.values())) if len(m) == 1 else m for m in claims.values())
     worst = min(ratio, key=lambda k: ratio[k].margin_spreads)

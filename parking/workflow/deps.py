@@ -25,7 +25,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from .. import paths
+from parking import paths
 
 # The files behind each parking.paths name, as globs under the project root. SCENES is not here: which
 # lot a run reads is given by its parameters (lot_files); the output locations are not inputs.
@@ -212,7 +212,7 @@ def _strings(value):
 
 
 def lot_files(parameters: dict, cwd: Path, scenes: Path = paths.SCENES) -> list[Path]:
-    """The lot files a run's parameters name, resolved as :func:`parking.scene.load_lot` does (relative
+    """The lot files a run's parameters name, resolved as :func:`parking.lot.model.load_lot` does (relative
     paths from the notebook's directory, where papermill runs it), and any other existing file a string
     parameter names. A lot parameter (its name has ``lot`` in it) naming no lot raises ``ValueError``."""
     cwd, scenes = Path(cwd), Path(scenes)

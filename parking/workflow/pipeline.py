@@ -24,7 +24,7 @@ import signal
 import subprocess
 import sys
 
-from .. import paths
+from parking import paths
 
 SNAKEFILE = paths.ROOT / "workflow" / "Snakefile"
 

@@ -31,9 +31,9 @@ import shutil
 import sys
 from pathlib import Path
 
-from .. import paths
-from .results import atomic_path, write_text
-from .runner import read_run_files, run_file_problems
+from parking import paths
+from parking.workflow.results import atomic_path, write_text
+from parking.workflow.runner import read_run_files, run_file_problems
 
 MANIFEST = "build/workflow/book.json"
 
@@ -147,7 +147,7 @@ def write_timings(path, runs: list[dict], benchmarks) -> Path:
 
     ``runs``: dicts with ``run``, ``notebook`` and ``exclusive``, in the order of the runs file.
     """
-    from .runner import benchmark_seconds
+    from parking.workflow.runner import benchmark_seconds
 
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")

@@ -69,7 +69,7 @@ def save_figure(fig, *paths, dpi: float = 110) -> None:
     """
     import matplotlib.pyplot as plt
 
-    from ..figure_text import FIGURE_TEXT_KEY, figure_text_record
+    from parking.figure_text import FIGURE_TEXT_KEY, figure_text_record
 
     record = figure_text_record(fig, dpi)
     for path in paths:

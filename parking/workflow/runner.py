@@ -50,7 +50,7 @@ from pathlib import Path
 
 import yaml
 
-from .. import paths
+from parking import paths
 
 RUNS_FILE = paths.RUNS_FILE
 # What every result may depend on besides a notebook and its parameters: the key of the robustness study's
@@ -343,7 +343,7 @@ def _sha256(path: Path) -> str:
 
 def write_run_files(root) -> Path:
     """Record every file under ``root`` (but the record itself) in ``root/files.json``, atomically."""
-    from .results import write_text
+    from parking.workflow.results import write_text
 
     root = Path(root)
     files = {str(p.relative_to(root)): {"bytes": p.stat().st_size, "sha256": _sha256(p)}

@@ -19,7 +19,7 @@ import sys
 import numpy as np
 
 import parking
-from parking import planner
+import parking.mission.planner as planner
 from parking.studies import scenarios, table1
 
 

@@ -3,7 +3,7 @@
 The paper takes a snapshot with VREP's top-view camera (its Figure 1) and
 turns it into an obstacle grid by colour thresholding (its Figure 2): walls
 and slot lines become 1, floor 0. :func:`render_topview` draws what such a
-camera sees of a :class:`~parking.scene.Lot` with OpenCV, in a colour scheme
+camera sees of a :class:`~parking.lot.model.Lot` with OpenCV, in a colour scheme
 where each kind of obstacle has its own hue; :func:`threshold` recovers the
 obstacles from any image in that scheme, by HSV ranges.
 
@@ -21,8 +21,8 @@ from types import MappingProxyType
 import cv2
 import numpy as np
 
-from .gridmap import PAPER_M_PER_PX, PAPER_OFFSET_M, PAPER_RESOLUTION_PX, GridMap
-from .scene import Camera, Lot
+from parking.lot.gridmap import PAPER_M_PER_PX, PAPER_OFFSET_M, PAPER_RESOLUTION_PX, GridMap
+from parking.lot.model import Camera, Lot
 
 COLOURS_RGB = MappingProxyType({
     "floor": (205, 205, 205),  # light grey concrete: no saturation
@@ -155,7 +155,7 @@ def threshold(image, hsv_ranges=DEFAULT_HSV_RANGES, m_per_px: float | None = Non
     obstacle when its HSV colour falls in any range of any class of
     ``hsv_ranges``; the per-class masks are kept in ``GridMap.layers``.
 
-    The grid's Eq. 8-9 come from ``camera`` (a lot's :class:`~parking.scene.Camera`,
+    The grid's Eq. 8-9 come from ``camera`` (a lot's :class:`~parking.lot.model.Camera`,
     ``lot.camera``): its offset, and its scale at the image's width (a finer
     image has proportionally smaller pixels). ``m_per_px`` and ``offset_m``
     give them directly instead. With neither, the image is taken to be the
@@ -166,7 +166,7 @@ def threshold(image, hsv_ranges=DEFAULT_HSV_RANGES, m_per_px: float | None = Non
     ranges = _check_ranges(hsv_ranges)
     if camera is not None:
         if not isinstance(camera, Camera):
-            raise ValueError(f"camera must be a parking.scene.Camera (a lot's .camera); got {camera!r}")
+            raise ValueError(f"camera must be a parking.lot.model.Camera (a lot's .camera); got {camera!r}")
         if m_per_px is not None or offset_m is not None:
             raise ValueError("give camera, or m_per_px and offset_m, not both")
         m_per_px = camera.m_per_px * camera.resolution_px / rgb.shape[1]

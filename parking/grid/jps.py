@@ -9,7 +9,7 @@ optimal cost A* finds (for an admissible heuristic), usually after far fewer
 heap operations. It is not in the paper: it is a faster kernel for the A*
 planning of Celebi et al. 2021 (Section 2, Eqs. 1-5), reached through
 ``parking.plan(..., algorithm="jps")``. This module implements the variant for
-the move rule of :mod:`parking.gridsearch` and the Moving AI / GPPC benchmarks:
+the move rule of :mod:`parking.grid.context` and the Moving AI / GPPC benchmarks:
 straight steps cost D, diagonal steps sqrt(2) * D, and a diagonal step needs
 both orthogonally adjacent cells free (no corner cutting; the rule of Harabor
 and Grastien, "Improving Jump Point Search", ICAPS 2014). The code is ours; the
@@ -87,7 +87,7 @@ the node's remaining directions, which gives the same path, cost, ``expanded``
 and closed marks as the full search.
 
 Search. The open list, keys and tie-breaking are those of the A* kernel in
-:mod:`parking.astar`, both defined in :mod:`parking.gridsearch` (16-byte entries
+:mod:`parking.grid.astar`, both defined in :mod:`parking.grid.context` (16-byte entries
 ordered by f, then float32 h, then flat cell index, pushed and popped by its
 ``_heap_push`` and ``_heap_pop``; one node state per cell, no reopening of
 closed nodes; a parent is replaced only on a strictly smaller g), and the node
@@ -102,7 +102,7 @@ state whichever direction it is reached from (the pruning at its expansion uses
 the direction from its parent at that time); tests/test_jps.py checks the
 resulting costs against a plain Dijkstra on random grids and against the Moving
 AI optima. A heuristic consistent on unit steps is consistent on segments
-(triangle inequality), so every admissible heuristic of :mod:`parking.gridsearch`
+(triangle inequality), so every admissible heuristic of :mod:`parking.grid.context`
 gives the optimal cost; the inadmissible ones (manhattan on 8, chebyshev with
 D > sqrt(2)) give legal but possibly longer paths, as with A*.
 
@@ -136,15 +136,15 @@ if _numba_config.DISABLE_JIT:
 else:
     from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
 
-from .gridsearch import _before, _h, _heap_pop, _heap_push
+from parking.grid.context import _before, _h, _heap_pop, _heap_push
 
 
 
 def _inlined(kernel, **replace):
-    """``kernel`` (a numba function of parking.gridsearch) compiled anew to be inlined into the kernels here
+    """``kernel`` (a numba function of parking.grid.context) compiled anew to be inlined into the kernels here
     (numba-level inlining), with the numba functions it calls replaced by ``replace``.
 
-    The heap of parking.gridsearch is used this way, not called: a call that
+    The heap of parking.grid.context is used this way, not called: a call that
     passes the heap array pays numba's reference counting on it, and its
     comparison ``_before`` runs O(log n) times per push and pop. Inlined, JPS
     measured 10-20% faster on the Moving AI maps (numba 0.68). The same holds
@@ -168,7 +168,7 @@ __all__ = ["prepare"]  # the kernels are private; the public entry point is park
 _NO_TABLE = np.zeros((1, 8), dtype=np.int32)
 _NO_STOPS = np.zeros((4, 1, 1), dtype=np.uint64)
 
-# Directions in the order of parking.astar: N, S, W, E, NW, NE, SW, SE.
+# Directions in the order of parking.grid.astar: N, S, W, E, NW, NE, SW, SE.
 _DR = (-1, 1, 0, 0, -1, -1, 1, 1)
 _DC = (0, 0, -1, 1, -1, 1, -1, 1)
 
@@ -294,7 +294,7 @@ def _build_jump_table(mark, Hp, Wp):
 def prepare(context, algorithm: str) -> float:
     """Build what ``algorithm`` ("jps" or "jps_plus") needs for the grid of ``context``; seconds the build took.
 
-    The result is kept in the :class:`~parking.gridsearch.SearchContext`, so
+    The result is kept in the :class:`~parking.grid.context.SearchContext`, so
     only the first call per context builds (later calls return the recorded
     time of that build). ``parking.plan`` calls it on first use; call it ahead
     to keep the build out of a timed query.
@@ -641,10 +641,10 @@ def _jump_search(plus, mark, stops, table, travel, g, parent, heap, search, Wp, 
 @njit(cache=True)
 def _jps(mark, stops, travel, g, parent, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code,
          D, exit_early):
-    """Jump Point Search on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
+    """Jump Point Search on the padded grid of a :class:`~parking.grid.context.SearchContext`.
 
     8-connected, no corner cutting. ``mark``, g, parent, heap and the return
-    value as in ``parking.astar._astar``; ``stops`` holds the stop bits of
+    value as in ``parking.grid.astar._astar``; ``stops`` holds the stop bits of
     :func:`_build_stops`. The path lists every cell start to goal
     inclusive and ``expanded`` counts closed jump points. On return the closed
     jump points carry the mark ``search + 1``.

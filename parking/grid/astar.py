@@ -3,15 +3,15 @@
 The paper plans on an occupancy grid (obstacle = 1, free = 0, Section 3.1) with
 A*. This module holds the A* kernel ``_astar`` and the public :func:`plan`, which
 validates and converts the inputs and dispatches to ``_astar`` or to the Jump
-Point Search kernel of :mod:`parking.jps`. What both kernels share lives in
-:mod:`parking.gridsearch`: the :class:`~parking.gridsearch.Plan` record, the
+Point Search kernel of :mod:`parking.grid.jps`. What both kernels share lives in
+:mod:`parking.grid.context`: the :class:`~parking.grid.context.Plan` record, the
 heuristics of Eqs. 3-5 and the two readings of Eq. 4 (``heuristic_names``),
 their admissibility, the move rule (4- or 8-connected, diagonal steps cost
 sqrt(2) * D and may not cut a blocked corner), the heap keys and tie-breaking,
 the search context (node arrays reused across queries) and the input checks.
 
 A* in this kernel: the open list is a 4-ary min-heap with decrease-key,
-ordered by the keys (f, float32 h, cell) of :mod:`parking.gridsearch` (ties on
+ordered by the keys (f, float32 h, cell) of :mod:`parking.grid.context` (ties on
 f go to the smaller h, i.e. the larger g); each open node has one entry, moved
 up when its g drops. Neighbours are generated in the
 fixed order N, S, W, E, NW, NE, SW, SE, and a node's parent is replaced only on a
@@ -23,8 +23,8 @@ path is legal but possibly longer than optimal.
 Implementation: the kernel ``_astar`` is a numba function compiled once and
 cached on disk by ``cache=True`` (the first call in a fresh environment compiles
 for several seconds, later processes load the cache). It works on the padded
-grid of a :class:`~parking.gridsearch.SearchContext` (search marks instead of
-cleared arrays, see :mod:`parking.gridsearch`); a one-entry "pending" slot
+grid of a :class:`~parking.grid.context.SearchContext` (search marks instead of
+cleared arrays, see :mod:`parking.grid.context`); a one-entry "pending" slot
 beside the heap saves a push + pop for successors that would be popped next
 anyway, e.g. along corridors. The notes above the kernel say why it is shaped
 as it is (measured with numba 0.68). :func:`plan` accepts the context in place of the
@@ -33,7 +33,7 @@ stay the same. Checked settings are remembered per argument set, so a trivial
 query on a context costs a few microseconds in all.
 
 Jump Point Search: ``plan(..., algorithm="jps")`` runs the kernel of
-:mod:`parking.jps` instead (Harabor & Grastien 2011, in the variant without
+:mod:`parking.grid.jps` instead (Harabor & Grastien 2011, in the variant without
 corner cutting), which needs ``connectivity=8`` and accepts every heuristic
 name. It returns the same optimal cost as A* for the admissible heuristics
 (``zero``, ``diagonal``, ``euclidean``, ``chebyshev`` with D <= sqrt(2)) and a
@@ -51,7 +51,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .gridsearch import (
+from parking.grid.context import (
     _HEURISTIC_CODE,
     _SQRT2,
     Plan,
@@ -66,14 +66,14 @@ from .gridsearch import (
     _h,
     heuristic_admissible,
 )
-from .jps import _search as _jump_search
+from parking.grid.jps import _search as _jump_search
 
 __all__ = ["plan"]
 
 
 # --------------------------------------------------------------------------- kernel
 #
-# Padded layout, heap entries and keys: see the notes in parking.gridsearch.
+# Padded layout, heap entries and keys: see the notes in parking.grid.context.
 #
 # The A* open list is a 4-ary min-heap with decrease-key (children of entry i:
 # 4i + 1 .. 4i + 4; the pop picks the smallest child without a branch, see
@@ -123,7 +123,7 @@ def _first(hp, a, b):
 
 @njit(cache=True)
 def _astar(mark, g, parent, pos, heap, search, Wp, start_r, start_c, goal_r, goal_c, h_code, connectivity, D):
-    """A* on the padded grid of a :class:`~parking.gridsearch.SearchContext`.
+    """A* on the padded grid of a :class:`~parking.grid.context.SearchContext`.
 
     ``mark`` holds its type's largest value on blocked cells (``mark[0]``, a ring cell); a cell is open in this search
     when its mark equals ``search``, closed when it equals ``search + 1``,
@@ -347,10 +347,10 @@ def plan(
     """Plan a shortest grid path from ``start`` to ``goal`` with A*.
 
     grid: 2-D array, nonzero = obstacle (bool, integer or float; NaN = obstacle),
-        or a :class:`~parking.gridsearch.SearchContext` built from one: then the
+        or a :class:`~parking.grid.context.SearchContext` built from one: then the
         query pays nothing per grid cell, only for what it expands.
     start, goal: (row, col) integer cells; must be inside the grid and free.
-    heuristic: one of :data:`parking.gridsearch.heuristic_names` (see that
+    heuristic: one of :data:`parking.grid.context.heuristic_names` (see that
         module's docstring for the formulas and their admissibility).
     connectivity: 4 or 8 (8 forbids corner cutting).
     D: cost of a straight step (> 0); a diagonal step costs sqrt(2) * D.
@@ -358,7 +358,7 @@ def plan(
         (with ``"jps"``: of the closed jump points).
     algorithm: ``"astar"``, ``"jps"`` (Jump Point Search) or ``"jps_plus"`` (JPS+,
         jumps precomputed per grid); the last two need ``connectivity=8`` and
-        find the same optimal cost (see :mod:`parking.jps`).
+        find the same optimal cost (see :mod:`parking.grid.jps`).
 
     An unreachable goal is not an error: the Plan has found=False, an empty
     (0, 2) path and cost inf. Invalid input raises ValueError.
@@ -383,7 +383,7 @@ def plan(
         )
     with ctx.lock:
         search = ctx.next_search()
-        if algorithm != "astar":  # "jps" or "jps_plus": parking.jps, with its per-grid tables in the context
+        if algorithm != "astar":  # "jps" or "jps_plus": parking.grid.jps, with its per-grid tables in the context
             path, cost, expanded, found = _jump_search(ctx, algorithm, search, start_rc, goal_rc, h_code, D_value,
                                                        exit_early)
         else:

@@ -36,8 +36,8 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk_cffi import lib as _cp
 
-from .config import Pioneer3DX, RobotDynamics
-from .scene import Pose
+from parking.config import Pioneer3DX, RobotDynamics
+from parking.lot.model import Pose
 
 ROBOT_COLLISION_TYPE = 1
 # Chipmunk's accessors, called every step.

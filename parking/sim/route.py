@@ -5,7 +5,7 @@
 * :class:`Turn`: turn on the spot to a heading.
 
 The planned, smoothed path becomes the first :class:`Drive`; a manoeuvre
-(:mod:`parking.manoeuvres`) adds the segments that take the robot into the slot.
+(:mod:`parking.mission.manoeuvres`) adds the segments that take the robot into the slot.
 """
 
 from __future__ import annotations

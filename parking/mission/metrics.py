@@ -34,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .geometry import wrap_angle
-from .gridmap import PAPER_M_PER_PX
+from parking.geometry import wrap_angle
+from parking.lot.gridmap import PAPER_M_PER_PX
 
 TRAJECTORY_COLUMNS = ("t_s", "x_m", "y_m", "theta_rad", "v_m_s", "omega_rad_s", "error_to_goal_m", "segment")
 

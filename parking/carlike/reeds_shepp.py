@@ -67,7 +67,7 @@ Public: :func:`reeds_shepp` (checked; the segments and a sampled path as a
 :class:`ReedsSheppPath`) and :func:`reeds_shepp_length` (a numba function that
 returns only the length, for heuristics; it checks its arguments too, cheaply).
 The private kernels ``_rs_unit`` (best word in the unit frame) and
-``_rs_sample`` (poses along a word) are used by :mod:`parking.hybrid_astar`.
+``_rs_sample`` (poses along a word) are used by :mod:`parking.carlike.hybrid_astar`.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ rectangle 8 m beyond the start and goal on every side (the cases' own plotting
 script). The car: wheelbase 2.8 m, overhangs 0.96 m (front) and 0.929 m (rear),
 width 1.942 m, steering limit 0.75 rad, so R_min = 2.8 / tan(0.75) = 3.006 m.
 
-:func:`solve_case` plans with :func:`parking.hybrid_astar.plan_hybrid` against
+:func:`solve_case` plans with :func:`parking.carlike.hybrid_astar.plan_hybrid` against
 the exact polygons and reports the exact minimum clearance of the footprint
 along the returned poses. The command line's ``python -m parking tpcap CASE.csv
 [--json]`` (:mod:`parking.__main__`) prints the result; it first plans a tiny
@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
-from .paths import TPCAP
+from parking.carlike.hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
+from parking.paths import TPCAP
 
 __all__ = ["TpcapCase", "read_case", "solve_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
            "TPCAP_SCHEDULE", "CASES_DIR", "warm_up", "main"]
@@ -145,7 +145,7 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     ox, oy = case.start[0], case.start[1]
     start = (0.0, 0.0, case.start[2])
     goal = (case.goal[0] - ox, case.goal[1] - oy, case.goal[2])
-    t0 = time.thread_time()  # CPU time, as every planning time here (parking.planner.plan_route says why)
+    t0 = time.thread_time()  # CPU time, as every planning time here (parking.mission.planner.plan_route says why)
     expansions = 0
     grids = {}
     for tries, cfg in enumerate(schedule, 1):

@@ -20,10 +20,10 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
-from .errors import LotError, SlotError
-from .geometry import wrap_angle
-from .paths import SCENES
-from .validation import reason, shown
+from parking.errors import LotError, SlotError
+from parking.geometry import wrap_angle
+from parking.paths import SCENES
+from parking.validation import reason, shown
 
 SLOT_KINDS = ("perpendicular", "parallel")
 # Ways of parking each kind allows (Section 3.2).
@@ -109,7 +109,7 @@ class Camera:
     @property
     def view_m(self) -> tuple[float, float, float, float]:
         """(x_min, y_min, x_max, y_max) in metres of the floor the image covers, pixel edges included."""
-        from .gridmap import GridMap  # Eq. 8 lives there; gridmap does not import the scene
+        from parking.lot.gridmap import GridMap  # Eq. 8 lives there; gridmap does not import the scene
 
         frame = GridMap(np.zeros((1, 1), np.uint8), self.m_per_px, self.offset_m)
         edge = self.resolution_px - 0.5
@@ -183,7 +183,7 @@ def load_lot(path_or_name: str | Path = "paper") -> Lot:
 def lot_from_dict(raw: dict, source: Path | None = None) -> Lot:
     """Validate and build a lot from a lot file's parsed contents (what ``tomllib`` returns).
 
-    The same checks as :func:`load_lot`; the generator (:mod:`parking.lotgen`) uses it.
+    The same checks as :func:`load_lot`; the generator (:mod:`parking.lot.generate`) uses it.
     """
     return _build(raw, source)
 
@@ -337,7 +337,7 @@ def lot_json_schema() -> dict:
 
 
 def write_lot_schema(path: str | Path = LOT_SCHEMA) -> Path:
-    """Write :func:`lot_json_schema` as JSON: ``python -c "import parking.scene as s; s.write_lot_schema()"``."""
+    """Write :func:`lot_json_schema` as JSON: ``python -c "import parking.lot.model as s; s.write_lot_schema()"``."""
     import json
 
     path = Path(path)

@@ -2,10 +2,10 @@
 
 The paper drives the Pioneer along the smoothed A* path "controlled by a PID
 controller". This module knows nothing of pymunk: it turns a measured pose
-into a command (v, omega), which :func:`parking.robot.wheel_speeds` turns into
+into a command (v, omega), which :func:`parking.sim.robot.wheel_speeds` turns into
 wheel speeds.
 
-A route is a list of segments (:mod:`parking.route`): :class:`Drive` follows
+A route is a list of segments (:mod:`parking.sim.route`): :class:`Drive` follows
 a polyline forward or in reverse, :class:`Turn` turns on the spot.
 
 Two loops act on a :class:`Drive`. The heading loop is a PID on the angle
@@ -25,9 +25,9 @@ from __future__ import annotations
 import math
 import numpy as np
 
-from .config import ControlConfig, PIDGains
-from .geometry import wrap_angle
-from .route import Drive, Turn, resample
+from parking.config import ControlConfig, PIDGains
+from parking.geometry import wrap_angle
+from parking.sim.route import Drive, Turn, resample
 
 
 class PID:

@@ -19,7 +19,7 @@ so each cell keeps the cheapest pose that reached it first.
   the rear-axle point may occupy (obstacles grown by
   the smallest distance from the rear axle to the footprint's edge,
   optimistically rounded); h_rs is the obstacle-free Reeds-Shepp length
-  (:mod:`parking.reeds_shepp`). With weight 1 and no penalties h is admissible up
+  (:mod:`parking.carlike.reeds_shepp`). With weight 1 and no penalties h is admissible up
   to the 8-connected grid's overestimate of Euclidean distance (< 8.3 %).
 * Partial steps (``min_partial_step_m`` > 0): a primitive blocked part-way still
   yields a node at its last free sample when that is at least this long, so the
@@ -83,7 +83,7 @@ import numpy as np
 from numba import njit, types
 from numba.typed import Dict
 
-from .reeds_shepp import _check_pose, _rs_length, _rs_solve
+from parking.carlike.reeds_shepp import _check_pose, _rs_length, _rs_solve
 
 __all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid", "footprint_corners",
            "min_clearance_m"]
@@ -278,10 +278,10 @@ class Obstacles:
 
     @classmethod
     def from_gridmap(cls, gridmap) -> Obstacles:
-        """The occupancy of a :class:`parking.gridmap.GridMap` (north-up image rows) in metres."""
+        """The occupancy of a :class:`parking.lot.gridmap.GridMap` (north-up image rows) in metres."""
         occ = np.asarray(gridmap.occupancy) != 0
         h = occ.shape[0]
-        # Pixel (row, col) is centred on x = m col - offset, y = offset - m row (parking.gridmap);
+        # Pixel (row, col) is centred on x = m col - offset, y = offset - m row (parking.lot.gridmap);
         # flipping the rows makes row i cover y from offset - m (h - 1 - i + 1/2) upwards.
         m = float(gridmap.m_per_px)
         x0 = -float(gridmap.offset_m) - 0.5 * m
@@ -1010,7 +1010,7 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     mapping of its option names. Bad input raises ValueError naming it; a colliding
     start/goal or a failed search gives ``found=False`` with a reason.
     """
-    t0 = time.thread_time()  # CPU time, as the grid planner's PGT (parking.planner.plan_route says why)
+    t0 = time.thread_time()  # CPU time, as the grid planner's PGT (parking.mission.planner.plan_route says why)
     if not isinstance(obstacles, Obstacles):
         raise ValueError(f"obstacles must be an Obstacles (see Obstacles.from_polygons / from_gridmap); got {type(obstacles).__name__}")
     vehicle = Vehicle() if vehicle is None else vehicle

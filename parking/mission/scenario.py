@@ -1,14 +1,14 @@
 """The parking mission of Section 3.2: find a free slot, plan, smooth, drive, park.
 
-1. Read the IR ray of every slot (:class:`parking.sensors.SlotRays`); the
+1. Read the IR ray of every slot (:class:`parking.sim.sensors.SlotRays`); the
    mission learns occupancy from the rays alone.
 2. Choose the free slot with the lowest number, "closer to the entrance", and
    the way of parking its kind allows: forward or backward (the caller's
    choice) for a perpendicular slot, parallel otherwise. A full lot is reported.
 3. Plan from the robot's pose to the manoeuvre's entry pose in configuration
-   space and smooth the path (:mod:`parking.planner`); the CPU time of A*
+   space and smooth the path (:mod:`parking.mission.planner`); the CPU time of A*
    plus smoothing is the PGT.
-4. Drive the path and the manoeuvre in the physics world (:mod:`parking.closedloop`),
+4. Drive the path and the manoeuvre in the physics world (:mod:`parking.sim.closedloop`),
    reading the pose from GPS and gyroscope, until the route is done or time
    runs out, and judge the result (:func:`judge`).
 
@@ -24,17 +24,17 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 import pandas as pd
 
-from . import metrics as metrics_
-from .closedloop import Leg, back_out, drive_route
-from .config import SONAR_CLEARANCE_M, MissionConfig
-from .control import Follower
-from .manoeuvres import Manoeuvre, plan_manoeuvre
-from .planner import WorldPlan, cspace, plan_route, warm_kernels
-from .robot import footprint_world
-from .route import Drive
-from .scene import WAYS, Lot, Pose, Slot, load_lot
-from .sensors import PoseSensor, SlotRays, SonarRing
-from .sim import Contact, World
+import parking.mission.metrics as metrics_
+from parking.sim.closedloop import Leg, back_out, drive_route
+from parking.config import SONAR_CLEARANCE_M, MissionConfig
+from parking.sim.control import Follower
+from parking.mission.manoeuvres import Manoeuvre, plan_manoeuvre
+from parking.mission.planner import WorldPlan, cspace, plan_route, warm_kernels
+from parking.sim.robot import footprint_world
+from parking.sim.route import Drive
+from parking.lot.model import WAYS, Lot, Pose, Slot, load_lot
+from parking.sim.sensors import PoseSensor, SlotRays, SonarRing
+from parking.sim.world import Contact, World
 
 PERPENDICULAR_WAYS = ("forward", "backward")
 

@@ -1,6 +1,6 @@
 """The closed loop of Section 3.2: sense, control, actuate, step the physics, until the route is done.
 
-The controller (:mod:`parking.control`) runs at its own fixed rate, a whole
+The controller (:mod:`parking.sim.control`) runs at its own fixed rate, a whole
 number of physics steps. On top of it sit two things the paper's robot does
 not have, both off by default in the paper's runs except the first:
 
@@ -19,18 +19,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import MissionConfig
-from .control import Follower
-from .robot import wheel_speeds
-from .route import Drive
-from .scene import Pose
-from .sensors import PoseSensor, SonarRing
-from .sim import World
+from parking.config import MissionConfig
+from parking.sim.control import Follower
+from parking.sim.robot import wheel_speeds
+from parking.sim.route import Drive
+from parking.lot.model import Pose
+from parking.sim.sensors import PoseSensor, SonarRing
+from parking.sim.world import World
 
 
 @dataclass
 class Leg:
-    """What one stretch of driving recorded: rows of :data:`parking.metrics.TRAJECTORY_COLUMNS`."""
+    """What one stretch of driving recorded: rows of :data:`parking.mission.metrics.TRAJECTORY_COLUMNS`."""
 
     rows: list
     done: bool
@@ -112,7 +112,7 @@ def back_out(world: World, run, config: MissionConfig, seed) -> None:
     """After an emergency stop inside a manoeuvre, drive back out the way the robot came in.
 
     The robot retraces the positions it drove since the segment it was stopped
-    in began (``run`` is the :class:`parking.mission.ParkingRun` that stopped),
+    in began (``run`` is the :class:`parking.mission.scenario.ParkingRun` that stopped),
     in the other direction, which brings it back to where that segment started
     (in the aisle), a path already known to be free.
     """

@@ -1,6 +1,6 @@
 """Parking lots of the paper's kind, generated from a seed (a parameterised family).
 
-The paper's lot (Section 3, :mod:`parking.scene`) is a square walled lot with
+The paper's lot (Section 3, :mod:`parking.lot.model`) is a square walled lot with
 one entrance, rows of perpendicular slots along two walls and an island whose
 two faces carry parallel slots, laid out as a one-way U and numbered in the
 order the robot meets them. :func:`generate_lot` makes more of the same kind:
@@ -30,7 +30,7 @@ seeded with ``seed``, in a fixed order, so a seed always gives the same lot
 (and a parameter given never changes how the others are drawn). Draws that
 would give a lot outside the family's bounds (4 to 12 m across, 6 to 40
 slots) are drawn again from the same generator. The result goes through the
-loader's checks (:func:`parking.scene.lot_from_dict`), so every generated lot
+loader's checks (:func:`parking.lot.model.lot_from_dict`), so every generated lot
 is a valid lot; :func:`lot_toml` writes it as a lot file.
 """
 
@@ -42,8 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .gridmap import PAPER_M_PER_PX
-from .scene import Lot, lot_from_dict
+from parking.lot.gridmap import PAPER_M_PER_PX
+from parking.lot.model import Lot, lot_from_dict
 
 ROW_KINDS = ("perpendicular", "parallel")
 SIDE_NAMES = ("east", "north", "west", "south")  # counter-clockwise: a quarter turn moves one place on
@@ -405,14 +405,14 @@ def lot_toml(raw: dict, schema: str = "./lot.schema.json") -> str:
 
 def write_lot(raw: dict, path, schema: str | None = None) -> Path:
     """Write a lot file; the ``#:schema`` line names data/scenes/lot.schema.json relative to the file."""
-    from .paths import SCENES
-    from .workflow.results import write_text
+    from parking.paths import SCENES
+    from parking.workflow.results import write_text
 
     path = Path(path)
     if path.suffix != ".toml":
         raise ValueError(f"a lot file's name must end in .toml; got {path}")
     if schema is None:  # relative inside the project, absolute elsewhere
-        from .paths import ROOT
+        from parking.paths import ROOT
 
         inside = path.resolve().parent.is_relative_to(ROOT.resolve())
         schema = _relative(SCENES / "lot.schema.json", path.parent) if inside else str(SCENES / "lot.schema.json")

@@ -61,7 +61,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .config import PlannerConfig
+from parking.config import PlannerConfig
 
 __all__ = [
     "PAPER_WEIGHT_DATA",

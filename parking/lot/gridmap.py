@@ -60,7 +60,7 @@ class GridMap:
     ``m_per_px`` and ``offset_m`` are Eq. 8's scaling and offset. They default
     to the paper's camera, which is right only for the paper's lot: a lot's
     grid takes them from the lot's own ``[camera]``
-    (``threshold(image, camera=lot.camera)``, or :func:`parking.planner.cspace`).
+    (``threshold(image, camera=lot.camera)``, or :func:`parking.mission.planner.cspace`).
     """
 
     occupancy: np.ndarray

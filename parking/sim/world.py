@@ -1,4 +1,4 @@
-"""The physics world: a pymunk space built from the same :class:`~parking.scene.Lot` as the image.
+"""The physics world: a pymunk space built from the same :class:`~parking.lot.model.Lot` as the image.
 
 Section 3 of the paper runs in VREP; this is its 2-D stand-in. Walls (the
 outer square with its entrance gap, and the island curb) are static shapes,
@@ -9,7 +9,7 @@ it. Collision handlers count every contact of the robot with a wall or a car
 starts to overlap a slot line.
 
 The world advances in fixed steps of :attr:`SimConfig.dt_s` (1/60 s by
-default): wheel impulses first (:meth:`parking.robot.Robot.apply_wheels`),
+default): wheel impulses first (:meth:`parking.sim.robot.Robot.apply_wheels`),
 then ``Space.step``, which integrates the motion and resolves contacts.
 :meth:`World.step` calls Chipmunk's ``cpSpaceStep`` directly, as
 ``Space.step`` does, and leaves pymunk's bookkeeping around it (objects added
@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 import pymunk
 from pymunk._chipmunk_cffi import lib as _cp
 
-from .config import Pioneer3DX, RobotDynamics, SimConfig
-from .robot import ROBOT_COLLISION_TYPE, Robot
-from .scene import Lot, Pose
+from parking.config import Pioneer3DX, RobotDynamics, SimConfig
+from parking.sim.robot import ROBOT_COLLISION_TYPE, Robot
+from parking.lot.model import Lot, Pose
 
 WALL_COLLISION_TYPE = 2
 CAR_COLLISION_TYPE = 3
@@ -126,7 +126,7 @@ class World:
     def step(self, left_rad_s: float, right_rad_s: float, state=None) -> None:
         """Command the wheels (rad/s) and advance the world by one time step.
 
-        ``state`` is the robot's :meth:`~parking.robot.Robot.state`, when the caller has just read it.
+        ``state`` is the robot's :meth:`~parking.sim.robot.Robot.state`, when the caller has just read it.
         """
         dt = self.sim.dt_s
         self.robot.apply_wheels(left_rad_s, right_rad_s, dt, state)

@@ -22,22 +22,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .astar import plan as plan_cells
-from .errors import SmoothingWarning
-from .config import ALGORITHMS, ManoeuvreConfig, MissionConfig, PlannerConfig
-from .gridmap import GridMap
-from .gridsearch import Plan, SearchContext, path_length
-from .manoeuvres import plan_manoeuvre
-from .scene import Lot, Pose, Slot
-from .smoothing import SmoothResult, smooth_report
-from .topview import render_topview, threshold
+from parking.grid.astar import plan as plan_cells
+from parking.errors import SmoothingWarning
+from parking.config import ALGORITHMS, ManoeuvreConfig, MissionConfig, PlannerConfig
+from parking.lot.gridmap import GridMap
+from parking.grid.context import Plan, SearchContext, path_length
+from parking.mission.manoeuvres import plan_manoeuvre
+from parking.lot.model import Lot, Pose, Slot
+from parking.grid.smoothing import SmoothResult, smooth_report
+from parking.lot.topview import render_topview, threshold
 
 
 @dataclass(frozen=True, eq=False)
 class WorldPlan:
     """A route planned between two points in metres (see :func:`plan_route`).
 
-    ``cells`` is the grid search's :class:`~parking.astar.Plan`; ``path_m`` its
+    ``cells`` is the grid search's :class:`~parking.grid.astar.Plan`; ``path_m`` its
     cells' centres as (x, y) metres and ``astar_length_m`` their length;
     ``smoothed`` the smoother's report (in cells) and ``smoothed_m`` the
     smoothed path in metres, when asked for; ``pgt_s`` the CPU time of the
@@ -117,7 +117,7 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
     weights. The smoothed path stays collision-free on ``grid``. A start or
     goal off the view or on an obstacle raises ``ValueError`` naming it; an
     unreachable goal gives ``found == False``. ``start`` and ``goal`` may be
-    poses (:class:`~parking.scene.Pose`). The PGT (``pgt_s``) is the CPU time of the
+    poses (:class:`~parking.lot.model.Pose`). The PGT (``pgt_s``) is the CPU time of the
     search and the smoothing; numba's kernels are loaded (:func:`warm_kernels`)
     before the clock starts, so the first route's PGT is no different. A smoother
     that does not converge gives a :class:`~parking.errors.SmoothingWarning`.
@@ -155,7 +155,7 @@ def plan_route(grid: GridMap, start, goal, config: PlannerConfig = PlannerConfig
 
 
 def search_context(grid: GridMap) -> SearchContext:
-    """The grid's :class:`~parking.gridsearch.SearchContext`, built on first use and kept with the grid.
+    """The grid's :class:`~parking.grid.context.SearchContext`, built on first use and kept with the grid.
 
     Cached behind :func:`plan_route` because a GridMap cannot change: its
     occupancy is its own read-only copy, so the context can never be stale, and

@@ -3,8 +3,8 @@
 The paper plans on an occupancy grid (obstacle = 1, free = 0, Section 3.1) with A*
 and one of three heuristics built from d_x = |node_x - goal_x| (Eq. 1) and
 d_y = |node_y - goal_y| (Eq. 2). Two search kernels implement it: A* in
-:mod:`parking.astar` (which also holds the public :func:`parking.plan`) and Jump
-Point Search in :mod:`parking.jps`. This module holds what both use, and imports
+:mod:`parking.grid.astar` (which also holds the public :func:`parking.plan`) and Jump
+Point Search in :mod:`parking.grid.jps`. This module holds what both use, and imports
 no other module of the package: the :class:`Plan` record, the heuristics, the
 move costs, the heap layout and tie-breaking keys, the reusable search context and
 the input checks.
@@ -38,7 +38,7 @@ inadmissible pair closed nodes are still not reopened (each node is expanded at
 most once), so the path is legal but possibly longer than optimal.
 
 Tie-breaking (deterministic): the open list of both kernels is a min-heap
-(A*: 4-ary with decrease-key, see :mod:`parking.astar`; JPS: the binary heap
+(A*: 4-ary with decrease-key, see :mod:`parking.grid.astar`; JPS: the binary heap
 with outdated entries of ``_heap_push``/``_heap_pop`` below) ordered by the key
 (f, h, cell): lowest f = g + h first; among equal f the smaller
 h (equivalently the larger g, i.e. the node closer to the goal) first, which keeps
@@ -97,7 +97,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .config import ALGORITHMS, HEURISTICS
+from parking.config import ALGORITHMS, HEURISTICS
 
 __all__ = [
     "Plan",
@@ -142,7 +142,7 @@ class SearchContext:
     * ``heap``: the open list's (n, 2) int64 array, kept (and grown) across
       queries.
     * ``jump_tables``: what jump point search and JPS+ need of the grid (their
-      stop bits and jump distances, :func:`parking.jps.prepare`), built on
+      stop bits and jump distances, :func:`parking.grid.jps.prepare`), built on
       first use and kept with the context, which never changes its grid.
 
     The grid is copied on construction: later changes to the caller's array do
@@ -285,7 +285,7 @@ class Plan:
     closed: with ``plan(..., keep_closed=True)``, the (H, W) bool mask of the
         expanded cells (for heat maps of the search); otherwise None.
     algorithm: ``"astar"`` or ``"jps"``; with ``"jps"``, ``expanded`` and
-        ``closed`` count and mark jump points only (see :mod:`parking.jps`).
+        ``closed`` count and mark jump points only (see :mod:`parking.grid.jps`).
     """
 
     path: np.ndarray
@@ -391,7 +391,7 @@ def _heap_pop(heap, size):
 
     Floyd's variant of the binary heap. The caller decrements ``size``. (The A*
     kernel has a heap of its own, 4-ary with decrease-key, written inline: see
-    the notes in parking.astar.)
+    the notes in parking.grid.astar.)
     """
     zero = np.uint64(0)
     one = np.uint64(1)

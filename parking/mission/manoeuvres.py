@@ -36,10 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import ManoeuvreConfig
-from .geometry import wrap_angle
-from .route import Drive, Turn
-from .scene import SIDES, WAYS, Pose, Slot
+from parking.config import ManoeuvreConfig
+from parking.geometry import wrap_angle
+from parking.sim.route import Drive, Turn
+from parking.lot.model import SIDES, WAYS, Pose, Slot
 
 
 @dataclass(frozen=True)

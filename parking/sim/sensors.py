@@ -18,9 +18,9 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk_cffi import ffi as _ffi, lib as _cp
 
-from .robot import Robot
-from .scene import Slot
-from .sim import LINE_CATEGORY, World
+from parking.sim.robot import Robot
+from parking.lot.model import Slot
+from parking.sim.world import LINE_CATEGORY, World
 
 
 def ray_endpoints(slot: Slot, line_width_m: float) -> tuple[tuple[float, float], tuple[float, float]]:

@@ -1,0 +1,13 @@
+"""Planning for a car-like vehicle: beyond the paper, whose robot turns on the spot.
+
+:mod:`~parking.carlike.reeds_shepp` gives the shortest forward-and-reverse
+paths of bounded curvature; :mod:`~parking.carlike.hybrid_astar` searches
+with them over polygon obstacles; :mod:`~parking.carlike.tpcap` reads and
+solves the TPCAP automated-parking benchmark's cases.
+"""
+
+from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, plan_hybrid
+from parking.carlike.reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
+
+__all__ = ["HybridConfig", "HybridResult", "Obstacles", "ReedsSheppPath", "Vehicle", "plan_hybrid", "reeds_shepp",
+           "reeds_shepp_length"]

@@ -1,0 +1,15 @@
+"""The physical world the robot drives in (the paper's VREP scene, here pymunk; Section 3.3).
+
+:mod:`~parking.sim.world` builds the pymunk space from a lot;
+:mod:`~parking.sim.robot` is the Pioneer 3-DX in it; :mod:`~parking.sim.sensors`
+its slot IR rays, sonar ring and pose sensor; :mod:`~parking.sim.route` the
+segments a route is made of; :mod:`~parking.sim.control` the PID follower;
+:mod:`~parking.sim.closedloop` the loop that drives a route in the world.
+"""
+
+from parking.sim.robot import Robot, footprint_world
+from parking.sim.route import Drive, Turn
+from parking.sim.sensors import PoseSensor, SlotRays
+from parking.sim.world import World
+
+__all__ = ["Drive", "PoseSensor", "Robot", "SlotRays", "Turn", "World", "footprint_world"]
