@@ -42,25 +42,17 @@ import numpy as np
 
 from parking import __version__
 from parking.config import ALGORITHMS, HEURISTICS, SONAR_CLEARANCE_M, ManoeuvreConfig, MissionConfig, PlannerConfig
-from parking.errors import LotError
+from parking.errors import CommandError, LotError
 from parking.mission.planner import cspace, plan_route, route_goal
 from parking.quantities import QUANTITY
 from parking.lot.model import WAYS, load_lot
+from parking.lot.schema import MAX_RESOLUTION_PX
 from parking.lot.topview import render_topview, threshold, write_image
 
 EXIT_LOT_FULL = 3
-MAX_RESOLUTION_PX = 8192
 #: The sensor and wheel noise options of park and scenario: option -> MissionConfig field. --seed seeds them.
 NOISE_OPTIONS = {"--gps-sigma-m": "gps_sigma_m", "--gyro-sigma-rad": "gyro_sigma_rad",
                  "--wheel-speed-sigma": "wheel_speed_sigma"}
-
-
-class CommandError(Exception):
-    """A command that cannot do what it was asked, with the exit status it ends with."""
-
-    def __init__(self, message: str, status: int = 2):
-        super().__init__(message)
-        self.status = status
 
 
 class _Parser(argparse.ArgumentParser):

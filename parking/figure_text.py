@@ -3,7 +3,7 @@
 The book shows figures at the width of its page; how large their text comes out on the screen
 depends on the figure's size, its resolution and its font sizes. Every figure the notebooks save
 records the size of its smallest text and its resolution
-(:func:`parking.workflow.results.save_figure` in a PNG's text chunk,
+(:func:`parking.io.save_figure` in a PNG's text chunk,
 :func:`parking.plotting.animate_run` in a GIF's comment), and ``tools/check_book_browser.py``
 computes from them how many pixels that text takes where the page shows the image.
 Not a figure of the paper: it serves the book's presentation only.

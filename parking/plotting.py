@@ -179,7 +179,7 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(3
     square of this half-width round the target slot's centre. The final pose is held for ``hold``
     more frames before the GIF loops. Small by default: a few hundred KB. Each frame's label (the time
     and the part of the route) is set in ``fontsize`` pt; the GIF's comment records it
-    (:func:`parking.figure_text.figure_text_record`), as :func:`parking.workflow.results.save_figure`
+    (:func:`parking.figure_text.figure_text_record`), as :func:`parking.io.save_figure`
     does for a PNG, for the book's legibility check.
     """
     import os

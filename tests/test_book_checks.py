@@ -17,7 +17,7 @@ from PIL import Image  # noqa: E402
 
 from parking.paths import ROOT  # noqa: E402
 from parking.figure_text import FIGURE_TEXT_KEY, smallest_font_pt  # noqa: E402
-from parking.workflow.results import save_figure  # noqa: E402
+from parking.io import save_figure  # noqa: E402
 
 
 def _tool(name):

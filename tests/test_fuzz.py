@@ -39,7 +39,7 @@ import parking
 from parking.__main__ import main
 from parking.config import ControlConfig, MissionConfig, Pioneer3DX, SimConfig
 from parking.paths import ROOT, SCENES
-from parking.lot.model import LotError
+from parking.errors import LotError
 from parking.lot.topview import COLOURS_RGB
 
 PAPER_PATH = SCENES / "paper_lot.toml"

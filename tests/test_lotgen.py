@@ -11,7 +11,7 @@ import pytest
 
 import parking
 import parking.lot.generate as lotgen
-from parking.lot.model import LOT_SCHEMA
+from parking.lot.schema import LOT_SCHEMA
 
 SEEDS = range(60)
 SCHEMA = json.loads(LOT_SCHEMA.read_text(encoding="utf-8"))

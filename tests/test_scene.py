@@ -10,7 +10,7 @@ from matplotlib.path import Path as MplPath
 
 import parking
 from parking.paths import SCENES
-from parking.lot.model import LotError
+from parking.errors import LotError
 
 PAPER_TOML = (SCENES / "paper_lot.toml").read_text()
 
@@ -199,7 +199,8 @@ def test_approach_point_inside_another_slot_is_refused(tmp_path):
 
 
 def test_outer_wall_names_say_which_side():
-    from parking.lot.model import _outer_walls, _wall_names
+    from parking.lot.checks import name_walls as _wall_names
+    from parking.lot.model import _outer_walls
 
     walls, gap, sides = _outer_walls(2.7, 0.08, "west", 1.235, 0.8)
     names = _wall_names(sides, [])
@@ -322,10 +323,10 @@ def test_the_published_schema_is_the_loaders_and_the_paper_lot_validates():
 
     import jsonschema
 
-    from parking.lot.model import LOT_SCHEMA, lot_json_schema
+    from parking.lot.schema import LOT_SCHEMA, lot_json_schema
 
     published = json.loads(LOT_SCHEMA.read_text(encoding="utf-8"))
-    assert published == lot_json_schema(), "regenerate: python -c 'import parking.lot.model as s; s.write_lot_schema()'"
+    assert published == lot_json_schema(), "regenerate: python -c 'import parking.lot.schema as s; s.write_lot_schema()'"
     jsonschema.Draft202012Validator.check_schema(published)
     jsonschema.validate(tomllib.loads(PAPER_TOML), published)
     bad = tomllib.loads(PAPER_TOML)

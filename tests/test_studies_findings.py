@@ -5,7 +5,7 @@ import json
 import pytest
 
 from parking.studies import findings
-from parking.workflow.results import facts_path, write_facts
+from parking.io import facts_path, write_facts
 
 ROBUSTNESS = dict(default_parked="999", default_with_free="1,000", default_rate="99.9", default_interval="99.4 to 100",
                   contacts_all="0", trials_all="1,316")

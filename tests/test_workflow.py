@@ -26,7 +26,7 @@ import parking
 from parking import paths
 from parking.studies import records
 from parking.workflow import deps, publish, runner
-from parking.workflow.results import atomic_path, write_csv
+from parking.io import atomic_path, write_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 SNAKEFILE = ROOT / "workflow" / "Snakefile"

@@ -17,7 +17,7 @@ would for a reader) it checks that
   the smallest text in it comes out at ``MIN_TEXT_PX`` (9) CSS pixels or more
   as the page shows the image, and the image is not enlarged beyond its
   natural width (which blurs it). Each figure records the size of its
-  smallest text and its resolution (``parking.workflow.results.save_figure``
+  smallest text and its resolution (``parking.io.save_figure``
   in a PNG's text chunk, ``parking.plotting.animate_run`` in a GIF's comment):
   text of ``s`` pt at ``dpi`` is ``s * dpi / 72`` px in the file and that
   times rendered / natural width on the page. A figure that records nothing
@@ -97,7 +97,7 @@ def figure_size_problems(src: str, natural_px: float, rendered_px: float, text: 
     ``text`` is :func:`figure_text`'s record of the file.
     """
     if text is None:
-        return [f"image {src!r} records no text size (save it with parking.workflow.results.save_figure): "
+        return [f"image {src!r} records no text size (save it with parking.io.save_figure): "
                 f"its legibility cannot be checked"]
     problems = []
     scale = rendered_px / natural_px

@@ -50,7 +50,7 @@ import pandas as pd
 import parking
 from parking import paths
 from parking.studies import records, table1
-from parking.workflow.results import save_figure
+from parking.io import save_figure
 
 pd.set_option("display.max_columns", None, "display.max_rows", None)  # the book shows every table whole
 results_dir, figures_dir, tables_dir = paths.outputs(output_root)

@@ -1,7 +1,7 @@
 """The numbers the chapters quote, filled in when the book is built (parking.studies.findings).
 
 Each notebook writes the facts its chapter's text quotes to book/generated/facts/NAME.json
-(parking.workflow.results.write_facts); this extension makes each one a MyST substitution,
+(parking.io.write_facts); this extension makes each one a MyST substitution,
 ``{{ NAME_key }}``, and adds the first page's two findings tables, ``{{ findings_claims }}`` and
 ``{{ findings_headline }}``. A sentence with such a number cannot disagree with the results, and a
 substitution with no fact behind it fails the build (MyST warns, and the book is built with -W).

@@ -83,7 +83,8 @@ import numpy as np
 from numba import njit, types
 from numba.typed import Dict
 
-from parking.carlike.reeds_shepp import _check_pose, _rs_length, _rs_solve
+from parking.carlike.reeds_shepp import _rs_length, _rs_solve
+from parking.geometry import as_pose
 
 __all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid", "footprint_corners",
            "min_clearance_m"]
@@ -1017,8 +1018,8 @@ def plan_hybrid(obstacles: Obstacles, start, goal, vehicle: Vehicle | None = Non
     if not isinstance(vehicle, Vehicle):
         raise ValueError(f"vehicle must be a Vehicle; got {type(vehicle).__name__}")
     cfg = HybridConfig.from_options(config)
-    start_a = np.array(_check_pose(start, "start"))
-    goal_a = np.array(_check_pose(goal, "goal"))
+    start_a = np.array(as_pose(start, "start"))
+    goal_a = np.array(as_pose(goal, "goal"))
 
     # Local frame centred on the start (keeps precision for far-off coordinates).
     ox, oy = float(start_a[0]), float(start_a[1])

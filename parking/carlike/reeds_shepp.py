@@ -79,6 +79,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from parking.geometry import as_pose
+
 __all__ = ["ReedsSheppPath", "reeds_shepp", "reeds_shepp_length", "SEGMENT_KINDS"]
 
 #: Segment kinds by kernel code: 0 = L (left arc), 1 = S (straight), 2 = R (right arc).
@@ -450,16 +452,6 @@ def _rs_solve(x0, y0, th0, x1, y1, th1, radius):
 # --------------------------------------------------------------------------- public
 
 
-def _check_pose(value, name: str) -> tuple[float, float, float]:
-    try:
-        arr = np.asarray(value, dtype=np.float64).ravel()
-    except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name} must be a pose (x_m, y_m, heading_rad); got {value!r}") from None
-    if arr.size != 3 or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a pose of three finite numbers (x_m, y_m, heading_rad); got {value!r}")
-    return float(arr[0]), float(arr[1]), float(arr[2])
-
-
 def _check_positive(value, name: str) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a finite number > 0; got {value!r}")
@@ -479,8 +471,8 @@ def reeds_shepp(start, goal, radius_m: float, step_m: float = 0.05) -> ReedsShep
     radius (> 0). step_m: the largest distance along the path between two
     consecutive poses (> 0). Raises ValueError naming a bad argument.
     """
-    x0, y0, th0 = _check_pose(start, "start")
-    x1, y1, th1 = _check_pose(goal, "goal")
+    x0, y0, th0 = as_pose(start, "start")
+    x1, y1, th1 = as_pose(goal, "goal")
     radius = _check_positive(radius_m, "radius_m")
     step = _check_positive(step_m, "step_m")
     kinds, lengths, total = _rs_solve(x0, y0, th0, x1, y1, th1, radius)

@@ -55,11 +55,11 @@ from parking.grid.context import (
     _HEURISTIC_CODE,
     _SQRT2,
     Plan,
-    _as_cell,
+    as_cell,
     _check_algorithm,
     _check_connectivity,
     _check_D,
-    _check_grid,
+    check_grid,
     _check_heuristic,
     SearchContext,
     _context_for,
@@ -368,10 +368,10 @@ def plan(
     if type(grid) is SearchContext:
         ctx = grid
     else:
-        ctx = _context_for(_check_grid(grid))
+        ctx = _context_for(check_grid(grid))
     H, W = ctx.shape
-    start_rc = _cell(start, "start", H, W)
-    goal_rc = _cell(goal, "goal", H, W)
+    start_rc = as_cell(start, "start", (H, W))
+    goal_rc = as_cell(goal, "goal", (H, W))
     mark, Wp = ctx.mark, ctx.Wp
     blocked = mark[0]
     for name, (r, c) in (("start", start_rc), ("goal", goal_rc)):
@@ -427,12 +427,3 @@ def _settings(heuristic, connectivity, algorithm, D):
         except TypeError:
             pass
     return settings
-
-
-def _cell(value, name, H, W):
-    """(row, col) of a checked cell; plain tuples of two ints take a short path."""
-    if type(value) is tuple and len(value) == 2:
-        r, c = value
-        if type(r) is int and type(c) is int and 0 <= r < H and 0 <= c < W:
-            return value
-    return _as_cell(value, name, (H, W))

@@ -77,7 +77,7 @@ the array holds the same cells (compared 8 bytes at a time, about as fast as
 the input check that converts the array anyway), rebuilding it when they
 differ. Contexts of up to ``_WORKSPACE_MAX_CELLS`` padded cells are kept per
 thread; larger grids get a fresh context per call. Grids must satisfy
-(H + 2) * (W + 2) < 2**31 (:func:`_check_grid`).
+(H + 2) * (W + 2) < 2**31 (:func:`check_grid`).
 
 The numba functions here are compiled into the kernels that call them, which
 are cached on disk by ``cache=True``. Numba (0.68) checks a cached kernel only
@@ -154,7 +154,7 @@ class SearchContext:
     """
 
     def __init__(self, grid):
-        occ = _check_grid(grid)
+        occ = check_grid(grid)
         if occ is grid or (isinstance(grid, np.ndarray) and np.shares_memory(occ, grid)):
             occ = occ.copy()
         self._reset(occ, None)
@@ -219,7 +219,7 @@ def _context_for(occ) -> SearchContext:
     ctx = getattr(_workspace, "context", None)
     if ctx is not None and ctx.shape == occ.shape and _same_grid(ctx.occupancy, occ):
         return ctx
-    ctx = SearchContext._reusing(occ, ctx)  # occ is _check_grid's fresh array: the context may keep it
+    ctx = SearchContext._reusing(occ, ctx)  # occ is check_grid's fresh array: the context may keep it
     _workspace.context = ctx
     return ctx
 
@@ -427,8 +427,16 @@ def _heap_pop(heap, size):
 # --------------------------------------------------------------------------- checks
 
 
-def _as_cell(value, name: str, shape: tuple[int, int]) -> tuple[int, int]:
-    """Convert a (row, col) pair of integers, rejecting floats and bools."""
+def as_cell(value, name: str, shape: tuple[int, int]) -> tuple[int, int]:
+    """A checked (row, col) cell of a grid of ``shape``: two integers (floats and bools rejected) inside it.
+
+    The grid searches' and the smoother's one cell check; a plain tuple of two
+    in-range ints takes a short path (a query's cost, not a check's, on small maps).
+    """
+    if type(value) is tuple and len(value) == 2:
+        r, c = value
+        if type(r) is int and type(c) is int and 0 <= r < shape[0] and 0 <= c < shape[1]:
+            return value
     try:
         items = tuple(value)
     except TypeError:
@@ -452,8 +460,8 @@ def _as_cell(value, name: str, shape: tuple[int, int]) -> tuple[int, int]:
     return r, c
 
 
-def _check_grid(grid) -> np.ndarray:
-    """Validated uint8 C-contiguous occupancy array (1 = blocked)."""
+def check_grid(grid) -> np.ndarray:
+    """Validated uint8 C-contiguous occupancy array (1 = blocked): the grid searches' and the smoother's one grid check."""
     arr = np.asarray(grid)
     if arr.ndim != 2:
         raise ValueError(f"grid must be a 2-D array, got {arr.ndim}-D with shape {arr.shape}")

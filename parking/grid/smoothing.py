@@ -62,6 +62,7 @@ import numpy as np
 from numba import njit
 
 from parking.config import PlannerConfig
+from parking.grid.context import check_grid
 
 __all__ = [
     "PAPER_WEIGHT_DATA",
@@ -289,16 +290,6 @@ def _check_order(order) -> str:
     return order
 
 
-def _check_grid(grid) -> np.ndarray:
-    arr = np.asarray(grid)
-    if arr.ndim != 2:
-        raise ValueError(f"grid must be a 2-D array, got {arr.ndim}-D with shape {arr.shape}")
-    if arr.size == 0:
-        raise ValueError(f"grid must not be empty, got shape {arr.shape}")
-    if arr.dtype.kind not in "biuf":
-        raise ValueError(f"grid must have a bool, integer or float dtype, got {arr.dtype}")
-    return np.ascontiguousarray(arr != 0).view(np.uint8)
-
 
 # --------------------------------------------------------------------------- public
 
@@ -318,7 +309,7 @@ def path_collisions(path, grid) -> tuple[np.ndarray, np.ndarray]:
     pts = np.array(path, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"path must have shape (N, 2), got {pts.shape}")
-    occ = _check_grid(grid)
+    occ = check_grid(grid)
     point_bad, seg_bad = _collisions(np.ascontiguousarray(pts), occ)
     return point_bad.astype(bool), seg_bad.astype(bool)
 
@@ -371,7 +362,7 @@ def smooth_report(
     if max_it < 1:
         raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
     order = _check_order(order)
-    occ = None if grid is None else _check_grid(grid)
+    occ = None if grid is None else check_grid(grid)
 
     n = len(raw)
     fixed = np.zeros(n, dtype=bool)

@@ -406,7 +406,7 @@ def lot_toml(raw: dict, schema: str = "./lot.schema.json") -> str:
 def write_lot(raw: dict, path, schema: str | None = None) -> Path:
     """Write a lot file; the ``#:schema`` line names data/scenes/lot.schema.json relative to the file."""
     from parking.paths import SCENES
-    from parking.workflow.results import write_text
+    from parking.io import write_text
 
     path = Path(path)
     if path.suffix != ".toml":

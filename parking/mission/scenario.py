@@ -35,12 +35,9 @@ from parking.sim.route import Drive
 from parking.lot.model import WAYS, Lot, Pose, Slot, load_lot
 from parking.sim.sensors import PoseSensor, SlotRays, SonarRing
 from parking.sim.world import Contact, World
+from parking.errors import LotFull
 
 PERPENDICULAR_WAYS = ("forward", "backward")
-
-
-class LotFull(Exception):
-    """Every slot's ray reports a car: there is nowhere to park."""
 
 
 @dataclass

@@ -2,7 +2,7 @@
 its verdict here, and the headline comparisons with the paper's Table 1.
 
 The notebooks write what their chapters quote as JSON facts
-(``parking.workflow.results.write_facts``: ``book/generated/facts/NAME.json``), each claim as a row
+(``parking.io.write_facts``: ``book/generated/facts/NAME.json``), each claim as a row
 ``{claim, verdict, numbers, where}`` with the verdict ``holds``, ``fails`` or ``not testable``. This
 module gathers them for the book's first page; ``book/_ext/findings.py`` turns them into MyST
 substitutions when the book is built: every fact as ``{{ NAME_key }}``, the claims as
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from parking.errors import FactsError
 
 #: The chapters whose facts hold claims, in the order of the findings table.
 CLAIM_SOURCES = ("planning", "scenarios", "table1", "figures45")
@@ -25,10 +26,6 @@ UNTESTABLE = (
                "vision-based method (Conclusion)", verdict="not testable", where="notes.md",
          numbers="no vision-based method is reproduced here to compare with"),
 )
-
-
-class FactsError(ValueError):
-    pass
 
 
 def load(facts_dir) -> dict[str, dict]:

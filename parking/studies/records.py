@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from parking.mission.metrics import Metrics
-from parking.workflow.results import write_csv
+from parking.io import write_csv
 
 #: Columns that measure the computer rather than the robot: they differ between two runs.
 WALL_CLOCK_COLUMNS = ("pgt_ms", "real_time_factor", "wall_time_s")

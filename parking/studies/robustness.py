@@ -64,7 +64,7 @@ from parking.config import MissionConfig, NonNegative, _p, _record
 from parking.mission.scenario import choose_slot, run_scenario
 from parking.sim.robot import footprint_world
 from parking.lot.model import Lot, Pose, load_lot
-from parking.workflow.results import write_text
+from parking.io import write_text
 
 
 @_record
@@ -659,7 +659,7 @@ def facts(tables: dict, lot: Lot, noise_scales, slot_noise_scale, config: Missio
     """The numbers and generated sentences of the Robustness chapter, from the trials themselves.
 
     ``tables`` is :func:`run_sets`'s. Every value is a string, as the chapter prints it; the book puts
-    them into its text as ``{{ robustness_<key> }}`` (``parking.workflow.results.write_facts``).
+    them into its text as ``{{ robustness_<key> }}`` (``parking.io.write_facts``).
     """
     largest, loud = max(noise_scales), scale_name(slot_noise_scale)
     numbers = [s.number for s in lot.slots]

@@ -32,14 +32,11 @@ import sys
 from pathlib import Path
 
 from parking import paths
-from parking.workflow.results import atomic_path, write_text
+from parking.errors import PublishError
+from parking.io import atomic_path, write_text
 from parking.workflow.runner import read_run_files, run_file_problems
 
 MANIFEST = "build/workflow/book.json"
-
-
-class PublishError(ValueError):
-    pass
 
 
 def plan(manifest: Path, results: Path, generated: Path, notebooks: Path) -> dict[Path, Path]:

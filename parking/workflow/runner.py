@@ -51,6 +51,7 @@ from pathlib import Path
 import yaml
 
 from parking import paths
+from parking.errors import RunError
 
 RUNS_FILE = paths.RUNS_FILE
 # What every result may depend on besides a notebook and its parameters: the key of the robustness study's
@@ -58,10 +59,6 @@ RUNS_FILE = paths.RUNS_FILE
 INPUT_GLOBS = ("parking/**/*.py", "data/scenes/**/*", "data/paper/**/*", "data/benchmarks/**/*")
 # A run's name becomes file names under build/: letters, digits, '_', '-', '.', and no '..'.
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-
-
-class RunError(ValueError):
-    """A runs file or a run's parameters that cannot be used, with a message that says why."""
 
 
 @dataclass(frozen=True)
@@ -343,7 +340,7 @@ def _sha256(path: Path) -> str:
 
 def write_run_files(root) -> Path:
     """Record every file under ``root`` (but the record itself) in ``root/files.json``, atomically."""
-    from parking.workflow.results import write_text
+    from parking.io import write_text
 
     root = Path(root)
     files = {str(p.relative_to(root)): {"bytes": p.stat().st_size, "sha256": _sha256(p)}

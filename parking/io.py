@@ -1,4 +1,4 @@
-"""Writing results so that an interrupted run never leaves a half-written file.
+"""Writing results so that an interrupted run never leaves a half-written file (the studies and the workflow share it).
 
 Every table and figure is first written to a temporary file beside its
 destination and then moved over it with ``os.replace``, which is atomic on
