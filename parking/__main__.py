@@ -159,9 +159,10 @@ def _lot(args) -> dict:
 
 def _plan(args) -> dict:
     lot = load_lot(args.lot)
-    if args.slot not in {s.number for s in lot.slots}:
-        raise ValueError(f"--slot {args.slot}: lot {lot.name!r} has slots 1 to {len(lot.slots)}")
-    slot = lot.slot(args.slot)
+    try:
+        slot = lot.slot(args.slot)
+    except ValueError as exc:
+        raise ValueError(f"--slot {args.slot}: {exc}") from None
     occupied = _flat(args.occupied)
     if slot.number in occupied:
         raise ValueError(f"--slot {slot.number} is taken: it is among the --occupied slots")

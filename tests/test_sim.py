@@ -185,7 +185,9 @@ def test_driving_over_a_slot_line_counts_a_crossing_but_no_contact(lot):
 # --------------------------------------------------------------------------- errors
 
 
-@pytest.mark.parametrize("occupied, named", [((0, 3, 15), "[0, 15]"), ((99,), "[99]"), ((-1, 14), "[-1]")])
+@pytest.mark.parametrize("occupied, named", [((0, 3, 15), "occupied: slot 0 is not in lot"),
+                                             ((99,), "occupied: slot 99 is not in lot"),
+                                             ((-1, 14), "occupied: slot -1 is not in lot")])
 def test_unknown_occupied_slots_raise_and_are_named(lot, occupied, named):
     with pytest.raises(ValueError, match=re.escape(named)):
         World(lot, occupied)

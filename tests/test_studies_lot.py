@@ -36,7 +36,7 @@ def test_slots_table_has_every_slot(views, lot):
 
 
 def test_bad_input_is_a_value_error(lot):
-    with pytest.raises(ValueError, match=r"free_slots \[15\]"):
+    with pytest.raises(ValueError, match=r"free_slots: slot 15 is not in lot"):
         lot_study.views(lot, [15])
     with pytest.raises(ValueError, match="resolution_px"):
         lot_study.views(lot, [1], resolution_px=1.5)

@@ -104,8 +104,8 @@ def test_manhattan8_counts_every_slot(q):
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda lot: planning.query(lot, [1, 5, 99], 8), r"slots \[99\]"),
-    (lambda lot: planning.query(lot, [1], 0), r"slots \[0\]"),
+    (lambda lot: planning.query(lot, [1, 5, 99], 8), r"free_slots: slot 99 is not in lot"),
+    (lambda lot: planning.query(lot, [1], 0), r"has no slot 0"),
     (lambda lot: planning.manhattan8(planning.query(lot, [1], 2), rows_per_map=0), "rows_per_map"),
 ])
 def test_bad_input_is_a_value_error(lot, call, match):

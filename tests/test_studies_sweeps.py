@@ -114,7 +114,7 @@ def test_smoothing_summary_omega_by_hand():
 
 @pytest.mark.parametrize("call, match", [
     (lambda lot: sweeps.sweep_frame("speed", lot), "unknown sweep 'speed'"),
-    (lambda lot: sweeps.heuristics_records(lot, slots=[15]), r"slots \[15\] are not in lot"),
+    (lambda lot: sweeps.heuristics_records(lot, slots=[15]), r"slots: slot 15 is not in lot"),
     (lambda lot: sweeps.heuristics_records(lot, slots=[1], heuristics=[]), "heuristics: give at least one"),
     (lambda lot: sweeps.summary("ways ", pd.DataFrame()), "unknown sweep"),
 ])

@@ -105,11 +105,31 @@ class Lot:
     wall_names: tuple[str, ...] = field(default=(), repr=False)  # how messages name each of ``walls``
 
     def slot(self, number: int) -> Slot:
-        """The slot numbered ``number``; :class:`~parking.errors.SlotError` (a ValueError and a KeyError) if none."""
-        for s in self.slots:
-            if s.number == number:
-                return s
-        raise SlotError(f"lot {self.name!r} has no slot {number}; its slots are 1 to {len(self.slots)}")
+        """The slot numbered ``number``; :class:`~parking.errors.SlotError` (a ValueError and a KeyError) if none.
+
+        The package's one check of a slot number: an integer (not a bool, not a
+        float) that the lot has.
+        """
+        if not isinstance(number, bool) and isinstance(number, (int, np.integer)):
+            for s in self.slots:
+                if s.number == int(number):
+                    return s
+        raise SlotError(f"lot {self.name!r} has no slot {number!r}; its slots are {_numbers_text(self.slots)}")
+
+    def slot_numbers(self, values, what: str) -> tuple[int, ...]:
+        """Distinct slot numbers of this lot, sorted; :class:`~parking.errors.SlotError` naming ``what`` and the
+        bad entry otherwise (``occupied: slot 20 is not in lot 'paper_lot' (slots 1 to 14)``)."""
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+            raise SlotError(f"{what} must be a list of slot numbers; got {values!r}")
+        numbers = {s.number for s in self.slots}
+        out = set()
+        for v in values:
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+                raise SlotError(f"{what}: {v!r} is not a slot number")
+            if int(v) not in numbers:
+                raise SlotError(f"{what}: slot {int(v)} is not in lot {self.name!r} (slots {_numbers_text(self.slots)})")
+            out.add(int(v))
+        return tuple(sorted(out))
 
     def car_polygon(self, number: int) -> np.ndarray:
         """Footprint of a car parked in slot ``number``, centred, along the slot's long side."""
@@ -121,6 +141,14 @@ class Lot:
         half_y = (self.parked_car_width_m if long_along_x else self.parked_car_length_m) / 2
         return _rect(cx - half_x, cy - half_y, cx + half_x, cy + half_y)
 
+
+
+def _numbers_text(slots) -> str:
+    """``1 to 14``, or the numbers themselves when they are not a run."""
+    numbers = sorted(s.number for s in slots)
+    if numbers == list(range(numbers[0], numbers[-1] + 1)):
+        return f"{numbers[0]} to {numbers[-1]}"
+    return ", ".join(map(str, numbers))
 
 # ---------------------------------------------------------------- loading
 

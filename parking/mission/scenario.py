@@ -102,28 +102,6 @@ def choose_slot(lot: Lot, readings: dict[int, bool], way: str = "forward") -> tu
     return slot.number, (way if slot.kind == "perpendicular" else "parallel")
 
 
-def _slot(lot: Lot, number) -> Slot:
-    numbers = [s.number for s in lot.slots]
-    if isinstance(number, bool) or not isinstance(number, (int, np.integer)) or int(number) not in numbers:
-        raise ValueError(f"slot {number!r}: lot {lot.name!r} has slots {min(numbers)} to {max(numbers)}")
-    return lot.slot(int(number))
-
-
-def slot_numbers(lot: Lot, values, what: str) -> tuple[int, ...]:
-    """Validated, sorted, distinct slot numbers; ValueError naming ``what`` and the bad entry otherwise."""
-    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
-        raise ValueError(f"{what} must be a list of slot numbers; got {values!r}")
-    numbers = {s.number for s in lot.slots}
-    out = set()
-    for v in values:
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise ValueError(f"{what}: {v!r} is not a slot number")
-        if int(v) not in numbers:
-            raise ValueError(f"{what}: slot {int(v)} is not in lot {lot.name!r} (slots {min(numbers)} to {max(numbers)})")
-        out.add(int(v))
-    return tuple(sorted(out))
-
-
 def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
          config: MissionConfig = MissionConfig(), start_pose: Pose | None = None) -> ParkingRun:
     """Plan from the entrance (or ``start_pose``) and park in ``slot`` the way ``way`` says.
@@ -132,8 +110,8 @@ def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
     them. ``seed`` drives the sensor noise, if the configuration has any.
     """
     lot = load_lot(lot) if not isinstance(lot, Lot) else lot
-    target_slot = _slot(lot, slot)
-    occupied = slot_numbers(lot, occupied, "occupied")
+    target_slot = lot.slot(slot)
+    occupied = lot.slot_numbers(occupied, "occupied")
     if target_slot.number in occupied:
         raise ValueError(f"slot {target_slot.number} is occupied; it cannot be parked in")
     manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre)
@@ -154,9 +132,9 @@ def run_scenario(lot: Lot | str, free, way: str = "forward", seed: int = 0,
     gives a result with ``slot = None`` and no run.
     """
     lot = load_lot(lot) if not isinstance(lot, Lot) else lot
-    free = slot_numbers(lot, free, "free")
+    free = lot.slot_numbers(free, "free")
     ray_faults = dict(ray_faults or {})
-    slot_numbers(lot, ray_faults, "ray_faults")
+    lot.slot_numbers(ray_faults, "ray_faults")
     faults = {int(n): bool(v) for n, v in ray_faults.items()}
     occupied = [s.number for s in lot.slots if s.number not in free]
     world = World(lot, occupied, start_pose, config.robot, config.dynamics, config.sim)

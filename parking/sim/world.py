@@ -61,12 +61,8 @@ class World:
                  sim: SimConfig = SimConfig()):
         if not (0 < sim.dt_s <= 0.1):
             raise ValueError(f"dt_s must be in (0, 0.1] s; got {sim.dt_s}")
-        numbers = {s.number for s in lot.slots}
-        occupied = sorted(set(int(n) for n in occupied))
-        unknown = [n for n in occupied if n not in numbers]
-        if unknown:
-            raise ValueError(f"occupied slots {unknown} are not in lot {lot.name!r} (slots {min(numbers)}-{max(numbers)})")
-        self.lot, self.occupied, self.sim = lot, tuple(occupied), sim
+        occupied = lot.slot_numbers(occupied, "occupied")
+        self.lot, self.occupied, self.sim = lot, occupied, sim
         self.time_s = 0.0
         self.log = WorldLog()
         space = self.space = pymunk.Space()

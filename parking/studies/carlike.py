@@ -55,7 +55,7 @@ from parking.config import MissionConfig, Pioneer3DX
 from parking.sim.control import Follower
 from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, footprint_corners, plan_hybrid
 from parking.mission.manoeuvres import Manoeuvre
-from parking.mission.scenario import ParkingRun, judge, slot_numbers, table1_pairs
+from parking.mission.scenario import ParkingRun, judge, table1_pairs
 from parking.sim.route import Drive
 from parking.lot.model import Lot, load_lot
 from parking.sim.sensors import PoseSensor, SonarRing
@@ -91,7 +91,7 @@ def pioneer_vehicle(radius_m: float, robot: Pioneer3DX = Pioneer3DX()) -> Vehicl
 
 def lot_obstacles(lot: Lot, occupied=(), grid_m: float = LOT_HYBRID.grid_m) -> Obstacles:
     """Walls, painted lines and a car in each ``occupied`` slot, as polygons inside the outer walls' square."""
-    occupied = slot_numbers(lot, occupied, "occupied")
+    occupied = lot.slot_numbers(occupied, "occupied")
     polygons = list(lot.walls) + list(lot.lines) + [lot.car_polygon(n) for n in occupied]
     pts = np.vstack(lot.walls)
     bounds = (pts[:, 0].min(), pts[:, 1].min(), pts[:, 0].max(), pts[:, 1].max())
@@ -179,13 +179,10 @@ def park_hybrid(lot: Lot | str, slot: int, way: str, occupied=(), radius_m: floa
     after it. ``config``'s own turning radius is replaced by ``radius_m``.
     """
     lot = load_lot(lot) if not isinstance(lot, Lot) else lot
-    numbers = {s.number for s in lot.slots}
-    if isinstance(slot, bool) or not isinstance(slot, (int, np.integer)) or int(slot) not in numbers:
-        raise ValueError(f"slot {slot!r}: lot {lot.name!r} has slots {min(numbers)} to {max(numbers)}")
-    target_slot = lot.slot(int(slot))
+    target_slot = lot.slot(slot)
     if way not in target_slot.ways_of_parking:
         raise ValueError(f"slot {target_slot.number} is parked {' or '.join(target_slot.ways_of_parking)}; got {way!r}")
-    occupied = slot_numbers(lot, occupied, "occupied")
+    occupied = lot.slot_numbers(occupied, "occupied")
     if target_slot.number in occupied:
         raise ValueError(f"slot {target_slot.number} is occupied; it cannot be parked in")
     if not (isinstance(plan_radius_factor, (int, float)) and plan_radius_factor >= 1):

@@ -40,10 +40,7 @@ class Views:
 
 def views(lot: Lot, free_slots, resolution_px: int = 512, config: MissionConfig = MissionConfig()) -> Views:
     """Render the lot with cars in every slot but ``free_slots``, threshold it and inflate it by the robot's radius."""
-    numbers = {s.number for s in lot.slots}
-    unknown = sorted(set(int(n) for n in free_slots) - numbers)
-    if unknown:
-        raise ValueError(f"free_slots {unknown} are not in lot {lot.name!r}")
+    free_slots = lot.slot_numbers(free_slots, "free_slots")
     if int(resolution_px) != resolution_px or resolution_px < 2:
         raise ValueError(f"resolution_px must be an integer of at least 2; got {resolution_px!r}")
     occupied = tuple(s.number for s in lot.slots if s.number not in free_slots)

@@ -67,10 +67,8 @@ class Query:
 
 def query(lot: Lot, free_slots, slot: int, way: str | None = None, config: MissionConfig = MissionConfig()) -> Query:
     """The query from the entrance to ``slot``'s route goal with cars in every slot but ``free_slots``."""
-    numbers = {s.number for s in lot.slots}
-    unknown = sorted(set(int(n) for n in free_slots) - numbers) + ([slot] if slot not in numbers else [])
-    if unknown:
-        raise ValueError(f"slots {unknown} are not in lot {lot.name!r}")
+    free_slots = lot.slot_numbers(free_slots, "free_slots")
+    slot = lot.slot(slot).number
     occupied = tuple(s.number for s in lot.slots if s.number not in free_slots)
     way = way or way_of(lot, slot)
     camera = lot.camera

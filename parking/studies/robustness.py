@@ -147,9 +147,7 @@ def run_trial(spec: TrialSpec, lot: Lot | str = "paper", config: MissionConfig =
     row["lying"] = list(spec.lying)
     t0 = time.perf_counter()
     try:
-        unknown = sorted(set(spec.occupied) - {s.number for s in lot.slots})
-        if unknown:
-            raise ValueError(f"trial {spec.trial}: occupied slots {unknown} are not in lot {lot.name!r}")
+        lot.slot_numbers(spec.occupied, f"trial {spec.trial}: occupied")
         cfg = replace(config, gps_sigma_m=spec.gps_sigma_m, gyro_sigma_rad=math.radians(spec.gyro_sigma_deg),
                       wheel_speed_sigma=spec.wheel_speed_sigma)
         free = [s.number for s in lot.slots if s.number not in spec.occupied]

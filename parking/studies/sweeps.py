@@ -59,12 +59,9 @@ def way_of(lot: Lot, number: int) -> str:
 
 
 def _slot_list(lot: Lot, slots) -> list[int]:
-    slots = [int(n) for n in _values("slots", slots)]
-    known = {s.number for s in lot.slots}
-    unknown = [n for n in slots if n not in known]
-    if unknown:
-        raise ValueError(f"slots {unknown} are not in lot {lot.name!r}")
-    return slots
+    slots = list(_values("slots", slots))
+    lot.slot_numbers(slots, "slots")
+    return [int(n) for n in slots]
 
 
 def heuristics_records(lot: Lot, slots=BOOK_SLOTS, heuristics=("manhattan", "diagonal", "euclidean", "chebyshev",
