@@ -13,7 +13,7 @@ from parking.config import (
 from parking.geometry import wrap_angle
 from parking.lot.gridmap import GridMap
 from parking.grid.context import Plan, SearchContext, heuristic_admissible, heuristic_distance, heuristic_names, path_length
-from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, plan_hybrid
+from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, plan_hybrid
 from parking.lot.generate import generate_lot
 from parking.mission.manoeuvres import Manoeuvre, plan_manoeuvre
 from parking.mission.metrics import Metrics
@@ -21,7 +21,9 @@ from parking.mission.scenario import LotFull, ParkingRun, ScenarioResult, choose
 from parking.grid.movingai import BenchmarkQuery, read_map, read_scenarios
 from parking.mission.planner import WorldPlan, cspace, plan_route, route_goal
 from parking.carlike.reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
-from parking.sim.robot import Robot, footprint_world
+from parking.vehicle import Vehicle
+from parking.sim.robot import Robot
+from parking.vehicle import footprint_world
 from parking.sim.route import Drive, Turn
 from parking import quantities
 from parking.errors import SlotError, SmoothingWarning

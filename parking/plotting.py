@@ -130,7 +130,7 @@ def draw_lot(lot: Lot, occupied=(), ax=None, numbers: bool = True, title: str | 
 def _footprint_patch(pose, robot, **kwargs):
     from matplotlib.patches import Polygon
 
-    from parking.sim.robot import footprint_world
+    from parking.vehicle import footprint_world
 
     return Polygon(footprint_world(pose, robot), closed=True, **kwargs)
 
@@ -187,7 +187,7 @@ def animate_run(run, lot: Lot, path, frames: int = 80, fps: int = 16, figsize=(3
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from parking.sim.robot import footprint_world
+    from parking.vehicle import footprint_world
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

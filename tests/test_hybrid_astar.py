@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from parking.lot.gridmap import GridMap
-from parking.carlike.hybrid_astar import (HybridConfig, Obstacles, Vehicle, footprint_corners, min_clearance_m,
-                                  plan_hybrid)
+from parking.carlike.hybrid_astar import HybridConfig, Obstacles, min_clearance_m, plan_hybrid
+from parking.vehicle import Vehicle, footprint_world as footprint_corners
+
 from parking.carlike.reeds_shepp import reeds_shepp_length
 
 CAR = Vehicle()  # the TPCAP car: R_min = 2.8 / tan(0.75)

@@ -13,7 +13,8 @@ import pymunk
 import pytest
 
 from parking.config import Pioneer3DX, RobotDynamics
-from parking.sim.robot import Robot, WheelState, circle_radius_m, footprint_m, footprint_world, wheel_speeds
+from parking.sim.robot import Robot, WheelState, circle_radius_m, wheel_speeds
+from parking.vehicle import footprint_m, footprint_world
 from parking.lot.model import Pose
 
 GEOM = Pioneer3DX()

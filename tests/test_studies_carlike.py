@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from parking.config import Pioneer3DX
-from parking.carlike.hybrid_astar import HybridConfig, footprint_corners, min_clearance_m
-from parking.sim.robot import footprint_m
+from parking.carlike.hybrid_astar import HybridConfig, min_clearance_m
+from parking.vehicle import footprint_world as footprint_corners
+from parking.vehicle import footprint_m
 from parking.sim.route import Drive
 from parking.lot.model import load_lot
 from parking.studies import carlike

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon, box
 
-from parking.carlike.hybrid_astar import footprint_corners
+from parking.vehicle import footprint_world as footprint_corners
 from parking.paths import ROOT
 from parking.__main__ import main as cli
 from parking.carlike.tpcap import CASES_DIR, TPCAP_VEHICLE, read_case

@@ -6,8 +6,9 @@ with them over polygon obstacles; :mod:`~parking.carlike.tpcap` reads and
 solves the TPCAP automated-parking benchmark's cases.
 """
 
-from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, plan_hybrid
+from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, plan_hybrid
 from parking.carlike.reeds_shepp import ReedsSheppPath, reeds_shepp, reeds_shepp_length
+from parking.vehicle import Vehicle
 
 __all__ = ["HybridConfig", "HybridResult", "Obstacles", "ReedsSheppPath", "Vehicle", "plan_hybrid", "reeds_shepp",
            "reeds_shepp_length"]

@@ -85,54 +85,13 @@ from numba.typed import Dict
 
 from parking.carlike.reeds_shepp import _rs_length, _rs_solve
 from parking.geometry import as_pose
+from parking.vehicle import Vehicle
 
-__all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid", "footprint_corners",
+__all__ = ["Vehicle", "HybridConfig", "Obstacles", "HybridResult", "plan_hybrid",
            "min_clearance_m"]
 
 _HALF_DIAG = math.sqrt(2.0) / 2.0
 _DICT_ABOVE_STATES = 4_000_000  # search cells; above this the kernel keeps them in hash maps
-
-
-@dataclass(frozen=True)
-class Vehicle:
-    """A car-like vehicle; the reference point is the centre of the rear axle.
-
-    The footprint is the rectangle from -rear_overhang_m to wheelbase_m +
-    front_overhang_m along the heading and +-width_m / 2 across it.
-    """
-
-    wheelbase_m: float = 2.8
-    front_overhang_m: float = 0.96
-    rear_overhang_m: float = 0.929
-    width_m: float = 1.942
-    max_steer_rad: float = 0.75
-
-    def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if (isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real)
-                    or not math.isfinite(value)):
-                raise ValueError(f"{f.name} must be a finite number; got {value!r}")
-            object.__setattr__(self, f.name, float(value))
-        if self.wheelbase_m <= 0 or self.width_m <= 0:
-            raise ValueError(f"wheelbase_m and width_m must be > 0; got {self.wheelbase_m!r}, {self.width_m!r}")
-        if self.front_overhang_m < 0 or self.rear_overhang_m < 0:
-            raise ValueError("front_overhang_m and rear_overhang_m must be >= 0")
-        if not 0 < self.max_steer_rad < math.pi / 2:
-            raise ValueError(f"max_steer_rad must be in (0, pi/2); got {self.max_steer_rad!r}")
-
-    @property
-    def min_turn_radius_m(self) -> float:
-        return self.wheelbase_m / math.tan(self.max_steer_rad)
-
-    @property
-    def front_m(self) -> float:
-        """Distance from the rear axle to the front bumper."""
-        return self.wheelbase_m + self.front_overhang_m
-
-    @property
-    def length_m(self) -> float:
-        return self.front_m + self.rear_overhang_m
 
 
 @dataclass(frozen=True)
@@ -951,16 +910,6 @@ def _check_number(value, name, positive=False):
     if not math.isfinite(out) or (positive and out <= 0):
         raise ValueError(f"{name} must be a finite number{' > 0' if positive else ''}; got {value!r}")
     return out
-
-
-def footprint_corners(pose, vehicle: Vehicle) -> np.ndarray:
-    """(4, 2) corners of the footprint at pose (x, y, heading), counter-clockwise."""
-    x, y, th = (float(v) for v in pose[:3])
-    c, s = math.cos(th), math.sin(th)
-    half = vehicle.width_m / 2
-    local = [(-vehicle.rear_overhang_m, -half), (vehicle.front_m, -half), (vehicle.front_m, half),
-             (-vehicle.rear_overhang_m, half)]
-    return np.array([(x + u * c - v * s, y + u * s + v * c) for u, v in local])
 
 
 def _polygon_arrays(polygons):

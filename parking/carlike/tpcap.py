@@ -26,11 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
-from parking.carlike.hybrid_astar import HybridConfig, Obstacles, Vehicle, min_clearance_m, plan_hybrid
+from parking.carlike.hybrid_astar import HybridConfig, Obstacles, min_clearance_m, plan_hybrid
+from parking.vehicle import Vehicle
 from parking.paths import TPCAP
 
 __all__ = ["TpcapCase", "read_case", "solve_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
-           "TPCAP_SCHEDULE", "CASES_DIR", "warm_up", "main"]
+           "TPCAP_SCHEDULE", "CASES_DIR", "warm_up"]
 
 CASES_DIR = TPCAP
 MAP_MARGIN_M = 8.0

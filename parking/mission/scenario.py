@@ -30,7 +30,7 @@ from parking.config import SONAR_CLEARANCE_M, MissionConfig
 from parking.sim.control import Follower
 from parking.mission.manoeuvres import Manoeuvre, plan_manoeuvre
 from parking.mission.planner import WorldPlan, cspace, plan_route, warm_kernels
-from parking.sim.robot import footprint_world
+from parking.vehicle import footprint_world
 from parking.sim.route import Drive
 from parking.lot.model import WAYS, Lot, Pose, Slot, load_lot
 from parking.sim.sensors import PoseSensor, SlotRays, SonarRing

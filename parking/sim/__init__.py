@@ -7,7 +7,8 @@ segments a route is made of; :mod:`~parking.sim.control` the PID follower;
 :mod:`~parking.sim.closedloop` the loop that drives a route in the world.
 """
 
-from parking.sim.robot import Robot, footprint_world
+from parking.sim.robot import Robot
+from parking.vehicle import footprint_world
 from parking.sim.route import Drive, Turn
 from parking.sim.sensors import PoseSensor, SlotRays
 from parking.sim.world import World

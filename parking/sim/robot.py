@@ -32,45 +32,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
+
 import pymunk
 from pymunk._chipmunk_cffi import lib as _cp
 
 from parking.config import Pioneer3DX, RobotDynamics
 from parking.lot.model import Pose
+from parking.vehicle import footprint_m
 
 ROBOT_COLLISION_TYPE = 1
 # Chipmunk's accessors, called every step.
 _get_position, _get_angle = _cp.cpBodyGetPosition, _cp.cpBodyGetAngle
 _get_velocity, _get_angular_velocity = _cp.cpBodyGetVelocity, _cp.cpBodyGetAngularVelocity
 _set_velocity, _set_angular_velocity = _cp.cpBodySetVelocity, _cp.cpBodySetAngularVelocity
-
-
-def footprint_m(robot: Pioneer3DX = Pioneer3DX()) -> np.ndarray:
-    """The body outline in the robot frame (x forward), counter-clockwise (8, 2).
-
-    A rectangle of the datasheet's length and width whose corners are cut so
-    that every vertex lies on the swing circle.
-    """
-    hl, hw, r = robot.length_m / 2, robot.width_m / 2, robot.swing_radius_m
-    if r >= math.hypot(hl, hw):  # a swing circle round the whole rectangle: no chamfer needed
-        return np.array([[hl, -hw], [hl, hw], [-hl, hw], [-hl, -hw]])
-    if r <= max(hl, hw):
-        raise ValueError(f"swing_radius_m ({r}) must exceed half the length and half the width of the body")
-    y_at_front = math.sqrt(r * r - hl * hl)   # where the chamfer meets the front and rear faces
-    x_at_side = math.sqrt(r * r - hw * hw)    # where it meets the sides
-    return np.array([
-        [hl, -y_at_front], [hl, y_at_front], [x_at_side, hw], [-x_at_side, hw],
-        [-hl, y_at_front], [-hl, -y_at_front], [-x_at_side, -hw], [x_at_side, -hw],
-    ])
-
-
-def footprint_world(pose, robot: Pioneer3DX = Pioneer3DX()) -> np.ndarray:
-    """The outline at a pose (x, y, heading) in metres, as (8, 2) world points."""
-    x, y, theta = (pose.as_tuple() if isinstance(pose, Pose) else pose)
-    c, s = math.cos(theta), math.sin(theta)
-    local = footprint_m(robot)
-    return np.column_stack([x + c * local[:, 0] - s * local[:, 1], y + s * local[:, 0] + c * local[:, 1]])
 
 
 def wheel_speeds(v_m_s: float, omega_rad_s: float, robot: Pioneer3DX = Pioneer3DX()) -> tuple[float, float]:

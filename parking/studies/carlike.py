@@ -51,9 +51,10 @@ import pandas as pd
 
 import parking.mission.metrics as metrics_
 from parking.sim.closedloop import drive_route
-from parking.config import MissionConfig, Pioneer3DX
+from parking.config import MissionConfig
 from parking.sim.control import Follower
-from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, Vehicle, footprint_corners, plan_hybrid
+from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, plan_hybrid
+from parking.vehicle import footprint_world, pioneer_vehicle
 from parking.mission.manoeuvres import Manoeuvre
 from parking.mission.scenario import ParkingRun, judge, table1_pairs
 from parking.sim.route import Drive
@@ -77,16 +78,6 @@ PLAN_RADIUS_FACTOR = 1.15
 #: drive at the manoeuvre speed. At the cruise speed the sonar's reach (0.16 m) exceeds the clearance the
 #: planner leaves round the island and the parked cars, and the sonar stops the robot (see the book).
 CRUISE_FROM_M = math.inf
-
-
-def pioneer_vehicle(radius_m: float, robot: Pioneer3DX = Pioneer3DX()) -> Vehicle:
-    """The Pioneer's body rectangle as a car with minimum turning radius ``radius_m``, referenced at its centre."""
-    if isinstance(radius_m, bool) or not isinstance(radius_m, (int, float)) or not (math.isfinite(radius_m)
-                                                                                    and radius_m > 0):
-        raise ValueError(f"a car-like turning radius must be a finite number > 0; got {radius_m!r}")
-    half = robot.length_m / 2
-    return Vehicle(wheelbase_m=half, front_overhang_m=0.0, rear_overhang_m=half, width_m=robot.width_m,
-                   max_steer_rad=math.atan(half / float(radius_m)))
 
 
 def lot_obstacles(lot: Lot, occupied=(), grid_m: float = LOT_HYBRID.grid_m) -> Obstacles:
@@ -491,13 +482,13 @@ def draw_tpcap(results, columns: int = 4, every_m: float = 1.5):
         ax.set_xlim(x0 - ox, x1 - ox)
         ax.set_ylim(y0 - oy, y1 - oy)
         for pose, colour in ((case.start, "tab:green"), (case.goal, "tab:red")):
-            corners = footprint_corners((pose[0] - ox, pose[1] - oy, pose[2]), TPCAP_VEHICLE)
+            corners = footprint_world((pose[0] - ox, pose[1] - oy, pose[2]), TPCAP_VEHICLE)
             ax.add_patch(Polygon(corners, closed=True, fc=colour, alpha=0.35, ec=colour, lw=0.8, zorder=4))
         if r["found"]:
             poses = np.asarray(r["poses"], dtype=float) - (ox, oy, 0.0, 0.0)
             s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))]
             for k in sorted(set(np.searchsorted(s, np.arange(0.0, s[-1], every_m)).tolist())):
-                ax.add_patch(Polygon(footprint_corners(poses[k], TPCAP_VEHICLE), closed=True, fc="none",
+                ax.add_patch(Polygon(footprint_world(poses[k], TPCAP_VEHICLE), closed=True, fc="none",
                                      ec="tab:blue", lw=0.4, alpha=0.7, zorder=3))
             fwd = np.where(poses[:-1, 3] > 0, 1.0, np.nan)
             rev = np.where(poses[:-1, 3] < 0, 1.0, np.nan)

@@ -62,7 +62,7 @@ import pandas as pd
 
 from parking.config import MissionConfig, NonNegative, _p, _record
 from parking.mission.scenario import choose_slot, run_scenario
-from parking.sim.robot import footprint_world
+from parking.vehicle import footprint_world
 from parking.lot.model import Lot, Pose, load_lot
 from parking.io import write_text
 
