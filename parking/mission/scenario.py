@@ -8,9 +8,9 @@
 3. Plan from the robot's pose to the manoeuvre's entry pose in configuration
    space and smooth the path (:mod:`parking.mission.planner`); the CPU time of A*
    plus smoothing is the PGT.
-4. Drive the path and the manoeuvre in the physics world (:mod:`parking.sim.closedloop`),
+4. Drive the path and the manoeuvre in the physics world (:mod:`parking.mission.drive_loop`),
    reading the pose from GPS and gyroscope, until the route is done or time
-   runs out, and judge the result (:func:`judge`).
+   runs out, and judge the result (:func:`~parking.mission.drive_loop.judge`).
 
 This module only wires those pieces together. :func:`park` does steps 3-4 for
 a given slot; :func:`run_scenario` does all of them.
@@ -18,62 +18,18 @@ a given slot; :func:`run_scenario` does all of them.
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field
 
-import numpy as np
-import pandas as pd
-
-import parking.mission.metrics as metrics_
-from parking.sim.closedloop import Leg, back_out, drive_route
-from parking.config import SONAR_CLEARANCE_M, MissionConfig
-from parking.sim.control import Follower
-from parking.mission.manoeuvres import Manoeuvre, plan_manoeuvre
-from parking.mission.planner import WorldPlan, cspace, plan_route, warm_kernels
-from parking.vehicle import footprint_world
-from parking.sim.route import Drive
-from parking.lot.model import WAYS, Lot, Pose, Slot, load_lot
-from parking.sim.sensors import PoseSensor, SlotRays, SonarRing
-from parking.sim.world import Contact, World
+from parking.config import MissionConfig
 from parking.errors import LotFull
+from parking.lot.model import WAYS, Lot, Pose, load_lot
+from parking.mission.drive_loop import ParkingRun, drive, grid_course, judge  # noqa: F401 - judge: a name users import here
+from parking.mission.manoeuvres import plan_manoeuvre
+from parking.sim.closedloop import back_out
+from parking.sim.sensors import SlotRays
+from parking.sim.world import World
 
 PERPENDICULAR_WAYS = ("forward", "backward")
-
-
-@dataclass
-class ParkingRun:
-    """One parking: what was asked, what happened and what it measured."""
-
-    slot: int
-    way: str
-    success: bool
-    failure: str                      # "" on success, otherwise why not
-    metrics: metrics_.Metrics
-    trajectory: pd.DataFrame = field(repr=False)
-    plan: WorldPlan = field(repr=False)
-    manoeuvre: Manoeuvre = field(repr=False)
-    contacts: list[Contact] = field(repr=False)
-    lines_crossed: tuple[int, ...] = field(repr=False)
-    occupied: tuple[int, ...] = ()
-    seed: int = 0
-    sim_time_s: float = 0.0
-    wall_time_s: float = 0.0          # simulation loop only, after planning
-    config: MissionConfig = field(default_factory=MissionConfig, repr=False)
-    emergency_stop: str = ""          # why the sonar stopped the robot, if it did
-    stopped_in_segment: int = -1      # the route segment it was stopped in (0: the planned path)
-
-    @property
-    def real_time_factor(self) -> float:
-        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
-
-    def summary(self) -> dict:
-        """The run as one flat dict: what the command line's --json prints."""
-        out = {"slot": self.slot, "way": self.way, "success": self.success, "failure": self.failure,
-               "occupied": list(self.occupied), "seed": self.seed}
-        out.update(asdict(self.metrics))
-        out["emergency_stop"] = self.emergency_stop
-        out["real_time_factor"] = self.real_time_factor
-        return out
 
 
 @dataclass
@@ -116,7 +72,7 @@ def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
         raise ValueError(f"slot {target_slot.number} is occupied; it cannot be parked in")
     manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre)
     world = World(lot, occupied, start_pose, config.robot, config.dynamics, config.sim)
-    return _drive(world, target_slot, manoeuvre, seed, config)
+    return drive(world, target_slot, grid_course(world, target_slot, manoeuvre, config), seed, config)
 
 
 def run_scenario(lot: Lot | str, free, way: str = "forward", seed: int = 0,
@@ -150,131 +106,14 @@ def run_scenario(lot: Lot | str, free, way: str = "forward", seed: int = 0,
             last = attempts[-1] if attempts else None
             return ScenarioResult(free, readings, None, None, last, attempts, found, str(exc))
         manoeuvre = plan_manoeuvre(lot.slot(number), chosen_way, config.manoeuvre)
-        run = _drive(world, lot.slot(number), manoeuvre, base_seed + [len(attempts)], config)
+        run = drive(world, lot.slot(number), grid_course(world, lot.slot(number), manoeuvre, config),
+                    base_seed + [len(attempts)], config)
         attempts.append(run)
         if not (run.emergency_stop and run.stopped_in_segment >= 1):
             return ScenarioResult(free, readings, number, chosen_way, run, attempts, found)
         # Stopped inside the manoeuvre: something stands in the slot the rays called free.
         found.append(number)
         back_out(world, run, config, base_seed + [len(attempts), 1])
-
-
-def footprint_inside(slot: Slot, pose, config: MissionConfig = MissionConfig()) -> bool:
-    """Whether the robot's whole footprint at ``pose`` lies inside the slot's rectangle."""
-    pts = footprint_world(pose, config.robot)
-    (x0, y0), (x1, y1) = slot.polygon_m.min(axis=0), slot.polygon_m.max(axis=0)
-    return bool(np.all((pts[:, 0] >= x0) & (pts[:, 0] <= x1) & (pts[:, 1] >= y0) & (pts[:, 1] <= y1)))
-
-
-def judge(slot: Slot, final_pose, metrics: metrics_.Metrics, leg: Leg, follower: Follower,
-          contacts: list[Contact], config: MissionConfig) -> list[str]:
-    """Why a parking failed, one reason an entry; empty when it succeeded.
-
-    A parking succeeds when the route was driven to its end without an
-    emergency stop or a contact, the whole footprint ends inside the slot, and
-    the final pose is within ``max_position_error_m`` and ``max_heading_error_deg``
-    of the slot's target pose.
-    """
-    failures = []
-    if leg.emergency_stop:
-        failures.append(f"emergency stop in segment {follower.index} ({follower.segment.name}): {leg.emergency_stop}")
-    elif not follower.done:
-        failures.append(f"did not finish the route within {config.sim.max_time_s:g} s "
-                        f"(stuck in segment {follower.index}: {follower.segment.name})")
-    if contacts:
-        failures.append(f"{len(contacts)} contact(s), first with {contacts[0].what} {contacts[0].index} "
-                        f"at t = {contacts[0].time_s:.2f} s")
-    if not footprint_inside(slot, final_pose, config):
-        failures.append("the footprint is not inside the slot")
-    if metrics.final_position_error_m > config.max_position_error_m:
-        failures.append(f"position error {metrics.final_position_error_m * 100:.1f} cm")
-    if metrics.final_heading_error_deg > config.max_heading_error_deg:
-        failures.append(f"heading error {metrics.final_heading_error_deg:.1f} deg")
-    return failures
-
-
-def _blocked(grid, pose: Pose) -> bool:
-    """Whether ``pose`` lies on an obstacle cell of ``grid`` (False when it is off the grid)."""
-    try:
-        return bool(grid.occupancy[grid.cell((pose.x_m, pose.y_m))])
-    except ValueError:
-        return False
-
-
-def _drive(world: World, slot: Slot, manoeuvre: Manoeuvre, seed, config: MissionConfig) -> ParkingRun:
-    warm_kernels()
-    lot, robot = world.lot, world.robot
-    grid = cspace(lot, world.occupied, config)
-    start = robot.pose
-    contacts_before, crossings_before = len(world.log.contacts), world.log.line_crossings
-    energy_before, braking_before = robot.wheels.energy_j, robot.wheels.braking_j
-    if _blocked(grid, manoeuvre.entry) and manoeuvre.way == "forward" and config.manoeuvre.forward_path == "into_slot":
-        # The camera sees something in the slot the rays called free: the path cannot end inside it. Plan to
-        # the slot's mouth instead (the earlier reading), so that the sonar finds what stands there, as before.
-        manoeuvre = plan_manoeuvre(slot, "forward", replace(config.manoeuvre, forward_path="to_mouth"))
-    route = plan_route(grid, start, manoeuvre.entry.as_tuple(), config.planner)
-    target = manoeuvre.target
-    if not route.found:
-        empty = pd.DataFrame({c: [] for c in metrics_.TRAJECTORY_COLUMNS})
-        m = metrics_.Metrics(0.0, 0.0, 0.0, 0.0, 0.0, 1e3 * route.pgt_s, 0.0, 0.0, math.nan, math.nan, 0, 0)
-        return ParkingRun(slot.number, manoeuvre.way, False, "no path from the start to the slot on the grid", m,
-                          empty, route, manoeuvre, [], (), world.occupied, seed, 0.0, 0.0, config)
-
-    path = np.vstack([np.array(start[:2]), route.smoothed_m[1:]]) if len(route.smoothed_m) > 1 else route.smoothed_m
-    if len(path) < 2:
-        path = np.vstack([start[:2], manoeuvre.entry.as_tuple()[:2]])
-    segments = [Drive(path, 1, config.control.cruise_speed_m_s, "path")] + list(manoeuvre.segments)
-    follower = Follower(segments, config.control, config.manoeuvre.min_turn_radius_m)
-    seeds = np.random.SeedSequence(seed if isinstance(seed, (list, tuple)) else [int(seed)]).spawn(2)
-    sensor = PoseSensor(robot, config.gps_sigma_m, config.gyro_sigma_rad, seeds[0])
-    sonar = SonarRing(world, config.safety.max_range_m) if config.safety.sonar else None
-    sim_start = world.time_s
-    leg = drive_route(world, follower, sensor, config, target, np.random.default_rng(seeds[1]), sonar)
-    trajectory = pd.DataFrame(leg.rows, columns=list(metrics_.TRAJECTORY_COLUMNS))
-    contacts = list(world.log.contacts[contacts_before:])
-    m = metrics_.compute(trajectory, target, route.pgt_s, robot.wheels.energy_j - energy_before,
-                         robot.wheels.braking_j - braking_before, len(contacts),
-                         world.log.line_crossings - crossings_before, step_m=lot.camera.m_per_px, path_xy=path)
-    failures = judge(slot, robot.pose, m, leg, follower, contacts, config)
-    if leg.emergency_stop and follower.index == 0 and failures:
-        failures[0] += sonar_stop_hint(world, robot.pose, config)
-    return ParkingRun(slot.number, manoeuvre.way, not failures, "; ".join(failures), m, trajectory, route,
-                      manoeuvre, contacts, tuple(sorted(world.log.lines_crossed)), world.occupied, seed,
-                      world.time_s - sim_start, leg.wall_s, config, leg.emergency_stop,
-                      follower.index if leg.emergency_stop else -1)
-
-
-def sonar_stop_hint(world: World, pose, config: MissionConfig) -> str:
-    """What to say after a sonar stop on the planned path, when the lot's geometry says why; "" otherwise.
-
-    The stop the book's Other lots chapter found on generated lots: the path
-    runs onto a bare wall at an angle and the planner's clearance leaves the
-    front sonars inside their stopping reach. The hint names the nearest wall
-    and the clearance that removed every such stop there
-    (:data:`~parking.config.SONAR_CLEARANCE_M`). A parked car nearer than any
-    wall, or a clearance already that large, gets no hint: the geometry does
-    not show this cause.
-    """
-    clearance = config.planner.clearance_m
-    if clearance >= SONAR_CLEARANCE_M:
-        return ""
-    x, y = pose[0], pose[1]
-
-    def distance_m(poly) -> float:
-        (x0, y0), (x1, y1) = poly.min(axis=0), poly.max(axis=0)
-        return math.hypot(max(x0 - x, 0.0, x - x1), max(y0 - y, 0.0, y - y1))
-
-    walls = [(distance_m(w), i) for i, w in enumerate(world.lot.walls)]
-    cars = [distance_m(world.lot.car_polygon(n)) for n in world.occupied]
-    nearest_wall, i = min(walls)
-    if cars and min(cars) <= nearest_wall:
-        return ""
-    names = world.lot.wall_names
-    wall = names[i] if i < len(names) else f"wall {i + 1}"
-    return (f"; the planned path runs onto {wall} ({nearest_wall:.2f} m from the robot's centre), closer than "
-            f"the sonar's stopping reach with a planner clearance of {clearance:g} m: a clearance of "
-            f"{SONAR_CLEARANCE_M:g} m (--clearance-m {SONAR_CLEARANCE_M:g}, PlannerConfig.clearance_m) removed "
-            f"every such stop on the book's generated lots")
 
 
 def table1_pairs(lot: Lot) -> list[tuple[int, str]]:

@@ -7,10 +7,12 @@ segments a route is made of; :mod:`~parking.sim.control` the PID follower;
 :mod:`~parking.sim.closedloop` the loop that drives a route in the world.
 """
 
+from parking.sim.closedloop import Leg
+from parking.sim.control import Follower
 from parking.sim.robot import Robot
 from parking.vehicle import footprint_world
 from parking.sim.route import Drive, Turn
 from parking.sim.sensors import PoseSensor, SlotRays
 from parking.sim.world import World
 
-__all__ = ["Drive", "PoseSensor", "Robot", "SlotRays", "Turn", "World", "footprint_world"]
+__all__ = ["Drive", "Follower", "Leg", "PoseSensor", "Robot", "SlotRays", "Turn", "World", "footprint_world"]

@@ -42,7 +42,6 @@ the slot's target pose (``slot.poses[way]``), and drives the plan:
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -50,17 +49,16 @@ import numpy as np
 import pandas as pd
 
 import parking.mission.metrics as metrics_
-from parking.sim.closedloop import drive_route
-from parking.config import MissionConfig
-from parking.sim.control import Follower
 from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, plan_hybrid
-from parking.vehicle import footprint_world, pioneer_vehicle
-from parking.mission.manoeuvres import Manoeuvre
-from parking.mission.scenario import ParkingRun, judge, table1_pairs
-from parking.sim.route import Drive
+from parking.config import MissionConfig
 from parking.lot.model import Lot, load_lot
-from parking.sim.sensors import PoseSensor, SonarRing
+from parking.mission.drive_loop import Course, ParkingRun, drive
+from parking.mission.manoeuvres import Manoeuvre
+from parking.mission.scenario import table1_pairs
+from parking.sim.route import Drive
 from parking.sim.world import World
+from parking.vehicle import footprint_world, pioneer_vehicle
+from parking.studies.robot import with_radius
 from parking.studies.records import RunRecord, to_frame
 from parking.studies.table1 import occupied_for, park_record
 
@@ -155,17 +153,13 @@ class HybridPlan:
         return _Expanded(self.result.expansions)
 
 
-def with_radius(config: MissionConfig, radius_m: float) -> MissionConfig:
-    """``config`` with a minimum turning radius for the follower and the sonar hold."""
-    return dataclasses.replace(config, manoeuvre=dataclasses.replace(config.manoeuvre, min_turn_radius_m=radius_m))
-
-
 def park_hybrid(lot: Lot | str, slot: int, way: str, occupied=(), radius_m: float = 0.5, seed: int = 0,
                 config: MissionConfig = MissionConfig(), hybrid: HybridConfig = LOT_HYBRID,
                 plan_radius_factor: float = PLAN_RADIUS_FACTOR, cruise_from_m: float = CRUISE_FROM_M) -> ParkingRun:
     """Plan with Hybrid A* from the lot's start pose to the slot's target pose and drive it with radius R.
 
-    Mirrors :func:`parking.mission.scenario.park` (same world, sensors, sonar, metrics and
+    Drives through the same loop as :func:`parking.mission.scenario.park`
+    (:func:`parking.mission.drive_loop.drive`: the same world, sensors, sonar, metrics and
     judge); the route is the Hybrid A* path split by direction, with no manoeuvre
     after it. ``config``'s own turning radius is replaced by ``radius_m``.
     """
@@ -181,33 +175,26 @@ def park_hybrid(lot: Lot | str, slot: int, way: str, occupied=(), radius_m: floa
     vehicle = pioneer_vehicle(radius_m * plan_radius_factor, config.robot)
     config = with_radius(config, float(radius_m))
     world = World(lot, occupied, None, config.robot, config.dynamics, config.sim)
-    target = target_slot.poses[way]
-    start = world.robot.pose
-    result = plan_hybrid(lot_obstacles(lot, occupied, hybrid.grid_m), start, target.as_tuple(), vehicle, hybrid)
+    return drive(world, target_slot, hybrid_course(world, target_slot, way, vehicle, config, hybrid, cruise_from_m),
+                 seed, config)
+
+
+def hybrid_course(world: World, slot, way: str, vehicle, config: MissionConfig = MissionConfig(),
+                  hybrid: HybridConfig = LOT_HYBRID, cruise_from_m: float = CRUISE_FROM_M) -> Course:
+    """Hybrid A*'s course for the drive loop: from the robot's pose to the slot's target pose, the path split by
+    direction of travel (:func:`segments`), with no manoeuvre after it. Its planned path, for Eq. 10, is the
+    whole Hybrid A* path."""
+    target = slot.poses[way]
+    result = plan_hybrid(lot_obstacles(world.lot, world.occupied, hybrid.grid_m), world.robot.pose,
+                         target.as_tuple(), vehicle, hybrid)
     plan = HybridPlan(result, vehicle.min_turn_radius_m)
     if not result.found:
-        empty = pd.DataFrame({c: [] for c in metrics_.TRAJECTORY_COLUMNS})
-        m = metrics_.Metrics(0.0, 0.0, 0.0, 0.0, 0.0, result.pgt_ms, 0.0, 0.0, math.nan, math.nan, 0, 0)
-        manoeuvre = Manoeuvre(target_slot.number, way, target, (), target)
-        return ParkingRun(target_slot.number, way, False, f"Hybrid A*: {result.reason}", m, empty, plan, manoeuvre,
-                          [], (), occupied, seed, 0.0, 0.0, config)
-    route = segments(result.poses, config, cruise_from_m)
-    # The first segment is the run's "path" (segment 0); the rest play the manoeuvre's part.
-    manoeuvre = Manoeuvre(target_slot.number, way, target, tuple(route), target)
-    follower = Follower(route, config.control, config.manoeuvre.min_turn_radius_m)
-    seeds = np.random.SeedSequence(seed if isinstance(seed, (list, tuple)) else [int(seed)]).spawn(2)
-    robot = world.robot
-    sensor = PoseSensor(robot, config.gps_sigma_m, config.gyro_sigma_rad, seeds[0])
-    sonar = SonarRing(world, config.safety.max_range_m) if config.safety.sonar else None
-    leg = drive_route(world, follower, sensor, config, target, np.random.default_rng(seeds[1]), sonar)
-    trajectory = pd.DataFrame(leg.rows, columns=list(metrics_.TRAJECTORY_COLUMNS))
-    contacts = list(world.log.contacts)
-    m = metrics_.compute(trajectory, target, plan.pgt_s, robot.wheels.energy_j, robot.wheels.braking_j,
-                         len(contacts), world.log.line_crossings)
-    failures = judge(target_slot, robot.pose, m, leg, follower, contacts, config)
-    return ParkingRun(target_slot.number, way, not failures, "; ".join(failures), m, trajectory, plan, manoeuvre,
-                      contacts, tuple(sorted(world.log.lines_crossed)), occupied, seed, world.time_s, leg.wall_s,
-                      config, leg.emergency_stop, follower.index if leg.emergency_stop else -1)
+        return Course(plan, Manoeuvre(slot.number, way, target, (), target), failure=f"Hybrid A*: {result.reason}")
+    route = tuple(segments(result.poses, config, cruise_from_m))
+    # The first segment is the run's "path" (segment 0); the rest play the manoeuvre's part. The sonar-stop
+    # hint is about the grid planner's clearance, so it is not given here.
+    return Course(plan, Manoeuvre(slot.number, way, target, route, target), route, result.poses[:, :2],
+                  sonar_hint=False)
 
 
 def gear_switches(run: ParkingRun) -> int:

@@ -78,7 +78,7 @@ def _digest(run) -> str:
 
 @contextlib.contextmanager
 def _timed_legs(mission, log: list, record: bool = False):
-    """While active, every leg ``mission`` drives appends its loop's (wall s, CPU s[, recording]) to ``log``.
+    """While active, every leg driven through ``mission.drive_route`` appends its loop's (wall s, CPU s[, recording]) to ``log``.
 
     With ``record`` it also records what the loop did, for :func:`breakdown`'s replay: the wheel commands
     of every physics step, the controller's calls and the sonar's, with the true pose at each.
@@ -135,6 +135,31 @@ def _timed_legs(mission, log: list, record: bool = False):
         mission.drive_route = original
 
 
+def _model():
+    """The model's pieces the measurement drives, from the tree on ``PYTHONPATH``: the package split by domain, or
+    the flat package of the commits before it (each tree measured imports its own).
+
+    Returns (mission, loop, Follower, Pose, SonarRing, World): ``mission`` has ``park`` and ``table1_pairs``;
+    ``loop`` is the module whose ``drive_route`` the mission calls, which :func:`_timed_legs` wraps.
+    """
+    try:
+        import parking.mission.drive_loop as loop
+        import parking.mission.scenario as mission
+        from parking.geometry import Pose
+        from parking.sim.control import Follower
+        from parking.sim.sensors import SonarRing
+        from parking.sim.world import World
+    except ImportError:  # a tree from before parking/mission/, parking/sim/ (kept to measure old commits)
+        import importlib
+
+        mission = loop = importlib.import_module("parking.mission")
+        Follower = importlib.import_module("parking.control").Follower
+        Pose = importlib.import_module("parking.scene").Pose
+        SonarRing = importlib.import_module("parking.sensors").SonarRing
+        World = importlib.import_module("parking.sim").World
+    return mission, loop, Follower, Pose, SonarRing, World
+
+
 def _end(world) -> tuple:
     """The robot's final state: pose and velocities."""
     body = world.robot.body
@@ -163,9 +188,9 @@ def loop_times(lot, pairs=None, repeated=REPEATED, repeats: int = 10, occupancy:
     of what it computed. Planning's numba kernels
     are warmed first, by one untimed parking.
     """
-    import parking.mission.scenario as mission
     from parking.studies.table1 import occupied_for
 
+    mission, loop, *_ = _model()
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1; got {repeats}")
     pairs = list(mission.table1_pairs(lot) if pairs is None else pairs)
@@ -175,7 +200,7 @@ def loop_times(lot, pairs=None, repeated=REPEATED, repeats: int = 10, occupancy:
     for kind, todo in (("table1", pairs), ("repeated", [tuple(repeated)] * repeats)):
         for slot, way in todo:
             log = []
-            with _timed_legs(mission, log):
+            with _timed_legs(loop, log):
                 run = mission.park(lot, slot, way, occupied=occupied_for(lot, slot, occupancy), config=config)
             rows.append(dict(kind=kind, slot=slot, way=way, sim_s=run.sim_time_s,
                              loop_wall_ms=1e3 * sum(w for w, _c, _r in log),
@@ -202,12 +227,9 @@ def breakdown(lot, slot: int = REPEATED[0], way: str = REPEATED[1], occupancy: s
     import pymunk
     from pymunk._chipmunk_cffi import lib
 
-    import parking.mission.scenario as mission
-    from parking.sim.control import Follower
-    from parking.lot.model import Pose
-    from parking.sim.sensors import SonarRing
-    from parking.sim.world import World
     from parking.studies.table1 import occupied_for
+
+    mission, loop, Follower, Pose, SonarRing, World = _model()
 
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1; got {repeats}")
@@ -215,13 +237,13 @@ def breakdown(lot, slot: int = REPEATED[0], way: str = REPEATED[1], occupancy: s
     config = comparable_config()
     mission.park(lot, slot, way, occupied=occupied, config=config)   # warm-up, untimed
     log = []
-    with _timed_legs(mission, log, record=True):
+    with _timed_legs(loop, log, record=True):
         mission.park(lot, slot, way, occupied=occupied, config=config)
     (_w, _c, rec), = log
     loops = []
     for _ in range(repeats):
         timing = []
-        with _timed_legs(mission, timing):
+        with _timed_legs(loop, timing):
             mission.park(lot, slot, way, occupied=occupied, config=config)
         loops.append(sum(c for _w, c, _r in timing))
     config = rec["config"]
