@@ -113,8 +113,12 @@ check-cluster: $(STAMP)
 	  snakemake-executor-plugin-slurm-jobstep==0.6.1 -c constraints.txt
 	PARKING_SLURM=1 $(PY) -m pytest -q tests/test_workflow.py -k slurm
 
+# numba's cache=True kernels (*.nbi index, *.nbc code under __pycache__) are keyed on the source file's
+# path and modification time: after a move, or a change numba does not see, a stale entry can be loaded,
+# so `make clean` removes them too (the kernels compile again on first use).
 clean:
 	rm -rf book/_build book/generated book/notebooks experiments/executed data/results build .snakemake .coverage article/_build
+	find parking tests -name '*.nbi' -delete -o -name '*.nbc' -delete
 
 distclean: clean
 	rm -rf $(VENV)

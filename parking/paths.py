@@ -18,7 +18,6 @@ PAPER_TABLE1 = DATA / "paper" / "table1.csv"
 EXPERIMENTS = ROOT / "experiments"
 RUNS_FILE = EXPERIMENTS / "runs.yaml"
 BUILD = ROOT / "build"                 # the workflow's own outputs (build/runs, build/executed, ...)
-EXECUTED = BUILD / "executed"
 MOVINGAI = BENCHMARKS / "movingai"
 TPCAP = BENCHMARKS / "tpcap"
 

@@ -27,7 +27,7 @@ def test_sampled_pairs_are_a_fixed_subset():
 
 def test_one_parking_on_a_generated_lot():
     lot = parking.generate_lot(0, size_m=7.0, slots=18, islands=1, resolution_px=664, m_per_px=None)
-    record = g.park_record(lot, 0, 18, "backward")
+    record = g.generated_lot_record(lot, 0, 18, "backward")
     row = record.to_row()
     assert row["success"] is True and row["contacts"] == 0
     assert row["occupied"] == list(range(1, 18))  # a car in every other slot
@@ -37,7 +37,7 @@ def test_one_parking_on_a_generated_lot():
     assert row["driven_cm"] >= 100 * math.hypot(target.x_m - start.x_m, target.y_m - start.y_m)
     # and no less than the planned path (the manoeuvre comes on top of it, less what smoothing cut).
     assert row["driven_per_astar_length"] > 0.9
-    empty = g.park_record(lot, 0, 18, "backward", occupied="none").to_row()
+    empty = g.generated_lot_record(lot, 0, 18, "backward", occupied="none").to_row()
     assert empty["occupied"] == [] and empty["success"] is True
 
 

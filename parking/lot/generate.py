@@ -37,7 +37,7 @@ is a valid lot; :func:`lot_toml` writes it as a lot file.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -423,7 +423,3 @@ def _relative(target: Path, start: Path) -> str:
     import os
 
     return os.path.relpath(target.resolve(), start.resolve())
-
-
-def params_dict(p: LotParams) -> dict:
-    return asdict(p)

@@ -95,7 +95,7 @@ def grid_course(world: World, slot: Slot, manoeuvre: Manoeuvre, config: MissionC
     When the camera sees something in a slot the rays called free, a forward
     path into the slot cannot end inside it: the course then ends at the slot's
     mouth (``forward_path="to_mouth"``), so that the sonar finds what stands
-    there. The manoeuvre the course carries says which end was planned.
+    there. The course's manoeuvre says which end was planned (``path_into_slot``), and so does the run's.
     """
     warm_kernels()
     grid = cspace(world.lot, world.occupied, config)

@@ -49,6 +49,7 @@ class Manoeuvre:
     entry: Pose                  # where the planned path must end (the planner's goal)
     segments: tuple              # Drive and Turn segments from entry to target
     target: Pose                 # the slot's target pose
+    path_into_slot: bool = False # the planned path itself runs into the slot (forward, into_slot); else it ends outside
 
 
 def _cross(a, b) -> float:
@@ -109,7 +110,7 @@ def plan_manoeuvre(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConf
         if radius == 0 and way == "forward" and config.forward_path == "into_slot":
             # The planned path itself runs into the slot, to its centre; only squaring up is left.
             return Manoeuvre(slot.number, way, Pose(*centre, into_heading),
-                             (Turn(target.heading_rad, "square up"),), target)
+                             (Turn(target.heading_rad, "square up"),), target, path_into_slot=True)
         if radius == 0:
             heading = into_heading if way == "forward" else wrap_angle(into_heading + math.pi)
             segments = (Turn(heading, "turn to the slot"), Drive(np.vstack([approach, centre]), sign, name=f"{way} in"),

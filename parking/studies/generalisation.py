@@ -67,7 +67,7 @@ def _per_metre(run) -> dict:
             "tt_s_per_path_m": (run.metrics.tt_min * 60 / path_m) if ok else np.nan}
 
 
-def park_record(lot, seed: int, slot: int, way: str, occupied: str = "others",
+def generated_lot_record(lot, seed: int, slot: int, way: str, occupied: str = "others",
                 config: MissionConfig = MissionConfig()) -> RunRecord:
     """Park ``slot`` ``way`` on generated lot ``seed``; a run that raises is recorded, never raised."""
     labels = lot_labels(seed, lot)
@@ -96,7 +96,7 @@ def generalisation_records(seeds, pairs_per_lot: int | None = None, occupied: st
     for seed in seeds:
         lot = generate_lot(int(seed))
         for slot, way in sample_pairs(lot, pairs_per_lot, seed):
-            record = park_record(lot, seed, slot, way, occupied, config)
+            record = generated_lot_record(lot, seed, slot, way, occupied, config)
             if record.success and not keep_runs:
                 record.run = None
             records.append(record)

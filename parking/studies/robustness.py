@@ -93,10 +93,6 @@ class TrialSpec:
     variant: str = ""
 
 
-#: The list columns of a trial's row.
-LIST_COLUMNS = ("occupied", "lying", "found_occupied")
-
-
 def clear_of_walls(lot: Lot, pose) -> bool:
     """The footprint at ``pose`` overlaps no wall (corner points and edge midpoints tested against rectangles)."""
     pts = footprint_world(pose)

@@ -52,11 +52,6 @@ TD_READINGS = {"path": "f_d_path_m", "driven": "f_d_driven_m", "driven_length": 
 #: How the paper's unit label "TD (cm)" is read: its numbers are compared as they stand with F_D, a sum of
 #: distances in metres (Eq. 10 over one-cell steps); the label is taken as a slip (book: Reproduction notes).
 TD_UNIT_READING = "label_slip"
-#: The unit of each of our columns (the book's table caption and the Reproduction notes say the same).
-UNITS = {"f_d_driven_m": "m (Eq. 10 sum)",
-         "f_d_path_m": "m (Eq. 10: a sum of distances; the paper's TD, labelled cm there, see TD_UNIT_READING)", "driven_cm": "cm", "driven_manhattan_cm": "cm",
-         "tt_min": "min (simulated)", "pgt_ms": "ms (CPU time)", "f_t_s": "s (Eq. 11 sum)", "energy_j": "J",
-         "paper_td_cm": "as printed, labelled cm", "paper_tt_min": "min", "paper_pgt_min": "min"}
 #: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
 RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
                   "is the same but the traveled distance on a path is different")
