@@ -20,6 +20,7 @@ RUNS_FILE = EXPERIMENTS / "runs.yaml"
 BUILD = ROOT / "build"                 # the workflow's own outputs (build/runs, build/executed, ...)
 MOVINGAI = BENCHMARKS / "movingai"
 TPCAP = BENCHMARKS / "tpcap"
+WARTHOG = BENCHMARKS / "warthog.csv"        # warthog's quoted grid-search times (its source: data/benchmarks/README.md)
 
 
 def outputs(root: str | Path = "") -> tuple[Path, Path, Path]:

@@ -33,6 +33,7 @@ DATA_FILES = {
     "PAPER_TABLE1": ("data/paper/table1.csv",),
     "BENCHMARKS": ("data/benchmarks/**/*",),
     "MOVINGAI": ("data/benchmarks/movingai/**/*",),
+    "WARTHOG": ("data/benchmarks/warthog.csv",),
     "DATA": ("data/paper/**/*", "data/benchmarks/**/*"),
     "ROOT": ("data/paper/**/*", "data/benchmarks/**/*"),
 }
@@ -179,6 +180,7 @@ def _refs(parsed: ast.AST) -> frozenset:
 
 # Where each parking.paths name points, under the project root, for a reference with more parts.
 BASES = {"ROOT": ".", "DATA": "data", "BENCHMARKS": "data/benchmarks", "MOVINGAI": "data/benchmarks/movingai",
+         "WARTHOG": "data/benchmarks/warthog.csv",
          "PAPER_TABLE1": "data/paper/table1.csv"}
 
 
