@@ -15,6 +15,12 @@ from pathlib import Path
 
 import pandas as pd
 
+from parking import paths
+
+# What every result may depend on besides a notebook and its parameters: the key of the robustness study's
+# cached trials (parking.studies.robustness.run_set). The workflow itself reruns a job on its own inputs.
+INPUT_GLOBS = ("parking/**/*.py", "data/scenes/**/*", "data/paper/**/*", "data/benchmarks/**/*")
+
 
 @contextlib.contextmanager
 def atomic_path(path):
@@ -76,3 +82,18 @@ def save_figure(fig, *paths, dpi: float = 110) -> None:
         with atomic_path(path) as tmp:
             fig.savefig(tmp, dpi=dpi, bbox_inches="tight", metadata={"Software": None, FIGURE_TEXT_KEY: record})
     plt.close(fig)
+
+
+def source_hash(root: Path = paths.ROOT, globs=INPUT_GLOBS) -> str:
+    """A hash of the package's source and the data files (``INPUT_GLOBS``): the key under which the
+    robustness study keeps a set of trials, so that a set never mixes the results of two versions."""
+    import hashlib
+
+    h = hashlib.sha256()
+    root = Path(root)
+    for p in sorted({p for pattern in globs for p in root.glob(pattern) if p.is_file()}):
+        if "__pycache__" in p.parts:
+            continue
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()

@@ -93,7 +93,7 @@ def test_parking_has_no_import_cycle():
 
 
 def test_planner_layering():
-    # gridsearch is the bottom layer of the grid search; jps builds on it, and
+    # the search context is the bottom layer of the grid search; jps builds on it, and
     # astar (the public plan()) on both.
     graph = import_graph(ROOT, PACKAGE)
     assert graph["parking.grid.context"] == {"parking.config"}  # the names of heuristics and algorithms
@@ -121,3 +121,87 @@ def test_cycle_detection(tmp_path, files, cycle):
         (root / name).parent.mkdir(parents=True, exist_ok=True)
         (root / name).write_text(text)
     assert (find_cycle(import_graph(root, "pkg")) is not None) == cycle
+
+
+# The house by domain, bottom to top. A module may import modules of its own room (its subpackage, or itself)
+# and of rooms on lower floors only: data flows down the page (ARCHITECTURE.md), nothing below calls back up.
+FLOORS = [
+    ("parking.errors", "parking.geometry", "parking.paths", "parking.validation", "parking.figure_text"),
+    ("parking.config", "parking.quantities", "parking.io"),
+    ("parking.vehicle",),
+    ("parking.lot", "parking.grid", "parking.carlike"),
+    ("parking.sim",),
+    ("parking.mission",),
+    ("parking", "parking.plotting"),
+    ("parking.__main__",),
+    ("parking.studies",),
+    ("parking.workflow",),
+]
+
+
+def room_of(module: str) -> str:
+    """The room a module lives in: its subpackage of parking (parking.grid for parking.grid.jps), or the module
+    itself for a top-level one."""
+    parts = module.split(".")
+    rooms = {room for floor in FLOORS for room in floor}
+    for i in range(len(parts), 0, -1):
+        if ".".join(parts[:i]) in rooms:
+            return ".".join(parts[:i])
+    raise AssertionError(f"{module} is in no room of FLOORS: give it one")
+
+
+def floor_of(room: str) -> int:
+    return next(i for i, floor in enumerate(FLOORS) if room in floor)
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    """Every import that runs sideways into another room of the same floor or up to a higher floor."""
+    bad = []
+    for module, targets in graph.items():
+        here = room_of(module)
+        for target in targets:
+            there = room_of(target)
+            if there != here and floor_of(there) >= floor_of(here):
+                bad.append(f"{module} ({here}, floor {floor_of(here)}) imports {target} ({there}, floor {floor_of(there)})")
+    return sorted(bad)
+
+
+def test_every_import_points_down_the_house():
+    graph = import_graph(ROOT, PACKAGE)
+    assert upward_imports(graph) == []
+
+
+def test_the_layering_check_sees_a_model_module_importing_the_workflow():
+    # The slip this test exists for: a lot generator that wrote its file through parking.workflow.
+    graph = import_graph(ROOT, PACKAGE)
+    graph["parking.lot.generate"] = graph["parking.lot.generate"] | {"parking.workflow.runner"}
+    assert upward_imports(graph) == [
+        "parking.lot.generate (parking.lot, floor 3) imports parking.workflow.runner (parking.workflow, floor 9)"]
+
+
+def test_studies_import_no_workflow_and_the_model_no_studies():
+    graph = import_graph(ROOT, PACKAGE)
+    studies_to_workflow = [(m, t) for m, ts in graph.items() for t in ts
+                           if m.startswith("parking.studies") and t.startswith("parking.workflow")]
+    model_to_upper = [(m, t) for m, ts in graph.items() for t in ts
+                      if not m.startswith(("parking.studies", "parking.workflow"))
+                      and t.startswith(("parking.studies", "parking.workflow"))]
+    assert studies_to_workflow == [] and model_to_upper == []
+
+
+def test_every_name_the_flat_package_offered_still_imports_from_parking():
+    import parking
+
+    # parking.__all__ before the package was split by domain (it is now the mission-level face only).
+    flat = """BenchmarkQuery ControlConfig Drive GridMap HybridConfig HybridResult Lot LotError LotFull Manoeuvre
+    ManoeuvreConfig Metrics Obstacles ReedsSheppPath Vehicle generate_lot plan_hybrid reeds_shepp reeds_shepp_length
+    MissionConfig PAPER_WEIGHT_DATA PAPER_WEIGHT_SMOOTH PIDGains ParkingRun Pioneer3DX Plan PlannerConfig Pose
+    PoseSensor Robot RobotDynamics SafetyConfig ScenarioResult SearchContext SimConfig Slot SlotError SlotRays
+    SmoothResult SmoothingWarning Turn WAYS World WorldPlan choose_slot cspace footprint_world heuristic_admissible
+    heuristic_distance heuristic_names is_collision_free judge load_lot park path_collisions path_length plan
+    plan_manoeuvre plan_route read_image read_map read_scenarios render_topview route_goal run_scenario smooth
+    smooth_report smoothing_converges smoothing_orders smoothing_spectral_radius smoothing_weight_limit
+    table1_pairs threshold wrap_angle write_image""".split()
+    assert len(flat) == 75
+    assert [name for name in flat if not hasattr(parking, name)] == []
+    assert len(parking.__all__) <= 20 and set(parking.__all__) <= set(flat)

@@ -7,18 +7,13 @@ runs them all on every lot it builds.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from parking.errors import LotError
 from parking.geometry import Pose, overlap_area
-
-if TYPE_CHECKING:
-    from parking.lot.model import Slot
 
 # Overlap area (m^2) below which two polygons only touch: slots share edges.
 _AREA_TOLERANCE_M2 = 1e-9
 
-def check_numbers(slots: list[Slot]) -> None:
+def check_numbers(slots: list) -> None:
     numbers = [s.number for s in slots]
     if not numbers:
         raise LotError("the lot has no slots")

@@ -54,9 +54,6 @@ from parking import paths
 from parking.errors import RunError
 
 RUNS_FILE = paths.RUNS_FILE
-# What every result may depend on besides a notebook and its parameters: the key of the robustness study's
-# cached trials (parking.studies.robustness.run_set). The workflow itself reruns a job on its own inputs.
-INPUT_GLOBS = ("parking/**/*.py", "data/scenes/**/*", "data/paper/**/*", "data/benchmarks/**/*")
 # A run's name becomes file names under build/: letters, digits, '_', '-', '.', and no '..'.
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
@@ -226,21 +223,6 @@ def check_parameters(run: Run) -> dict:
             effective[name] = spec["default"]  # computed by code: its source text
     effective.update(run.parameters)
     return effective
-
-
-def source_hash(root: Path = paths.ROOT, globs=INPUT_GLOBS) -> str:
-    """A hash of the package's source and the data files (``INPUT_GLOBS``): the key under which the
-    robustness study keeps a set of trials, so that a set never mixes the results of two versions."""
-    import hashlib
-
-    h = hashlib.sha256()
-    root = Path(root)
-    for p in sorted({p for pattern in globs for p in root.glob(pattern) if p.is_file()}):
-        if "__pycache__" in p.parts:
-            continue
-        h.update(str(p.relative_to(root)).encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()
 
 
 # ---------------------------------------------------------------- the job

@@ -106,11 +106,11 @@ def run_set(name: str, specs, trials_root, lot_name: str = "paper", client=None,
     """Run (or resume) one set of trials in ``trials_root/name``; its table (one row a trial) and timing row.
 
     The directory's ``inputs.sha256`` names the code and the trials its files belong to (:func:`set_key`, with
-    ``source`` the runner's :func:`parking.workflow.runner.source_hash` by default): when either has changed,
+    ``source`` :func:`parking.io.source_hash` by default): when either has changed,
     the old files are removed first, so a table never mixes results of two versions.
     """
     if source is None:
-        from parking.workflow.runner import source_hash
+        from parking.io import source_hash
 
         source = source_hash()
     out = Path(trials_root) / name
@@ -136,7 +136,7 @@ def run_set(name: str, specs, trials_root, lot_name: str = "paper", client=None,
 
 def run_sets(sets: dict, trials_root, lot_name: str = "paper", client=None) -> tuple[dict, pd.DataFrame]:
     """:func:`run_set` for every set of :func:`trial_sets`: the tables by name and the timing table."""
-    from parking.workflow.runner import source_hash
+    from parking.io import source_hash
 
     source = source_hash()
     tables, timing = {}, []
