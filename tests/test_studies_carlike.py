@@ -158,3 +158,31 @@ def test_timing_claims_pair_the_planners_by_parking():
     facts = carlike.timing_facts({"pgt": pgt, "tpcap": tpcap})
     assert facts["tpcap_under_second"].startswith("planning took under a second on 1 of 2 cases beyond three spreads")
     assert facts["tpcap_under_second"].endswith("the slowest, Case7, median 999 ms, IQR 998-1000 ms, n = 3")
+
+
+def _eq10_by_walking(xy, step_m):
+    """Eq. 10 the slow, obvious way: walk the polyline, and every step_m of arc length add the straight-line
+    distance from the first point."""
+    xy = [tuple(map(float, p)) for p in xy]
+    total, walked, next_at = 0.0, 0.0, step_m
+    for (x0, y0), (x1, y1) in zip(xy[:-1], xy[1:]):
+        seg = math.hypot(x1 - x0, y1 - y0)
+        while seg > 0 and next_at <= walked + seg + 1e-12:
+            f = (next_at - walked) / seg
+            x, y = x0 + f * (x1 - x0), y0 + f * (y1 - y0)
+            total += math.hypot(x - xy[0][0], y - xy[0][1])
+            next_at += step_m
+        walked += seg
+    return total
+
+
+def test_a_hybrid_parking_measures_eq10_on_its_planned_path_like_a_grid_parking(lot):
+    # Both planners go through the one drive loop, so F_D on the planned path exists for Hybrid A* too: Eq. 10
+    # on the Hybrid A* path, one lot pixel a step, as for the grid planner's smoothed path.
+    hybrid = carlike.park_hybrid(lot, 1, "backward", occupied_for(lot, 1, "others"), 0.5)
+    planned = hybrid.plan.result.poses[:, :2]
+    assert math.isfinite(hybrid.metrics.f_d_path_m)
+    assert hybrid.metrics.f_d_path_m == pytest.approx(_eq10_by_walking(planned, lot.camera.m_per_px), rel=1e-6)
+    grid = carlike.grid_record(lot, 1, "backward", occupied_for(lot, 1, "others"), 0.5).run
+    given = np.vstack([np.array(lot.start_pose)[:2], grid.plan.smoothed_m[1:]])  # the path segment 0 drove
+    assert grid.metrics.f_d_path_m == pytest.approx(_eq10_by_walking(given, lot.camera.m_per_px), rel=1e-6)

@@ -78,7 +78,8 @@ def test_reader_errors(tmp_path, text, match):
 
 
 def test_reader_missing_and_binary(tmp_path):
-    with pytest.raises(ValueError, match="cannot read"):
+    # A missing file is a FileNotFoundError, as for a lot file and a Moving AI map.
+    with pytest.raises(FileNotFoundError, match="TPCAP case file not found: .*nope.csv"):
         read_case(tmp_path / "nope.csv")
     (tmp_path / "bin.csv").write_bytes(b"\xff\xfe\x00")
     with pytest.raises(ValueError, match="ASCII"):

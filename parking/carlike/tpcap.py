@@ -68,8 +68,11 @@ class TpcapCase:
 
 
 def read_case(path) -> TpcapCase:
-    """Read a TPCAP case file; ValueError with the file name and the problem when malformed."""
+    """Read a TPCAP case file; FileNotFoundError for a missing one (as :func:`~parking.lot.model.load_lot` and
+    :func:`~parking.grid.movingai.read_map` raise), ValueError with the file name and the problem when malformed."""
     path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"TPCAP case file not found: {path}")
     try:
         size = path.stat().st_size
     except OSError as exc:
