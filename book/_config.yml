@@ -105,7 +105,7 @@ sphinx:
       - [py:class, "(ndarray|NDArray|DataFrame|Series|Figure|Axes|ArrayLike)"]
       - [py:class, "(pathlib|os|collections|typing|concurrent|subprocess|numbers|types|ast)\\..*"]
       # The lot file's pydantic schema classes are documented as the schema (data/scenes/lot.schema.json).
-      - [py:class, "parking\\.scene\\.\\w+File"]
+      - [py:class, "parking\\.lot\\.schema\\.\\w+File"]
       - [py:func, "platform\\..*"]
       # Private helpers, and module constants without a docstring, are not documented.
       - [py:.*, "(.*\\.)?_\\w+"]

@@ -106,6 +106,8 @@ __all__ = [
     "heuristic_names",
     "heuristic_distance",
     "heuristic_admissible",
+    "as_cell",
+    "check_grid",
 ]
 
 #: Heuristic names accepted by :func:`parking.plan`, in kernel-code order.

@@ -134,7 +134,7 @@ def record(**parts) -> str:
 
 # --------------------------------------------------------------------------- the chapter's timing claims
 
-#: The paper lot's slots behind the central island (the second group of :func:`lot_queries`).
+#: The paper lot's slots behind the central island (the second group of :func:`~parking.studies.benchmark.lot.lot_queries`).
 BEHIND_THE_ISLAND = range(8, 15)
 
 
@@ -152,11 +152,11 @@ def timing_claims(lot_jps: pd.DataFrame, sweep: pd.DataFrame, jps_ba: pd.DataFra
     ratios are judged on a logarithmic scale; the difference of the maps' gains on its own.
 
     * JPS more than ten times as fast as A* behind the island: per slot, the A* / JPS ratios of the
-      pairs of :func:`lot_jps`.
+      pairs of :func:`~parking.studies.benchmark.lot.lot_jps`.
     * The random maps gain least from JPS: each random map's per-row A* / JPS time ratios against each
       other map's (:func:`parking.studies.timing.difference`; one call per row in the sweep).
     * Our JPS faster than before, and JPS+ faster than our JPS: per map, the per-round medians of
-      :func:`before_after_rounds`.
+      :func:`~parking.studies.benchmark.sota.before_after_rounds`.
     * A context cheaper than a plain array for the trivial query: per algorithm, the pairs' ratios.
     """
     slots = lot_jps.set_index("slot")

@@ -41,7 +41,7 @@ def facts(tables: dict, lot: Lot, noise_scales, slot_noise_scale, config: Missio
           single_source_trials: int | None = None) -> dict:
     """The numbers and generated sentences of the Robustness chapter, from the trials themselves.
 
-    ``tables`` is :func:`run_sets`'s. Every value is a string, as the chapter prints it; the book puts
+    ``tables`` is :func:`~parking.studies.robustness.sets.run_sets`'s. Every value is a string, as the chapter prints it; the book puts
     them into its text as ``{{ robustness_<key> }}`` (``parking.io.write_facts``).
     """
     largest, loud = max(noise_scales), scale_name(slot_noise_scale)
