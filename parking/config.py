@@ -31,6 +31,12 @@ HEURISTICS = ("zero", "manhattan", "diagonal", "euclidean", "chebyshev")
 ALGORITHMS = ("astar", "jps", "jps_plus")
 #: Where a forward parking's planned path ends (ManoeuvreConfig.forward_path).
 FORWARD_PATHS = ("into_slot", "to_mouth")
+#: Where a parallel parking's planned path ends (ManoeuvreConfig.parallel_path).
+PARALLEL_PATHS = ("beyond_slot", "facing_slot")
+#: Named pairings of each parallel slot with the perpendicular slot facing it (ManoeuvreConfig.facing_pairing),
+#: for ``parallel_path = "facing_slot"``. "table1": the pairing the paper's Table 1 implies, whose parallel TDs
+#: repeat, or nearly repeat, these slots' backward TDs (slot 7's 1333 is slot 4's, 5's 528 is near 2's 524).
+FACING_PAIRINGS = {"table1": ((5, 2), (6, 3), (7, 4), (8, 12), (9, 13), (10, 14))}
 OURS = "ours"
 DATASHEET = "Adept MobileRobots Pioneer 3-DX datasheet"
 
@@ -44,6 +50,8 @@ NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Heuristic = Literal[HEURISTICS]
 Algorithm = Literal[ALGORITHMS]
 ForwardPath = Literal[FORWARD_PATHS]
+ParallelPath = Literal[PARALLEL_PATHS]
+FacingPairing = Literal[tuple(FACING_PAIRINGS)]
 
 _STRICT = ConfigDict(strict=True, extra="forbid")
 
@@ -250,6 +258,12 @@ class ManoeuvreConfig:
     # "to_mouth" (this project's reading before issue 12: the path stops in front of the slot, the
     # robot turns on the spot and drives straight in, as for backward parking).
     forward_path: ForwardPath = _p("into_slot", "–", "Section 4 and Section 3.1 (issue 12)")
+    # Where the planned path of a parallel parking ends (turning on the spot only): "beyond_slot" (the robot
+    # stops beyond the slot and reverses in) or "facing_slot" (a reading of Table 1's repeated TDs, issue 22: the
+    # path ends where the backward path of the facing perpendicular slot of ``facing_pairing`` ends, and the
+    # robot drives on along the aisle to the point beyond the slot before reversing in).
+    parallel_path: ParallelPath = _p("beyond_slot", "–", "Section 3.2 (ours); facing_slot: Table 1 (issue 22)")
+    facing_pairing: FacingPairing = _p("table1", "–", "Table 1's repeated TDs (issue 22)")
 
 
 @_record

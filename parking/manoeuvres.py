@@ -84,8 +84,13 @@ def _s_curve(start, t, u, lateral_m: float, radius_m: float) -> tuple[np.ndarray
     return pts, 2.0 * radius_m * math.sin(phi)
 
 
-def plan_manoeuvre(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig()) -> Manoeuvre:
-    """The entry pose and segments that park in ``slot`` the way ``way`` says."""
+def plan_manoeuvre(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig(),
+                   facing: Slot | None = None) -> Manoeuvre:
+    """The entry pose and segments that park in ``slot`` the way ``way`` says.
+
+    With ``config.parallel_path = "facing_slot"`` a parallel parking needs ``facing``, the perpendicular slot
+    facing ``slot`` (``config.facing_pairing``; :func:`parking.mission.facing_slot` finds it in a lot).
+    """
     if way not in WAYS:
         raise ValueError(f"unknown way of parking {way!r}; choose from {', '.join(WAYS)}")
     if way not in slot.ways_of_parking:
@@ -146,4 +151,14 @@ def plan_manoeuvre(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConf
     segments = [Drive(s_points, -1, name="parallel in"), Drive(np.vstack([s_points[-1], centre]), 1, name="pull forward")]
     if radius == 0:
         segments = [Turn(travel_heading, "line up")] + segments + [Turn(target.heading_rad, "square up")]
+    if config.parallel_path == "facing_slot" and radius == 0:
+        if facing is None:
+            raise ValueError(f"slot {slot.number}: parallel_path 'facing_slot' needs the facing slot (facing=...)")
+        # The path ends where the facing slot's backward path does; the robot drives on along the aisle
+        # (in reverse if that point lies beyond the S's start) to where the S begins.
+        entry = np.array([facing.approach.x_m, facing.approach.y_m])
+        sign = 1 if float((start - entry) @ t) >= 0 else -1
+        heading = travel_heading if sign > 0 else wrap_angle(travel_heading + math.pi)
+        segments = [Turn(heading, "along the aisle"), Drive(np.vstack([entry, start]), sign, name="to the S")] + segments
+        return Manoeuvre(slot.number, way, Pose(*entry, travel_heading), tuple(segments), target)
     return Manoeuvre(slot.number, way, Pose(*start, travel_heading), tuple(segments), target)

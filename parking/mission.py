@@ -26,7 +26,7 @@ import pandas as pd
 
 from . import metrics as metrics_
 from .closedloop import Leg, back_out, drive_route
-from .config import SONAR_CLEARANCE_M, MissionConfig
+from .config import FACING_PAIRINGS, SONAR_CLEARANCE_M, ManoeuvreConfig, MissionConfig
 from .control import Follower
 from .manoeuvres import Manoeuvre, plan_manoeuvre
 from .planner import WorldPlan, cspace, plan_route, warm_kernels
@@ -127,6 +127,18 @@ def slot_numbers(lot: Lot, values, what: str) -> tuple[int, ...]:
     return tuple(sorted(out))
 
 
+def facing_slot(lot: Lot, number: int, way: str, config: ManoeuvreConfig) -> Slot | None:
+    """The perpendicular slot facing parallel slot ``number`` under ``config.facing_pairing``, when
+    ``config.parallel_path`` is "facing_slot" (None otherwise, or for a perpendicular parking)."""
+    if way != "parallel" or config.parallel_path != "facing_slot":
+        return None
+    pairs = dict(FACING_PAIRINGS[config.facing_pairing])
+    if number not in pairs:
+        raise ValueError(f"slot {number} has no facing slot in the pairing {config.facing_pairing!r} "
+                         f"(it pairs slots {', '.join(map(str, sorted(pairs)))})")
+    return lot.slot(pairs[number])
+
+
 def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
          config: MissionConfig = MissionConfig(), start_pose: Pose | None = None) -> ParkingRun:
     """Plan from the entrance (or ``start_pose``) and park in ``slot`` the way ``way`` says.
@@ -139,7 +151,8 @@ def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
     occupied = slot_numbers(lot, occupied, "occupied")
     if target_slot.number in occupied:
         raise ValueError(f"slot {target_slot.number} is occupied; it cannot be parked in")
-    manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre)
+    facing = facing_slot(lot, target_slot.number, way, config.manoeuvre)
+    manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre, facing)
     world = World(lot, occupied, start_pose, config.robot, config.dynamics, config.sim)
     return _drive(world, target_slot, manoeuvre, seed, config)
 
@@ -174,7 +187,8 @@ def run_scenario(lot: Lot | str, free, way: str = "forward", seed: int = 0,
         except LotFull as exc:
             last = attempts[-1] if attempts else None
             return ScenarioResult(free, readings, None, None, last, attempts, found, str(exc))
-        manoeuvre = plan_manoeuvre(lot.slot(number), chosen_way, config.manoeuvre)
+        manoeuvre = plan_manoeuvre(lot.slot(number), chosen_way, config.manoeuvre,
+                                   facing_slot(lot, number, chosen_way, config.manoeuvre))
         run = _drive(world, lot.slot(number), manoeuvre, base_seed + [len(attempts)], config)
         attempts.append(run)
         if not (run.emergency_stop and run.stopped_in_segment >= 1):

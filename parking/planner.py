@@ -169,9 +169,10 @@ def search_context(grid: GridMap) -> SearchContext:
     return ctx
 
 
-def route_goal(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig()) -> Pose:
-    """Where the planned path to ``slot`` ends when it is parked ``way``: the manoeuvre's entry pose."""
-    return plan_manoeuvre(slot, way, config).entry
+def route_goal(slot: Slot, way: str, config: ManoeuvreConfig = ManoeuvreConfig(), facing: Slot | None = None) -> Pose:
+    """Where the planned path to ``slot`` ends when it is parked ``way``: the manoeuvre's entry pose
+    (``facing``: see :func:`parking.plan_manoeuvre`)."""
+    return plan_manoeuvre(slot, way, config, facing).entry
 
 
 _WARM = False

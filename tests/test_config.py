@@ -39,7 +39,9 @@ RULES = {
 }
 UPPER = {(c.SimConfig, "dt_s"): 0.1, (c.SimConfig, "max_time_s"): 1e6}
 CHOICES = {(c.PlannerConfig, "heuristic"): c.HEURISTICS, (c.PlannerConfig, "connectivity"): (4, 8),
-           (c.PlannerConfig, "algorithm"): c.ALGORITHMS, (c.ManoeuvreConfig, "forward_path"): c.FORWARD_PATHS}
+           (c.PlannerConfig, "algorithm"): c.ALGORITHMS, (c.ManoeuvreConfig, "forward_path"): c.FORWARD_PATHS,
+           (c.ManoeuvreConfig, "parallel_path"): c.PARALLEL_PATHS,
+           (c.ManoeuvreConfig, "facing_pairing"): tuple(c.FACING_PAIRINGS)}
 PARTS = {(c.ControlConfig, "heading"): c.PIDGains, (c.ControlConfig, "speed"): c.PIDGains,
          **{(c.MissionConfig, name): cls for name, cls in dict(
              robot=c.Pioneer3DX, dynamics=c.RobotDynamics, sim=c.SimConfig, control=c.ControlConfig,

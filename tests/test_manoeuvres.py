@@ -245,3 +245,35 @@ def test_forward_into_the_slot_ends_the_path_at_the_centre(number):
         plan_manoeuvre(slot, "forward", mouth(0.5))
     assert car.entry == car_mouth.entry and [d.points.tolist() for d in drives(car)] == \
         [d.points.tolist() for d in drives(car_mouth)]
+
+
+# The facing-slot reading of a parallel path (issue 22), with Table 1's pairing written out here.
+TABLE1_FACING = {5: 2, 6: 3, 7: 4, 8: 12, 9: 13, 10: 14}
+
+
+@pytest.mark.parametrize("number", sorted(TABLE1_FACING))
+def test_parallel_path_to_the_facing_slot_ends_where_its_backward_path_does(number):
+    facing_config = ManoeuvreConfig(parallel_path="facing_slot")
+    facing = parking.mission.facing_slot(LOT, number, "parallel", facing_config)
+    assert facing.number == TABLE1_FACING[number]
+    m = plan_manoeuvre(LOT.slot(number), "parallel", facing_config, facing)
+    assert m.entry == plan_manoeuvre(facing, "backward").entry     # the facing slot's backward goal
+    beyond = plan_manoeuvre(LOT.slot(number), "parallel")
+    drive = m.segments[1]
+    assert isinstance(m.segments[0], Turn) and isinstance(drive, Drive)
+    assert drive.points[0] == pytest.approx([m.entry.x_m, m.entry.y_m])
+    assert drive.points[-1] == pytest.approx([beyond.entry.x_m, beyond.entry.y_m])   # on to where the S begins
+    assert len(m.segments) == len(beyond.segments) + 2 and m.target == beyond.target
+    for a, b in zip(m.segments[2:], beyond.segments):
+        assert type(a) is type(b) and (isinstance(a, Turn) and a == b or
+                                       isinstance(a, Drive) and np.array_equal(a.points, b.points))
+
+
+def test_facing_slot_reading_needs_the_facing_slot_and_leaves_perpendicular_slots_alone():
+    facing_config = ManoeuvreConfig(parallel_path="facing_slot")
+    with pytest.raises(ValueError, match="needs the facing slot"):
+        plan_manoeuvre(LOT.slot(5), "parallel", facing_config)
+    assert parking.mission.facing_slot(LOT, 2, "backward", facing_config) is None
+    assert parking.mission.facing_slot(LOT, 5, "parallel", ManoeuvreConfig()) is None
+    with pytest.raises(ValueError, match="parallel_path must be one of"):
+        ManoeuvreConfig(parallel_path="somewhere")
