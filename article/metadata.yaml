@@ -30,5 +30,6 @@ replication:
   url: www.dergipark.gov.tr/veri
   doi: none printed in the paper (nor volume or pages)
   type: >-
-    Partial replication, successful in part: {{ v.n_claims_hold }} of the paper's {{ v.n_claims }}
-    claims about its Table 1 hold; its magnitudes, its lot and Figures 4 and 5 could not be compared
+    Partial replication, successful in part: of the paper's {{ v.n_claims }} claims about its Table 1,
+    {{ v.n_claims_holds }} hold ({{ v.n_claims_by_construction }} by construction) and {{ v.n_claims_holds_in_part }} hold in part;
+    its magnitudes, its lot and Figures 4 and 5 could not be compared

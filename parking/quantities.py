@@ -64,6 +64,13 @@ QUANTITIES: tuple[Quantity, ...] = (
              "Eq. 10 on the planned, smoothed path the robot was given, positions one grid cell apart: the "
              "\"static index ... of the optimal path\" of Section 3.3, our reading of the paper's TD (Table 1 "
              "prints it labelled cm; the book's Reproduction notes say why it is metres).", "TD"),
+    Quantity("f_d_path_manhattan_m", "m", "F_D, Eq. 10 on the planned path, Manhattan D_k (m)",
+             "Eq. 10 on the planned, smoothed path as f_d_path_m, with D_k the Manhattan distance |dx| + |dy| of the "
+             "k-th position from the start: TD \"measured using Manhattan distance\" (Section 4), one reading of "
+             "the Table 1 chapter's table of readings."),
+    Quantity("f_d_driven_manhattan_m", "m", "F_D, Eq. 10 driven, Manhattan D_k (m)",
+             "Eq. 10 on the driven trajectory as f_d_driven_m, with D_k the Manhattan distance of the k-th position "
+             "from the start."),
     Quantity("real_time_factor", "", "real-time factor",
              "A run's simulated time over the wall time of its simulation loop."),
     Quantity("sim_time_s", "s", "simulated time (s)", "The simulated time of a run's drive."),
@@ -98,6 +105,10 @@ LABELS: dict[str, str] = {
     "slot": "slot number", "way": "way of parking (forward, backward, parallel)", "occupied": "slots holding a car",
     "seed": "seed of the noise (a list: the mission's seeds of one attempt)", "error": "the exception a run raised",
     "emergency_stop": "why the sonar stopped the robot, if it did", "layout": "which lot of Table 1 (u_lot, fitted)",
+    "reading": "the reading of Table 1 a run was driven under (parking.studies.multiverse.READINGS)",
+    "margin_m": "a Table 1 layout's margin at the rows' ends (m)", "perpendicular_width_m": "a layout's slot width (m)",
+    "island": "a Table 1 layout's island: joined to the entrance wall or free", "south_travel":
+    "which way a Table 1 layout's south aisle is travelled (and so numbered from the other end)",
     "free": "the free slots of a scenario", "sensed_free": "the slots the rays report free",
     "found_occupied": "slots the rays called free where the sonar found a car", "lying": "slots whose ray lies",
     "lot_full": "the lot was full", "scenario": "a scenario's name", "iteration": "a scenario's iteration",

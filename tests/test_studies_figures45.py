@@ -54,4 +54,4 @@ def test_facts_set_our_tt_beside_the_papers():
     f = figures45.facts(summary)
     assert (f["figure4_tt_min"], f["figure4_paper_tt_min"], f["figure4_tt_ratio"], f["figure4_final_error_cm"]) == \
         ("0.12", "0.38", "3.0", "0.7")
-    assert f["claims"][0]["verdict"] == "not testable" and "TT 0.12 min, paper 0.38 min" in f["claims"][0]["numbers"]
+    assert f["claims"][0]["verdict"] == "not testable from the paper" and "TT 0.12 min, paper 0.38 min" in f["claims"][0]["numbers"]

@@ -10,9 +10,6 @@ import scipy.stats
 import parking
 from parking.studies import table1
 
-CLAIM_TIME, CLAIM_TD, CLAIM_RISING, CLAIM_CONTACT, CLAIM_SAME, CLAIM_PGT = range(6)
-
-
 def test_occupied_for_by_hand(lot):
     assert table1.occupied_for(lot, 5, "filling") == [1, 2, 3, 4]
     assert table1.occupied_for(lot, 1, "filling") == []
@@ -62,70 +59,9 @@ def _hand_table():
                                        "paper_tt_min", "paper_pgt_min"])
 
 
-def test_claims_on_a_hand_made_table(lot):
-    c = table1.claims(_hand_table(), lot, td_column="f_d_driven_m", tie_tolerance=0.01)
-    assert len(c) == 6
-    assert (c.paper[CLAIM_TIME], c.ours[CLAIM_TIME]) == (True, False)
-    assert c.ours_detail[CLAIM_TIME] == "not at slot(s) 2"          # 0.20 == 0.20 is not quicker
-    # Backward F_D is the smaller at both slots, but within the 1 % tie: no longer shorter.
-    assert (c.paper[CLAIM_TD], c.ours[CLAIM_TD]) == (True, False)
-    assert c.ours_detail[CLAIM_TD] == "not at slot(s) 1, 2"
-    assert (c.paper[CLAIM_RISING], c.ours[CLAIM_RISING]) == (True, False)
-    assert c.ours_detail[CLAIM_RISING] == "not in backward 1-4 (at 1 → 2); forward 1-4 (at 1 → 2)"
-    assert "not a claim of Section 4" in c.claim[CLAIM_RISING]
-    assert (c.paper[CLAIM_CONTACT], c.ours[CLAIM_CONTACT]) == (True, False)
-    assert c.ours_detail[CLAIM_CONTACT] == "1 contacts with walls or cars in 6 parkings"
-    # Section 3.3 states it and Section 4 reconciles it with the shorter backward TDs: quoted, it holds in the paper.
-    assert (c.paper[CLAIM_SAME], c.ours[CLAIM_SAME]) == (True, True)
-    assert "(within 1%)" in c.claim[CLAIM_SAME] and "In the end, the traveled distance is the same" in c.claim[CLAIM_SAME]
-    assert c.ours_detail[CLAIM_SAME] == "every slot (F_D driven)"
-    assert (c.paper[CLAIM_PGT], c.ours[CLAIM_PGT]) == (False, False)
-    assert c.paper_detail[CLAIM_PGT] == "not at slot(s) 2 (PGT)"
-    assert c.ours_detail[CLAIM_PGT] == "not at slot(s) 1, 2 (nodes expanded)"
-
-
 def test_kind_runs_are_the_papers_grouping(lot):
     # Section 3.2: 1-4 and 11-14 perpendicular, 5-10 parallel.
     assert table1.kind_runs(lot) == [[1, 2, 3, 4], [5, 6, 7, 8, 9, 10], [11, 12, 13, 14]]
-
-
-def test_rising_fails_in_the_papers_numbers_at_7_to_8(lot):
-    # The paper's parallel TDs 528, 904, 1333, 1241, 1779, 2143: slot 8's is below slot 7's.
-    t = table1.load_paper_table1()
-    assert list(t.columns) == ["slot", "way", "paper_td_cm", "paper_tt_min", "paper_pgt_min"]
-    t = t.assign(f_d_driven_m=t.paper_td_cm, tt_min=t.paper_tt_min, contacts=0, expanded=1)
-    c = table1.claims(t, lot, td_column="f_d_driven_m")
-    assert not c.paper[CLAIM_RISING] and c.paper_detail[CLAIM_RISING] == "not in parallel 5-10 (at 7 → 8)"
-
-
-def test_contact_claim_names_the_line_crossings(lot):
-    t = _hand_table().assign(contacts=0, line_crossings=[0, 0, 0, 0, 2, 1])
-    c = table1.claims(t, lot, td_column="f_d_driven_m")
-    assert c.ours[CLAIM_CONTACT]
-    assert c.ours_detail[CLAIM_CONTACT] == ("0 contacts with walls or cars in 6 parkings; but 2 of them (parallel) "
-                                            "drive over a painted line, which the paper's Section 3.1 makes an obstacle")
-
-
-def test_claims_compare_strictly_without_a_tie(lot):
-    c = table1.claims(_hand_table(), lot, td_column="f_d_driven_m")
-    assert c.ours[CLAIM_TD] and c.ours_detail[CLAIM_TD] == "every slot"   # 99.6 < 100, 89.7 < 90
-    assert not c.ours[CLAIM_SAME]
-
-
-def test_claims_name_a_missing_column(lot):
-    with pytest.raises(ValueError, match="'expanded'"):
-        table1.claims(_hand_table().drop(columns="expanded"), lot, td_column="f_d_driven_m")
-
-
-def test_tie_sets_only_close_backward_values_equal():
-    t = _hand_table()
-    t.loc[(t.slot == 2) & (t.way == "backward"), "tt_min"] = 0.25     # 25 % from forward's 0.20: no tie
-    tied = table1.tie(t, 0.01).set_index(["slot", "way"])
-    assert tied.loc[(1, "backward"), "f_d_driven_m"] == 100.0 and tied.loc[(2, "backward"), "f_d_driven_m"] == 90.0
-    assert tied.loc[(2, "backward"), "tt_min"] == 0.25 and tied.loc[(1, "backward"), "tt_min"] == 0.30
-    assert tied.loc[(1, "forward"), "f_d_driven_m"] == 100.0                    # forward rows untouched
-    with pytest.raises(ValueError, match="tie tolerance"):
-        table1.tie(t, -0.1)
 
 
 def test_rank_correlations_match_scipy():
@@ -303,32 +239,19 @@ def test_split_comparison_shows_every_column_once_beside_slot_and_way():
         table1.split_comparison(shown.drop(columns="pgt_ratio"))
 
 
-def test_facts_count_what_the_claims_decide(lot):
-    t = _hand_table().assign(pgt_ms=[60.0, 120.0, 30.0, 60.0, 6.0, 6.0], driven_cm=[110, 100, 100, 100, 50, 60],
-                             f_t_s=[30, 20, 25, 19, 40, 45], energy_j=[1.0, 1.0, 2.0, 0.5, 1, 1],
-                             success=[True, True, True, False, True, True])
-    c = table1.claims(t, lot, td_column="f_d_driven_m", tie_tolerance=0.01, same_column="driven_cm")
-    f = table1.facts(t, c, 0.01, td_column="f_d_driven_m", same_column="driven_cm")
-    rows = {r["claim"].split(" (")[0]: r for r in f["claims"]}
-    quick = rows["Forward parking takes less time than backward"]
-    assert quick["verdict"] == "fails" and quick["numbers"] == "forward quicker at 1 of 2 perpendicular slots; paper: 2 of 2"
-    assert rows["Backward parking travels a shorter distance on its path"]["numbers"] == \
-        "backward TD shorter at 0 of 2; paper: 2 of 2"                   # within the 1 % tie: not shorter
-    assert rows["Backward paths take less time to generate"]["numbers"].startswith(
-        "backward search smaller (nodes expanded) at 0 of 2; paper: shorter PGT at 1 of 2")
-    same = rows["Forward and backward parking travel about the same distance in all"]
-    assert same["verdict"] == "fails" and same["numbers"].startswith("the backward parkings drive 0 to 10 % farther")
-    assert table1._range_pct(pd.Series([-3.4, 5.0])) == "the backward parkings drive from 3 % less to 5 % farther"
-    assert table1._range_pct(pd.Series([-3.4, -1.0])) == "the backward parkings drive 1 to 3 % less far"
-    assert rows["No collision in any parking, of all three ways"]["verdict"] == "fails"
-    energy = rows["Backward parking costs more energy than forward, since it takes longer"]
-    assert energy["verdict"] == "holds" and "larger backward at 2 of 2 slots" in energy["numbers"] \
-        and energy["numbers"].endswith("larger backward at 1 of 2")
+def test_facts_give_the_headline_numbers():
+    t = pd.DataFrame(dict(slot=[1, 2, 1, 2, 5, 6], way=["backward"] * 2 + ["forward"] * 2 + ["parallel"] * 2,
+                          paper_pgt_min=[1.0, 3.0, 2.0, 2.5, 0.5, 0.6], pgt_ms=[60.0, 120.0, 30.0, 60.0, 6.0, 6.0],
+                          paper_tt_min=[1.0, 1.2, 0.5, 0.6, 1.5, 1.6], tt_min=[0.30, 0.20, 0.25, 0.20, 0.40, 0.45],
+                          contacts=[0, 0, 0, 1, 0, 0], line_crossings=[0, 0, 0, 0, 2, 1],
+                          success=[True, True, True, False, True, True]))
+    f = table1.facts(t)
     # The paper's PGT (min) over ours (ms): 60000 / 60, 60000 * 3 / 120, ... ; median of the six.
     ratios = sorted(60e3 * t.paper_pgt_min / t.pgt_ms)
     assert f["pgt_ratio_median"] == f"{(ratios[2] + ratios[3]) / 2:,.0f}" and f["pgt_ratio_min"] == f"{ratios[0]:,.0f}"
     assert (f["parkings"], f["succeeded"], f["contacts"]) == ("6", "5", "1")
-    assert {r["verdict"] for r in f["claims"]} <= {"holds", "fails"}
+    assert (f["line_crossing_parkings"], f["parallel_parkings"]) == ("2", "2")
+    assert "claims" not in f               # the claims' rows are parking.studies.verdicts.facts'
 
 
 def test_paper_layout_is_recognised_by_geometry_not_by_name(lot, tmp_path):

@@ -76,7 +76,7 @@ ALLOWED: list[tuple[str, str]] = [
 FRONT_END = "<!-- end of the front page -->"
 
 #: The sources a placeholder may name besides data/results: the project's configuration.
-CONFIG_SOURCES = {"experiments/04_table1.ipynb": "the Table 1 notebook's parameters cell (its tie tolerance)"}
+CONFIG_SOURCES = {"parking/studies/verdicts.py": "the verdict rule, as the book's notes chapter quotes it"}
 
 
 @dataclass(frozen=True)
@@ -136,7 +136,7 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     """
     sys.path.insert(0, str(ROOT))
     import parking
-    from parking.studies import layouts, table1 as t1
+    from parking.studies import layouts, multiverse, records, table1 as t1, verdicts
 
     v = Values()
     ctx: dict = {}
@@ -144,7 +144,6 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     u = table_all[table_all.layout == "u_lot"].reset_index(drop=True)
     fitted = table_all[table_all.layout == "fitted"].reset_index(drop=True)
     lot = parking.load_lot("paper")
-    tolerance = _tie_tolerance()
 
     # --- the 22 parkings
     n = len(u)
@@ -186,9 +185,11 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
 
     # --- ranks and magnitudes
     ranks = t1.rank_correlations(u).set_index("ours").spearman_rho
-    for name in ("f_d_path_m", "f_d_driven_m", "driven_cm", "driven_manhattan_cm", "tt_min", "f_t_s", "pgt_ms"):
+    for name in ("f_d_path_m", "f_d_path_manhattan_m", "f_d_driven_m", "driven_cm", "driven_manhattan_cm", "tt_min",
+                 "f_t_s", "pgt_ms"):
         v.put(f"rho_{name}", ranks[name], "{:.2f}")
-    assert ranks["f_d_path_m"] > max(ranks["f_d_driven_m"], ranks["driven_cm"], ranks["driven_manhattan_cm"]), \
+    assert ranks["f_d_path_m"] > max(ranks["f_d_path_manhattan_m"], ranks["f_d_driven_m"], ranks["driven_cm"],
+                                     ranks["driven_manhattan_cm"]), \
         "the article says TD on the planned path ranks the parkings most like the paper's TD"
     assert abs(ranks["pgt_ms"]) < 0.5 < ranks["tt_min"], \
         "the article says our TT ranks like the paper's and our PGT hardly does"
@@ -210,30 +211,70 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     v.put("pgt_far_median_ms", far, "{:.1f}")
     assert u[u.way == "parallel"].paper_pgt_min.max() < u[u.way != "parallel"].paper_pgt_min.min(), \
         "the article says the paper's parallel PGTs are all below its perpendicular ones"
-    v.put("tie_tolerance_pct", tolerance * 100, "{:.0f}", source="experiments/04_table1.ipynb")
 
-    # --- the claims, as the Table 1 notebook checks them
-    claims = t1.claims(u, lot, td_column="f_d_path_m", tie_tolerance=tolerance, same_column="driven_cm")
-    names = ["forward quicker than backward", "backward travels less than forward",
-             "TD rises with the slot number within a kind (not stated in Section 4)",
-             "no collision (walls and cars)", "forward and backward travel about the same distance",
-             "backward paths generated faster"]
-    assert len(claims) == len(names), f"claims() gives {len(claims)} rows, the article names {len(names)}"
+    # --- the claims, judged by the one verdict rule (parking.studies.verdicts), as the Table 1 notebook judges them
+    v.put("rule", Markup(verdicts.RULE.replace("**", "")), source="parking/studies/verdicts.py")
     ctx["claims"] = []
-    for i, (name, row) in enumerate(zip(names, claims.itertuples())):
+    words = {}
+    for c in verdicts.CLAIMS:
+        ours, paper = c.verdict(u, multiverse.BASELINE), c.verdict(u, multiverse.BASELINE, side="paper")
+        words[c.key] = (ours, paper)
+        construction = c.construction(multiverse.BASELINE)
         ctx["claims"].append(dict(
-            name=name, paper="holds" if row.paper else "fails", ours="holds" if row.ours else "fails",
-            paper_detail=v.put(f"claim{i}_paper_detail", _detail(row.paper_detail, i, paper=True)),
-            ours_detail=v.put(f"claim{i}_ours_detail", _detail(row.ours_detail, i, paper=False))))
-    stated = [0, 1, 3, 4, 5]            # the claims the paper makes (row 2 is not one)
+            name=v.put(f"claim_{c.key}_name", c.text), stated=c.stated, ours_word=ours.word, paper_word=paper.word,
+            ours=v.put(f"claim_{c.key}_ours", ours.phrase() + (", by construction" if construction else "")),
+            paper=v.put(f"claim_{c.key}_paper", paper.phrase()),
+            fails_at=v.put(f"claim_{c.key}_fails_at", verdicts.Verdict.where(ours.fails_at)),
+            paper_fails_at=v.put(f"claim_{c.key}_paper_fails_at",
+                                 verdicts.Verdict.where(paper.fails_at) if paper.testable else verdicts.NONE)))
+        v.put(f"v_{c.key}", ours.phrase())
+        v.put(f"vp_{c.key}", paper.phrase())
+        v.put(f"k_{c.key}", ours.k)
+        v.put(f"n_{c.key}", ours.n)
+    stated = [c for c in verdicts.CLAIMS if c.stated]
     v.put("n_claims", len(stated))
-    v.put("n_claims_hold", sum(bool(claims.ours[i]) for i in stated))
-    v.put("n_claims_paper_hold", sum(bool(claims.paper[i]) for i in stated))
-    ctx["claim_ok"] = [bool(x) for x in claims.ours]
-    ctx["claim_paper_ok"] = [bool(x) for x in claims.paper]
-    assert ctx["claim_ok"] == [True, True, True, True, False, False] and \
-        ctx["claim_paper_ok"] == [True, True, False, True, True, False], \
-        f"the article's reading of the claims no longer fits them: {claims[['paper', 'ours']]}"
+    for word in verdicts.WORDS:
+        v.put(f"n_claims_{word.replace(' ', '_')}", sum(words[c.key][0].word == word for c in stated))
+        v.put(f"n_claims_paper_{word.replace(' ', '_')}", sum(words[c.key][1].word == word for c in stated))
+    v.put("n_claims_by_construction", sum(bool(c.construction(multiverse.BASELINE)) and words[c.key][0].word == "holds"
+                                          for c in stated))
+    v.put("n_claims_paper_testable", sum(words[c.key][1].testable for c in stated))
+    ctx["claim_words"] = {k: w[0].word for k, w in words.items()}
+    assert ctx["claim_words"]["backward_shorter"] == "holds" and multiverse.BASELINE and \
+        verdicts.CLAIM["backward_shorter"].construction(multiverse.BASELINE), \
+        "the article says backward-shorter holds by construction"
+    # --- the readings, from the rows the notebook drove under each (data/results/table1_readings.csv)
+    variants = records.read_frame(results / "table1_readings.csv")
+    tables = multiverse.assemble(table_all, variants)
+    survived = multiverse.survival(tables)
+    for c, row in zip(verdicts.CLAIMS, ctx["claims"]):
+        row["survival"] = v.put(f"survival_{c.key}", survived[c.key], source="table1_readings.csv")
+    w = ctx["claim_words"]
+    assert w["forward_quicker"] == w["parallel_slower"] == "holds" and w["same_distance"] == "fails" and \
+        w["backward_more_energy"] != "holds", \
+        "the article says forward is quicker, parallel slower, the distances differ and backward costs more energy only in part"
+    v.put("n_readings_other", len(multiverse.READINGS) - 1, source="table1_readings.csv")
+    mouth, length = multiverse.READING["forward path to the slot's mouth"], multiverse.READING["TD: the length driven"]
+    assert verdicts.CLAIM["forward_quicker"].verdict(tables[mouth.name], mouth).word == "holds in part" and \
+        verdicts.CLAIM["backward_shorter"].verdict(tables[length.name], length).word == "fails", \
+        "the article says forward-quicker weakens with the path to the mouth and backward-shorter fails on the length driven"
+    speeds = sorted({round(abs(r.speed_factor - 1) * 100) for r in multiverse.READINGS if r.speed_factor != 1})
+    assert len(speeds) == 1, "the article names one change of the manoeuvre speed, up and down"
+    v.put("speed_change_pct", speeds[0], source="table1_readings.csv")
+    # --- the baselines beside the correlations
+    fitted_lot = layouts.layout(*_fitted_layout(results))
+    base = multiverse.correlation_baselines({"u_lot": (u, lot), "fitted": (fitted, fitted_lot)}, 10_000, 0)
+    b = base.set_index(["layout", "rows"])
+    for layout, rows, key in (("u_lot", "TD, all 22", "u_td"), ("fitted", "TD, all 22", "fitted_td"),
+                              ("fitted", "TD, held out: forward and parallel", "fitted_held")):
+        r = b.loc[(layout, rows)]
+        v.put(f"base_{key}_rho", r.spearman_rho, "{:.2f}")
+        v.put(f"base_{key}_slot", r.rho_slot_order, "{:.2f}")
+        v.put(f"base_{key}_manhattan", r.rho_start_manhattan, "{:.2f}")
+        v.put(f"base_{key}_p", r.p_permutation, "{:.4f}")
+    again = multiverse.redundancy(t1.load_paper_table1())
+    v.put("paper_fb_rho", again["forward_backward_rho"], "{:.2f}")
+    v.put("n_parallel_copies", len(again["exact"]))
 
     f, b = t1._pairs(u, "tt_min")
     v.put("n_forward_quicker", int((f < b).sum()))
@@ -243,7 +284,7 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     v.put("driven_pct_min", pct.min(), "{:.0f}")
     v.put("driven_pct_max", pct.max(), "{:.0f}")
     v.put("driven_pct_argmax", int(pct.idxmax()))
-    assert pct.min() > tolerance * 100 and pct.idxmax() == fd.idxmin(), \
+    assert pct.min() > 0 and pct.idxmax() == fd.idxmin(), \
         "the article says every backward parking drives farther, most at the slot with the shortest drive"
     pf, pb = t1._pairs(u, "paper_tt_min")
     v.put("paper_fb_tt_ratio_median", (pb / pf).median(), "{:.1f}")
@@ -342,26 +383,16 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
     return v, ctx
 
 
-def _detail(text: str, i: int, paper: bool) -> str:
-    """The claims table's detail, shortened for the article's narrow column."""
-    text = str(text)
-    text = text.replace("not at slot(s)", "not at slot").replace("(nodes expanded)", "(nodes)")
-    text = text.replace("stated; the TD column is the distance on the path, which Section 4 says differs",
-                        "stated, Section 3.3")
-    text = re.sub(r"; but (\d+) of them \((\w+)\) drive over a painted line, which the paper's Section 3.1 makes an "
-                  r"obstacle", r"; \1 (\2) cross a painted line", text)
-    return text
+def _fitted_layout(results: Path) -> tuple:
+    """The parameters of the layout "fitted" names in table1.csv (``table1_fitted_layout.csv``), in
+    :func:`parking.studies.layouts.layout`'s order."""
+    from parking.studies import layouts
 
-
-def _tie_tolerance() -> float:
-    """The Table 1 notebook's tie tolerance (its parameters cell), with which its claims were checked."""
-    nb = json.loads((ROOT / "experiments" / "04_table1.ipynb").read_text(encoding="utf-8"))
-    for cell in nb["cells"]:
-        if "parameters" in cell.get("metadata", {}).get("tags", []):
-            m = re.search(r"^tie_tolerance\s*=\s*([0-9.eE+-]+)", "".join(cell["source"]), re.M)
-            if m:
-                return float(m.group(1))
-    raise ValueError("experiments/04_table1.ipynb has no tie_tolerance in its parameters cell")
+    path = results / "table1_fitted_layout.csv"
+    if not path.is_file():
+        raise FileNotFoundError(f"no {path}: run `make reproduce` first")
+    row = pd.read_csv(path).iloc[0]
+    return tuple(row[name] for name in layouts.LAYOUT_PARAMETERS)
 
 
 # --------------------------------------------------------------------------------------- rendering

@@ -22,6 +22,7 @@ from ..scene import Lot
 from .records import RunRecord
 from .scenarios import scenario_record
 from .table1 import load_paper_table1
+from .verdicts import judge
 
 #: The paper's Figures 4 and 5: which slots are free (scenarios 1 and 2).
 PAPER_FIGURES = {"figure4": [1, 5, 10], "figure5": [11, 12, 13]}
@@ -185,6 +186,6 @@ def facts(summary_frame: pd.DataFrame, where: str = "figures.md#beside-the-paper
         parts.append(f"{r.figure.replace('figure', 'Figure ')}: TT {r.tt_min:.2f} min, paper {r.paper_tt_min:.2f} min; "
                      f"final error {100 * r.final_error_m:.1f} cm")
     out["claims"] = [dict(claim="Figures 4 and 5: x, y and the position error while the robot parks forward in "
-                                "scenarios 1 and 2 (Section 4)", verdict="not testable", where=where,
+                                "scenarios 1 and 2 (Section 4)", verdict=judge(None).word, where=where,
                           numbers="our copy of the paper has the captions, not the curves; ours: " + "; ".join(parts))]
     return out

@@ -3,8 +3,8 @@ its verdict here, and the headline comparisons with the paper's Table 1.
 
 The notebooks write what their chapters quote as JSON facts
 (``parking.workflow.results.write_facts``: ``book/generated/facts/NAME.json``), each claim as a row
-``{claim, verdict, numbers, where}`` with the verdict ``holds``, ``fails`` or ``not testable``. This
-module gathers them for the book's first page; ``book/_ext/findings.py`` turns them into MyST
+``{claim, verdict, numbers, where}`` (and, for Table 1's claims, ``phrase`` and ``readings``), the verdict a
+word of the one rule, :data:`parking.studies.verdicts.WORDS`, given by its function. This module gathers them for the book's first page; ``book/_ext/findings.py`` turns them into MyST
 substitutions when the book is built: every fact as ``{{ NAME_key }}``, the claims as
 ``{{ findings_claims }}`` and the headline comparisons as ``{{ findings_headline }}`` (Markdown tables),
 so that no number on the page is typed by hand.
@@ -15,14 +15,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from . import verdicts
+
 #: The chapters whose facts hold claims, in the order of the findings table.
 CLAIM_SOURCES = ("planning", "scenarios", "table1", "figures45")
-VERDICTS = ("holds", "fails", "not testable")
+VERDICTS = verdicts.WORDS
 
 #: Claims the paper makes that nothing here can test, and why.
 UNTESTABLE = (
     dict(claim="Parking on a known map with A* takes less time and energy than finding a free slot by a "
-               "vision-based method (Conclusion)", verdict="not testable", where="notes.md",
+               "vision-based method (Conclusion)", verdict=verdicts.judge(None).word, where="notes.md",
          numbers="no vision-based method is reproduced here to compare with"),
 )
 
@@ -79,9 +81,10 @@ def _chapter(where: str) -> str:
 
 
 def claims_markdown(facts: dict[str, dict]) -> str:
-    rows = [[r["claim"], f"**{r['verdict']}**", r["numbers"], _link(r["where"], _chapter(r["where"]))]
-            for r in claims(facts)]
-    return markdown_table(["The paper's claim (where it makes it)", "Here", "The numbers", "Shown in"], rows)
+    rows = [[r["claim"], f"**{r.get('phrase', r['verdict'])}**", r.get("readings", verdicts.NONE), r["numbers"],
+             _link(r["where"], _chapter(r["where"]))] for r in claims(facts)]
+    return markdown_table(["The paper's claim (where it makes it)", "Here", "The same verdict under the other "
+                           "readings", "The numbers", "Shown in"], rows)
 
 
 def headline(facts: dict[str, dict]) -> list[list[str]]:
@@ -103,8 +106,9 @@ def headline(facts: dict[str, dict]) -> list[list[str]]:
          f"random trials at the default noise ({r['default_rate']} %, 95 % interval {r['default_interval']} %)",
          "every parking (stated)", "", _link("robustness.md#at-the-default-noise", CHAPTERS["robustness"])],
         ["Contacts with walls or cars",
-         f"{t['contacts']} in the {t['parkings']} Table 1 parkings; {r['contacts_all']} in all "
-         f"{r['trials_all']} trials of the robustness study", "none (stated)", "",
+         f"{t['contacts']} in the {t['parkings']} Table 1 parkings ({t['line_crossing_parkings']} of its "
+         f"{t['parallel_parkings']} parallel parkings drive over a painted line, an obstacle to the paper); "
+         f"{r['contacts_all']} in all {r['trials_all']} trials of the robustness study", "none (stated)", "",
          _link("table1.md#the-papers-claims", CHAPTERS["table1"])],
     ]
 
@@ -119,5 +123,6 @@ def substitutions(facts_dir) -> dict[str, str]:
     subs = {f"{name}_{key}": str(value) for name, values in facts.items() for key, value in values.items()
             if not isinstance(value, (list, dict))}
     subs["findings_claims"] = claims_markdown(facts)
+    subs["verdict_rule"] = verdicts.RULE
     subs["findings_headline"] = headline_markdown(facts)
     return subs

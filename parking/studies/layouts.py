@@ -54,6 +54,10 @@ ISLANDS = ("joined", "free")
 SOUTH_TRAVEL = ("west", "east")
 
 
+#: The parameters of :func:`layout`, in its order: what names one member of the family.
+LAYOUT_PARAMETERS = ("margin_m", "perpendicular_width_m", "island", "south_travel")
+
+
 @dataclass(frozen=True)
 class Member:
     name: str
@@ -200,18 +204,20 @@ def held_out(table: pd.DataFrame, layout: str, n: int = 2000, seed: int = 0, td_
 
 
 def fit_and_test(u_table: pd.DataFrame, config: MissionConfig = MissionConfig(), occupancy: str = "filling",
-                 seed: int = 0, td_reading: str = "path", bootstrap: int = 2000):
+                 seed: int = 0, td_reading: str = "path", bootstrap: int = 2000, records: list | None = None):
     """The whole procedure: fit the family on the backward TDs, run Table 1 on the chosen layout, test both.
 
     ``u_table`` is Table 1 on the U (:func:`parking.studies.table1.table1`).
     Returns (the fit's scores, best first; Table 1 on the chosen layout; the
-    held-out correlations of both layouts, ``layout`` "u_lot" and "fitted").
+    held-out correlations of both layouts, ``layout`` "u_lot" and "fitted"). Pass ``records`` (a list) to
+    also receive the fitted layout's records, with their runs.
     """
     scores = fit(family(), config)
     chosen = scores.iloc[0]
     lot = layout(chosen.margin_m, chosen.perpendicular_width_m, chosen.island, chosen.south_travel)
     column = td_reading_column(td_reading)
-    fitted = table1(lot, config, occupancy=occupancy, seed=seed, paper=True)  # a layout fitted to the paper's Table 1
+    fitted = table1(lot, config, occupancy=occupancy, seed=seed, paper=True,  # a layout fitted to the paper's Table 1
+                    records=records)
     held = pd.concat([held_out(u_table, "u_lot", bootstrap, seed, column),
                       held_out(fitted, "fitted", bootstrap, seed, column)], ignore_index=True)
     return scores, fitted, held

@@ -35,6 +35,7 @@ from ..gridmap import GridMap
 from .. import read_map, read_scenarios
 from ..planner import cspace, plan_route, route_goal
 from ..scene import Lot, Pose
+from .verdicts import judge
 from ..topview import render_topview, threshold
 from .sweeps import way_of
 
@@ -370,4 +371,4 @@ def facts(smoothing_table: pd.DataFrame, slot: int, weight_smooth: float = Plann
         numbers += f"; but {cut} of its segments cut into the grown obstacles"
     return {"claims": [dict(
         claim="Path smoothing (Eq. 6-7) eases the sharp turns of the A* path and shortens it (Section 3.1, Conclusion)",
-        verdict="holds" if ok else "fails", where=where, numbers=numbers)]}
+        verdict=judge({f"path to slot {slot}": ok}).word, where=where, numbers=numbers)]}

@@ -113,7 +113,7 @@ def facts(table: pd.DataFrame, lot: Lot, where: str = "table1.md#scenarios-1-and
 
     ``claims``: one row per scenario for the book's findings table (claim, verdict, numbers, where).
     """
-    from .table1 import verdict
+    from .verdicts import judge
 
     rows = []
     for _, r in choices(table).iterrows():
@@ -122,21 +122,21 @@ def facts(table: pd.DataFrame, lot: Lot, where: str = "table1.md#scenarios-1-and
         ok = bool(r.same_choice and r.success and r.contacts == 0)
         rows.append(dict(claim=f"Scenario {r.scenario}: with slots {free} free, the robot parks in slot "
                                f"{int(r.paper_slot)}, the closest free one (Section 4)",
-                         verdict=verdict(ok), where=where,
+                         verdict=judge({f"scenario {r.scenario}": ok}).word, where=where,
                          numbers=f"ours chooses slot {slot} and parks {'without' if r.contacts == 0 else 'with'} "
                                  f"contact ({'success' if r.success else 'failure'})"))
     s3 = table[table.scenario == "3"]
     numbers = [s.number for s in lot.slots]
     kinds = {s.number: s.kind for s in lot.slots}
-    parts, ok = [], True
+    parts, ok = [], {}
     for way, runs in s3.groupby("perpendicular_way", sort=False):
         parked = runs[runs.success.astype(bool)]
         in_order = list(parked.slot.astype(int)) == numbers
         by_kind = list(parked.way) == [way if kinds[n] == "perpendicular" else "parallel" for n in numbers]
-        ok &= in_order and by_kind and int(runs.contacts.sum()) == 0
+        ok[f"perpendicular slots {way}"] = in_order and by_kind and int(runs.contacts.sum()) == 0
         parts.append(f"{len(parked)} of {len(numbers)} parked with the perpendicular slots {way}, "
                      f"{int(runs.contacts.sum())} contacts")
     rows.append(dict(claim=f"Scenario 3: the robot parks {len(numbers)} times, each time in a slot not yet visited, "
-                           f"the way its kind allows (Section 4)", verdict=verdict(ok), where=where3,
+                           f"the way its kind allows (Section 4)", verdict=judge(ok).word, where=where3,
                      numbers="; ".join(parts)))
     return {"claims": rows}

@@ -4,9 +4,8 @@
   paper's scenario 3: when the robot parks in slot k, slots 1 to k-1 hold cars.
 * :func:`comparison` is the book's table: our columns beside the paper's,
   with the ratio of the paper's PGT to ours.
-* :func:`claims` checks each claim the paper makes about Table 1 (Section 4),
-  and two statements of Sections 3.3 and 4 on the same pairs, against a table
-  of ours and against the paper's own numbers.
+* the claims the paper makes about Table 1 are judged in :mod:`parking.studies.verdicts`,
+  by the one verdict rule, and under every reading in :mod:`parking.studies.multiverse`.
 * :func:`rank_correlations` compares each of our measures with the paper's
   column by Spearman's rank correlation; :func:`summary` gives the totals.
 * :func:`turns` and :func:`forward_backward` set the forward and backward
@@ -40,9 +39,6 @@ COMPARISON_COLUMNS = ("slot", "way", "paper_td_cm", "f_d_path_m", "f_d_driven_m"
 MAIN_COLUMNS = ("slot", "way", "paper_td_cm", "f_d_path_m", "paper_tt_min", "tt_min", "paper_pgt_min", "pgt_ms", "contacts")
 #: Our other readings of the same 22 parkings, the book's second table (after :func:`comparison`'s ``pgt_ratio``).
 MORE_COLUMNS = ("slot", "way", "f_d_driven_m", "driven_cm", "driven_manhattan_cm", "pgt_ratio", "energy_j")
-#: How the claims name each of our readings of TD.
-TD_NAMES = {"f_d_driven_m": "F_D driven", "f_d_path_m": "TD", "driven_cm": "distance driven",
-            "driven_manhattan_cm": "distance driven, Manhattan"}
 #: The readings of the paper's TD that the claims can compare with it (:func:`td_reading_column`), and the column
 #: (a Metrics field) each is. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
 #: "static index ... of the optimal path" and "distance on a path" of Sections 3.3 and 4. "driven": Eq. 10 on
@@ -57,11 +53,6 @@ UNITS = {"f_d_driven_m": "m (Eq. 10 sum)",
          "f_d_path_m": "m (Eq. 10: a sum of distances; the paper's TD, labelled cm there, see TD_UNIT_READING)", "driven_cm": "cm", "driven_manhattan_cm": "cm",
          "tt_min": "min (simulated)", "pgt_ms": "ms (CPU time)", "f_t_s": "s (Eq. 11 sum)", "energy_j": "J",
          "paper_td_cm": "as printed, labelled cm", "paper_tt_min": "min", "paper_pgt_min": "min"}
-#: Section 4's reconciliation of its shorter backward TDs with F_D,forward ≅ F_D,backward (quoted).
-RECONCILIATION = ("the vehicle would have made some maneuvers to park backward. In the end, the traveled distance "
-                  "is the same but the traveled distance on a path is different")
-
-
 #: The paper's columns as its Table 1 (our copy, ``data/paper/table1.csv``) names them -> ours for them.
 PAPER_COLUMNS = {"td_cm": "paper_td_cm", "tt_min": "paper_tt_min", "pgt_min": "paper_pgt_min"}
 
@@ -193,12 +184,6 @@ def kind_runs(lot: Lot) -> list[list[int]]:
     return runs
 
 
-def _falls(slots, values) -> list[str]:
-    """Where ``values`` (in slot order) fail to rise: "7 → 8" for each step that does not go up."""
-    slots, values = list(slots), list(values)
-    return [f"{a} → {b}" for a, b, u, v in zip(slots, slots[1:], values, values[1:]) if not v > u]
-
-
 def pgt_ratio(table: pd.DataFrame) -> pd.Series:
     """The paper's PGT over ours, row by row, in one unit (the paper's is in minutes, ours in milliseconds)."""
     return 60_000 * table.paper_pgt_min / table.pgt_ms
@@ -236,114 +221,15 @@ def forward_quicker(table: pd.DataFrame) -> int:
     return int((f < b).sum())
 
 
-def _where(ok: pd.Series) -> str:
-    bad = [int(n) for n, good in ok.items() if not good]
-    return "every slot" if not bad else "not at slot(s) " + ", ".join(map(str, bad))
-
-
-def _same(a: pd.Series, b: pd.Series, tolerance: float) -> pd.Series:
-    """Whether ``b`` lies within ``tolerance`` (relative to ``a``) of ``a``."""
-    return (b - a).abs() <= tolerance * a.abs()
-
-
-def tie(table: pd.DataFrame, tolerance: float, columns=("f_d_driven_m", "tt_min")) -> pd.DataFrame:
-    """A copy in which a backward value within ``tolerance`` (relative) of the same slot's forward one equals it.
-
-    So that a difference far below what the table shows (the drive into the
-    slot comes out a hair longer in reverse) does not decide a claim.
-    """
-    if not tolerance >= 0:
-        raise ValueError(f"tie tolerance must be a relative tolerance >= 0; got {tolerance!r}")
-    tied = table.copy()
-    for column in columns:
-        f, b = _pairs(table, column)
-        for n in f.index[_same(f, b, tolerance)]:
-            tied.loc[(tied.slot == n) & (tied.way == "backward"), column] = f[n]
-    return tied
-
-
-def claims(table: pd.DataFrame, lot: Lot, td_column: str = "f_d_path_m", tie_tolerance: float = 0.0,
-           same_column: str | None = None) -> pd.DataFrame:
-    """Each claim the paper makes about Table 1, checked on ours and on the paper's numbers.
-
-    ``table`` is :func:`table1`'s output (our columns and the paper's);
-    ``td_column`` is the reading of TD compared with the paper's. Section 4's
-    claims (forward quicker, backward shorter, no collision) and a rise of TD
-    with the slot number, which the project once read into it but Section 4 does
-    not state (checked on runs of one kind of slot, the paper's grouping:
-    1-4, 5-10, 11-14), compare strictly, after our forward and backward values of a
-    slot closer than ``tie_tolerance`` (relative) are set equal (:func:`tie`).
-    Two more rows check Section 3.3's F_D,forward ≅ F_D,backward ("about":
-    within ``tie_tolerance``, on ``same_column``, default ``td_column``; the
-    paper reconciles it with its shorter backward TDs in Section 4, quoted in
-    the claim) and Section 4's "backward paths take less time to
-    generate"; forward and backward parking of a slot plan the same path here,
-    so for ours that compares the planner's work (nodes expanded), which,
-    unlike the wall clock, does not vary from run to run.
-    """
-    for column in (td_column, "tt_min", "paper_td_cm", "paper_tt_min", "paper_pgt_min", "expanded"):
-        if column not in table:
-            raise ValueError(f"claims need column {column!r}, which the table lacks")
-    original, table = table, tie(table, tie_tolerance, (td_column, "tt_min"))
-    rows = []
-
-    def add(claim, ours_ok, paper_ok, ours_detail, paper_detail):
-        rows.append(dict(claim=claim, paper=bool(paper_ok), ours=bool(ours_ok), paper_detail=paper_detail,
-                         ours_detail=ours_detail))
-
-    f, b = _pairs(table, "tt_min")
-    pf, pb = _pairs(table, "paper_tt_min")
-    add("forward parking takes less time than backward at every perpendicular slot",
-        (f < b).all(), (pf < pb).all(), _where(f < b), _where(pf < pb))
-    f, b = _pairs(table, td_column)
-    pf, pb = _pairs(table, "paper_td_cm")
-    add("backward parking travels less than forward at every perpendicular slot",
-        (b < f).all(), (pb < pf).all(), _where(b < f), _where(pb < pf))
-    ours_bad, paper_bad = [], []
-    for group in kind_runs(lot):
-        for way in sorted(set(table.way)):
-            sub = table[(table.way == way) & table.slot.isin(group)].sort_values("slot")
-            if len(sub) < 2:
-                continue
-            for bad, column in ((ours_bad, td_column), (paper_bad, "paper_td_cm")):
-                falls = _falls(sub.slot, sub[column])
-                if falls:
-                    bad.append(f"{way} {group[0]}-{group[-1]} (at {', '.join(falls)})")
-    add("TD rises with the slot number within each run of slots of one kind (1-4, 5-10, 11-14); "
-        "not a claim of Section 4, which does not state it", not ours_bad, not paper_bad,
-        "every group" if not ours_bad else "not in " + "; ".join(ours_bad),
-        "every group" if not paper_bad else "not in " + "; ".join(paper_bad))
-    contacts = int(table["contacts"].fillna(0).sum()) if "contacts" in table else -1
-    crossing = int((table["line_crossings"].fillna(0) > 0).sum()) if "line_crossings" in table else -1
-    kinds = ", ".join(sorted(set(table.loc[table["line_crossings"].fillna(0) > 0, "way"]))) \
-        if "line_crossings" in table else ""
-    lines = (f"; but {crossing} of them ({kinds}) drive over a painted line, which the paper's Section 3.1 "
-             f"makes an obstacle" if crossing > 0 else "; none drives over a painted line" if crossing == 0 else "")
-    add("no collision in any parking (walls and parked cars; painted lines: see detail)", contacts == 0, True,
-        f"{contacts} contacts with walls or cars in {len(table)} parkings{lines}",
-        "stated (Abstract, Conclusion)")
-
-    same_column = same_column or td_column
-    f, b = _pairs(original, same_column)
-    same = _same(f, b, tie_tolerance)
-    add(f"forward and backward parking of a slot travel about the same distance (within {tie_tolerance:.0%}): "
-        f"Section 3.3's F_D,forward ≅ F_D,backward, reconciled in Section 4 with its shorter backward TDs: "
-        f"\"{RECONCILIATION}\"", same.all(), True, _where(same) + f" ({TD_NAMES.get(same_column, same_column)})",
-        "stated; the TD column is the distance on the path, which Section 4 says differs")
-    f, b = _pairs(original, "expanded")
-    pf, pb = _pairs(original, "paper_pgt_min")
-    add("backward paths take less time to generate than forward ones at every perpendicular slot",
-        (b < f).all(), (pb < pf).all(), _where(b < f) + " (nodes expanded)", _where(pb < pf) + " (PGT)")
-    return pd.DataFrame(rows)
-
-
 def rank_correlations(table: pd.DataFrame) -> pd.DataFrame:
     """Spearman rank correlation of each of our measures with the paper's column it compares with."""
-    pairs = [("f_d_path_m", "paper_td_cm"), ("f_d_driven_m", "paper_td_cm"), ("driven_cm", "paper_td_cm"),
-             ("driven_manhattan_cm", "paper_td_cm"), ("tt_min", "paper_tt_min"), ("f_t_s", "paper_tt_min"),
+    pairs = [("f_d_path_m", "paper_td_cm"), ("f_d_path_manhattan_m", "paper_td_cm"), ("f_d_driven_m", "paper_td_cm"),
+             ("driven_cm", "paper_td_cm"), ("driven_manhattan_cm", "paper_td_cm"), ("tt_min", "paper_tt_min"), ("f_t_s", "paper_tt_min"),
              ("pgt_ms", "paper_pgt_min")]
     rows = []
     for ours, theirs in pairs:
+        if ours not in table:      # a reading the table has no column for (Eq. 10 with Manhattan D_k needs the runs)
+            continue
         sub = table[[ours, theirs]].dropna()
         rho = sub[ours].rank().corr(sub[theirs].rank()) if len(sub) > 2 else math.nan
         rows.append(dict(ours=ours, paper=theirs, spearman_rho=float(rho), n=len(sub)))
@@ -429,71 +315,15 @@ def forward_backward(table: pd.DataFrame, turned: pd.DataFrame) -> pd.DataFrame:
 # ---------------------------------------------------------------------------------------------------------------
 # The findings the book's first page and this chapter's text quote.
 
-def verdict(ok: bool) -> str:
-    """A claim's verdict on our results: "holds" or "fails"."""
-    return "holds" if ok else "fails"
-
-
-def _range_pct(diff: pd.Series) -> str:
-    """How far the backward parkings drive against the forward ones, from relative differences (%)."""
-    low, high = round(float(diff.min())), round(float(diff.max()))
-    if low >= 0:
-        return f"the backward parkings drive {low} to {high} % farther"
-    if high <= 0:
-        return f"the backward parkings drive {-high} to {-low} % less far"
-    return f"the backward parkings drive from {-low} % less to {high} % farther"
-
-
-def facts(table: pd.DataFrame, claims_frame: pd.DataFrame, tie_tolerance: float = 0.0, td_column: str = "f_d_path_m",
-          same_column: str = "driven_cm", where: str = "table1.md#the-papers-claims") -> dict:
-    """The numbers behind each claim of :func:`claims` and the headline comparisons, as the book prints them.
-
-    ``claims_frame`` is :func:`claims`' output for the same ``table`` (its rows in that order). Returns
-    ``claims`` (one row per paper claim for the book's findings table: the claim and where the paper makes
-    it, our verdict, the numbers, and the chapter section that shows it) and the headline values.
-    """
-    c = claims_frame.reset_index(drop=True)
-    tied = tie(table, tie_tolerance, (td_column, "tt_min"))
-    f, b = _pairs(tied, "tt_min")
-    pf, pb = _pairs(tied, "paper_tt_min")
-    n = len(f)
-    rows = [dict(claim="Forward parking takes less time than backward (Section 4, Table 1)",
-                 verdict=verdict(c.ours[0]), where=where,
-                 numbers=f"forward quicker at {int((f < b).sum())} of {n} perpendicular slots; "
-                         f"paper: {int((pf < pb).sum())} of {n}")]
-    f, b = _pairs(tied, td_column)
-    pf, pb = _pairs(tied, "paper_td_cm")
-    rows.append(dict(claim="Backward parking travels a shorter distance on its path (Section 4, Table 1)",
-                     verdict=verdict(c.ours[1]), where=where,
-                     numbers=f"backward TD shorter at {int((b < f).sum())} of {n}; paper: {int((pb < pf).sum())} of {n}"))
-    f, b = _pairs(table, "expanded")
-    pf, pb = _pairs(table, "paper_pgt_min")
-    rows.append(dict(claim="Backward paths take less time to generate (Section 4)", verdict=verdict(c.ours[5]),
-                     where=where, numbers=f"backward search smaller (nodes expanded) at {int((b < f).sum())} of {n}; "
-                                          f"paper: shorter PGT at {int((pb < pf).sum())} of {n}"))
-    f, b = _pairs(table, same_column)
-    diff = 100 * (b - f) / f
-    rows.append(dict(claim="Forward and backward parking travel about the same distance in all (Sections 3.3 and 4)",
-                     verdict=verdict(c.ours[4]), where=where,
-                     numbers=f"{_range_pct(diff)} than the forward ones (the claim allows {tie_tolerance:.0%}); "
-                             f"the paper prints no such distance"))
+def facts(table: pd.DataFrame) -> dict:
+    """The headline comparisons the book's first page quotes (the claims' rows are
+    :func:`parking.studies.verdicts.facts`')."""
     contacts = int(table.contacts.fillna(0).sum())
-    rows.append(dict(claim="No collision in any parking, of all three ways (Abstract, Conclusion)",
-                     verdict=verdict(c.ours[3]), where=where,
-                     numbers=f"{contacts} contacts with walls or cars in {len(table)} parkings"))
-    if {"f_t_s", "energy_j"} <= set(table.columns):
-        f, b = _pairs(table, "f_t_s")
-        ef, eb = _pairs(table, "energy_j")
-        rows.append(dict(claim="Backward parking costs more energy than forward, since it takes longer (Section 4, "
-                               "Eq. 10-11, Conclusion)", verdict=verdict(bool((f < b).all())),
-                         where="beyond.md#ways-of-parking-and-energy",
-                         numbers=f"F_t (Eq. 11), the paper's measure, larger backward at {int((f < b).sum())} of {len(f)} "
-                                 f"slots; the simulated mechanical energy, with no losses to count, larger backward "
-                                 f"at {int((ef < eb).sum())} of {len(ef)}"))
     ratio = pgt_ratio(table).dropna()
     return {
-        "claims": rows,
         "parkings": str(len(table)), "succeeded": str(int(table.success.sum())), "contacts": str(contacts),
+        "line_crossing_parkings": str(int((table.line_crossings.fillna(0) > 0).sum())),
+        "parallel_parkings": str(int((table.way == "parallel").sum())),
         "pgt_ratio_median": f"{ratio.median():,.0f}", "pgt_ratio_min": f"{ratio.min():,.0f}",
         "pgt_ratio_max": f"{ratio.max():,.0f}",
         "tt_ratio_median": f"{(table.paper_tt_min / table.tt_min).median():.1f}",
