@@ -90,7 +90,7 @@ def test_a_source_outside_data_results_is_reported(tmp_path):
     values = make_article.Values()
     values.put("a", 1, source="table1.csv")
     values.put("b", 2, source="nowhere.csv")
-    values.put("c", 1, source="experiments/04_table1.ipynb")
+    values.put("c", 1, source="parking/studies/verdicts.py")
     (tmp_path / "table1.csv").write_text("slot\n1\n")
     bad = make_article.check_sources(values, tmp_path)
     assert len(bad) == 1 and bad[0].startswith("b:"), bad
@@ -202,6 +202,8 @@ def test_the_numbers_follow_the_results_files(tmp_path):
     table = pd.read_csv(results / "table1.csv")
     table["tt_min"] = table.tt_min / 2
     table.to_csv(results / "table1.csv", index=False)
+    readings = pd.read_csv(results / "table1_readings.csv")     # the rows driven under the other readings too
+    readings.assign(tt_min=readings.tt_min / 2).to_csv(results / "table1_readings.csv", index=False)
     _, halved = make_article.render(results)
     _, values = make_article.render(RESULTS)
     ours = table[table.layout == "u_lot"]

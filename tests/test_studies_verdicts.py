@@ -270,3 +270,23 @@ def test_every_readings_verdict_recomputed_from_the_results():
             assert verdicts.CLAIM[key].verdict(
                 multiverse.assemble(table, variants, [reading])[reading.name], reading).word == rule(units(rows, key)), \
                 (reading.name, key)
+
+
+def test_the_chapters_sentences_on_baselines_and_readings():
+    paper = table1.load_paper_table1()
+    t = paper.assign(f_d_path_m=paper.paper_td_cm, tt_min=paper.paper_tt_min)     # ours = the paper's: rho 1
+    lot = parking.load_lot("paper")
+    base = multiverse.correlation_baselines({"u_lot": (t, lot)}, 200, seed=0)
+    assert np.allclose(base.spearman_rho, 1.0) and base.p_permutation.max() < 0.05
+    slot_rho = pd.Series(t.slot).rank().corr(t.paper_td_cm.rank())
+    assert multiverse.rho_sentence(base, "u_lot", "TD, all 22").startswith(
+        f"rho = 1.00 (permutation p = 0.0050), against {slot_rho:.2f} for slot-number order")
+    ranks = pd.DataFrame(dict(ours=["f_d_path_m", "driven_cm"], spearman_rho=[0.9, 0.8]))
+    readings, variants, tables = multiverse.judge_readings(lot, t.assign(layout="u_lot"), drive=False)
+    assert readings == [multiverse.BASELINE] and variants.empty
+    facts = multiverse.chapter_facts(base, paper, ranks, t, multiverse.BASELINE, tables, readings)
+    assert facts["td_rho_range"] == "0.80 to 0.90" and facts["readings_other"] == "0"
+    assert facts["redundancy"].startswith("the paper's forward TDs rank exactly as its backward TDs")
+    assert "rho_u_td_all" in facts and "rho_fitted_td_all" not in facts
+    assert facts["v_forward_quicker"] == "holds (8 of 8)"        # the paper's own TTs, read as ours
+    assert "v_no_collision" not in facts                          # no contacts column: the claim covers nothing here

@@ -32,7 +32,6 @@ DETERMINISTIC = {
     ("03_robot_control", "f_t_s"): "Eq. 11 (parking.quantities): distances over simulated speeds, in seconds",
     ("04_table1", "median_ratio"): "the layout fit's ratio of TDs: distances",
     ("04_table1", "f_t_s"): "Eq. 11 (parking.quantities): distances over simulated speeds, in seconds",
-    ("04_table1", "not at slot(s) 1, 2, 14 (PGT)"): "the paper's printed PGT, not ours",
     ("06_figures45", "path_end_s"): "simulated time",
     ("06_figures45", "in_slot_s"): "simulated time",
     ("06_figures45", "longest_pause_s"): "simulated time",

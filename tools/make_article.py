@@ -272,6 +272,8 @@ def compute(results: Path = RESULTS) -> tuple[Values, dict]:
         v.put(f"base_{key}_slot", r.rho_slot_order, "{:.2f}")
         v.put(f"base_{key}_manhattan", r.rho_start_manhattan, "{:.2f}")
         v.put(f"base_{key}_p", r.p_permutation, "{:.4f}")
+    assert all(b.loc[(layout, "TD, all 22")].spearman_rho > b.loc[(layout, "TD, all 22")].rho_slot_order
+               for layout in ("u_lot", "fitted")), "the article says our TD ranks better than slot order alone"
     again = multiverse.redundancy(t1.load_paper_table1())
     v.put("paper_fb_rho", again["forward_backward_rho"], "{:.2f}")
     v.put("n_parallel_copies", len(again["exact"]))

@@ -148,6 +148,18 @@ def assemble(both: pd.DataFrame, variants: pd.DataFrame, readings=READINGS) -> d
     return out
 
 
+def judge_readings(lot: Lot, both: pd.DataFrame, config: MissionConfig = MissionConfig(), occupancy: str = "filling",
+                   seed: int = 0, drive: bool = True):
+    """The readings this run can judge (the fitted layout's only when ``both`` holds its rows), the rows
+    :func:`variant_rows` drove under them, and each reading's 22 rows (:func:`assemble`). ``drive`` False:
+    the book's reading alone, nothing driven again."""
+    if not drive:
+        return [BASELINE], pd.DataFrame(columns=["reading"]), assemble(both, pd.DataFrame(columns=["reading"]), [BASELINE])
+    chosen = [r for r in READINGS if r.layout in set(both.layout)]
+    variants = variant_rows(lot, config, occupancy, seed, chosen)
+    return chosen, variants, assemble(both, variants, chosen)
+
+
 def _inputs(claim, table, reading):
     got = claim.ours(table, reading)
     return got if isinstance(got, tuple) else (got,)
@@ -157,7 +169,7 @@ def multiverse(tables: dict[str, pd.DataFrame], readings=READINGS) -> pd.DataFra
     """Every claim's verdict (strict, :func:`parking.studies.verdicts.judge`) under every reading: one row per
     claim, one column per reading; a verdict that holds by the reading's construction says so."""
     rows = []
-    for c in verdicts.CLAIMS:
+    for c in verdicts.covered(tables[readings[0].name], readings[0]):
         row = {"claim": c.text}
         for r in readings:
             v = c.verdict(tables[r.name], r)
@@ -170,7 +182,8 @@ def multiverse(tables: dict[str, pd.DataFrame], readings=READINGS) -> pd.DataFra
 def phrases(tables: dict[str, pd.DataFrame], readings=READINGS) -> dict[str, str]:
     """Every claim's verdict phrase under every reading but the book's, for the chapter's text:
     ``v_CLAIM_SLUG`` (the book's own are :func:`parking.studies.verdicts.phrases`')."""
-    return {f"v_{c.key}_{r.slug}": c.verdict(tables[r.name], r).phrase() for c in verdicts.CLAIMS for r in readings[1:]}
+    return {f"v_{c.key}_{r.slug}": c.verdict(tables[r.name], r).phrase()
+            for c in verdicts.covered(tables[readings[0].name], readings[0]) for r in readings[1:]}
 
 
 def survival(tables: dict[str, pd.DataFrame], readings=READINGS) -> dict[str, str]:
@@ -178,7 +191,7 @@ def survival(tables: dict[str, pd.DataFrame], readings=READINGS) -> dict[str, st
     them change its numbers at all), which readings change it, and whether it holds only by construction."""
     base, others = readings[0], readings[1:]
     out = {}
-    for c in verdicts.CLAIMS:
+    for c in verdicts.covered(tables[base.name], base):
         word = c.verdict(tables[base.name], base).word
         ref = _inputs(c, tables[base.name], base)
         changing = [r for r in others if not all(
@@ -260,3 +273,43 @@ def redundancy(paper: pd.DataFrame, near: float = 0.02) -> dict:
              if int(s) not in exact and ((back - v).abs() <= near * v).any()}
     return dict(forward_backward_rho=spearman(fwd, back), n_forward=len(fwd), n_parallel=len(par),
                 exact=exact, near=close)
+
+
+def rho_sentence(baselines: pd.DataFrame, layout: str, rows: str) -> str:
+    """One row of :func:`correlation_baselines` as the chapter quotes it."""
+    r = baselines.set_index(["layout", "rows"]).loc[(layout, rows)]
+    return (f"rho = {r.spearman_rho:.2f} (permutation p = {r.p_permutation:.4f}), against {r.rho_slot_order:.2f} "
+            f"for slot-number order and {r.rho_start_manhattan:.2f} for the start-to-slot Manhattan distance")
+
+
+#: The rows of :func:`correlation_baselines` the chapter quotes, by their facts' names.
+QUOTED_BASELINES = {"u_td_all": ("u_lot", "TD, all 22"), "u_td_held": ("u_lot", "TD, held out: forward and parallel"),
+                    "u_tt_all": ("u_lot", "TT, all 22"), "fitted_td_all": ("fitted", "TD, all 22"),
+                    "fitted_td_held": ("fitted", "TD, held out: forward and parallel"),
+                    "fitted_tt_all": ("fitted", "TT, all 22")}
+#: Our readings of TD in :func:`parking.studies.table1.rank_correlations`.
+TD_COLUMNS = ("f_d_path_m", "f_d_path_manhattan_m", "f_d_driven_m", "driven_cm", "driven_manhattan_cm")
+
+
+def chapter_facts(baselines: pd.DataFrame, paper: pd.DataFrame, ranks: pd.DataFrame, table: pd.DataFrame, reading,
+                  tables: dict[str, pd.DataFrame], readings) -> dict[str, str]:
+    """The Table 1 chapter's sentences on the rule, the readings and the baselines: ``rule``, ``readings_other``,
+    ``redundancy`` (:func:`redundancy` of ``paper``), ``rho_NAME`` (:data:`QUOTED_BASELINES`),
+    ``td_rho_range`` (over ``ranks``' readings of TD) and every verdict phrase (:func:`parking.studies.verdicts.phrases`,
+    :func:`phrases`)."""
+    again = redundancy(paper)
+    exact = ", ".join(f"slot {s}'s of slot {t}'s" for s, t in again["exact"].items())
+    near = ", ".join(f"slot {s}'s near slot {t}'s" for s, t in again["near"].items())
+    out = {"rule": verdicts.RULE, "readings_other": str(len(readings) - 1),
+           "redundancy": (f"the paper's forward TDs rank exactly as its backward TDs, slot by slot (rho = "
+                          f"{again['forward_backward_rho']:.2f} over the {again['n_forward']} slots), and "
+                          f"{len(again['exact'])} of its {again['n_parallel']} parallel TDs are exact copies of "
+                          f"backward TDs ({exact}), {len(again['near'])} more within 2 % ({near})")}
+    have = set(zip(baselines.layout, baselines.rows))
+    out.update({f"rho_{key}": rho_sentence(baselines, *where) for key, where in QUOTED_BASELINES.items() if where in have})
+    td = ranks.set_index("ours").spearman_rho.reindex(list(TD_COLUMNS)).dropna()
+    out["td_rho_range"] = f"{td.min():.2f} to {td.max():.2f}"
+    out.update(verdicts.phrases(table, reading))
+    if len(readings) > 1:
+        out.update(phrases(tables, readings))
+    return out

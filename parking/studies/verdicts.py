@@ -177,6 +177,19 @@ class Claim:
     def verdict(self, table, reading=None, tolerance: float = 0.0, side: str = "ours") -> Verdict:
         return judge(self.units_ok(table, reading, tolerance, side))
 
+    def covers(self, table, reading=None) -> bool:
+        """Whether ``table`` holds any unit of the claim (a table of a few slots may hold none, a table without
+        the claim's columns none)."""
+        try:
+            return len(self.units_ok(table, reading)) > 0
+        except (KeyError, AttributeError):
+            return False
+
+
+def covered(table, reading=None) -> tuple[Claim, ...]:
+    """The claims of :data:`CLAIMS` that ``table`` holds units of, in their order."""
+    return tuple(c for c in CLAIMS if c.covers(table, reading))
+
 
 def _td(reading) -> str:
     return getattr(reading, "td", "eq10_euclidean")
@@ -255,7 +268,7 @@ def claims_table(table: pd.DataFrame, reading=None) -> pd.DataFrame:
     """Every claim judged by :func:`judge`, on ours (strictly, and at each tolerance of :data:`TOLERANCES`
     for a comparison) and on the paper's numbers: the book's claims table."""
     rows = []
-    for c in CLAIMS:
+    for c in covered(table, reading):
         ours = c.verdict(table, reading)
         paper = c.verdict(table, reading, side="paper")
         row = dict(claim=c.text, verdict_ours=ours.phrase(), holds_at=_at(ours.holds_at, ours.fails_at),
@@ -274,7 +287,7 @@ def phrases(table: pd.DataFrame, reading=None) -> dict[str, str]:
     """Every claim's verdict phrase for the chapter's text: ``v_CLAIM`` (ours), ``vp_CLAIM`` (the paper's
     numbers) and, for a comparison, ``v_CLAIM_1`` and ``v_CLAIM_5`` (within 1 % and 5 %)."""
     out = {}
-    for c in CLAIMS:
+    for c in covered(table, reading):
         out[f"v_{c.key}"] = c.verdict(table, reading).phrase()
         out[f"vp_{c.key}"] = c.verdict(table, reading, side="paper").phrase()
         if c.relation:
@@ -288,7 +301,7 @@ def facts(table: pd.DataFrame, reading=None, survival: dict | None = None) -> li
     :data:`WORDS`), its phrase, the numbers behind it and where it is shown; ``survival`` (claim key -> text,
     :func:`parking.studies.multiverse.survival`) adds how many readings the verdict survives."""
     rows = []
-    for c in CLAIMS:
+    for c in covered(table, reading):
         if not c.stated:
             continue
         ours, paper = c.verdict(table, reading), c.verdict(table, reading, side="paper")
