@@ -11,7 +11,7 @@ from parking.mission.drive_loop import Course, ParkingRun, drive, grid_course, j
 from parking.mission.manoeuvres import Manoeuvre, plan_manoeuvre
 from parking.mission.metrics import Metrics
 from parking.mission.planner import WorldPlan, cspace, plan_route, route_goal
-from parking.mission.scenario import LotFull, ScenarioResult, choose_slot, park, run_scenario, table1_pairs
+from parking.mission.scenario import LotFull, ScenarioResult, choose_slot, facing_slot, park, run_scenario, table1_pairs
 
-__all__ = ["Course", "drive", "grid_course", "LotFull", "Manoeuvre", "Metrics", "ParkingRun", "ScenarioResult", "WorldPlan", "choose_slot", "cspace",
+__all__ = ["Course", "drive", "facing_slot", "grid_course", "LotFull", "Manoeuvre", "Metrics", "ParkingRun", "ScenarioResult", "WorldPlan", "choose_slot", "cspace",
            "judge", "park", "plan_manoeuvre", "plan_route", "route_goal", "run_scenario", "table1_pairs"]

@@ -20,9 +20,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from parking.config import MissionConfig
+from parking.config import FACING_PAIRINGS, ManoeuvreConfig, MissionConfig
 from parking.errors import LotFull
-from parking.lot.model import WAYS, Lot, Pose, load_lot
+from parking.lot.model import WAYS, Lot, Pose, Slot, load_lot
 from parking.mission.drive_loop import ParkingRun, drive, grid_course, judge  # noqa: F401 - judge: a name users import here
 from parking.mission.manoeuvres import plan_manoeuvre
 from parking.sim.closedloop import back_out
@@ -58,6 +58,18 @@ def choose_slot(lot: Lot, readings: dict[int, bool], way: str = "forward") -> tu
     return slot.number, (way if slot.kind == "perpendicular" else "parallel")
 
 
+def facing_slot(lot: Lot, number: int, way: str, config: ManoeuvreConfig) -> Slot | None:
+    """The perpendicular slot facing parallel slot ``number`` under ``config.facing_pairing``, when
+    ``config.parallel_path`` is "facing_slot" (None otherwise, or for a perpendicular parking)."""
+    if way != "parallel" or config.parallel_path != "facing_slot":
+        return None
+    pairs = dict(FACING_PAIRINGS[config.facing_pairing])
+    if number not in pairs:
+        raise ValueError(f"slot {number} has no facing slot in the pairing {config.facing_pairing!r} "
+                         f"(it pairs slots {', '.join(map(str, sorted(pairs)))})")
+    return lot.slot(pairs[number])
+
+
 def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
          config: MissionConfig = MissionConfig(), start_pose: Pose | None = None) -> ParkingRun:
     """Plan from the entrance (or ``start_pose``) and park in ``slot`` the way ``way`` says.
@@ -70,7 +82,8 @@ def park(lot: Lot | str, slot: int, way: str, occupied=(), seed: int = 0,
     occupied = lot.slot_numbers(occupied, "occupied")
     if target_slot.number in occupied:
         raise ValueError(f"slot {target_slot.number} is occupied; it cannot be parked in")
-    manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre)
+    facing = facing_slot(lot, target_slot.number, way, config.manoeuvre)
+    manoeuvre = plan_manoeuvre(target_slot, way, config.manoeuvre, facing)
     world = World(lot, occupied, start_pose, config.robot, config.dynamics, config.sim)
     return drive(world, target_slot, grid_course(world, target_slot, manoeuvre, config), seed, config)
 
@@ -105,7 +118,8 @@ def run_scenario(lot: Lot | str, free, way: str = "forward", seed: int = 0,
         except LotFull as exc:
             last = attempts[-1] if attempts else None
             return ScenarioResult(free, readings, None, None, last, attempts, found, str(exc))
-        manoeuvre = plan_manoeuvre(lot.slot(number), chosen_way, config.manoeuvre)
+        manoeuvre = plan_manoeuvre(lot.slot(number), chosen_way, config.manoeuvre,
+                                   facing_slot(lot, number, chosen_way, config.manoeuvre))
         run = drive(world, lot.slot(number), grid_course(world, lot.slot(number), manoeuvre, config),
                     base_seed + [len(attempts)], config)
         attempts.append(run)

@@ -35,6 +35,7 @@ from parking.lot.gridmap import GridMap
 from parking import read_map, read_scenarios
 from parking.mission.planner import cspace, plan_route, route_goal
 from parking.lot.model import Lot, Pose
+from parking.studies.verdicts import judge
 from parking.lot.topview import render_topview, threshold
 from parking.studies.sweeps import way_of
 
@@ -368,4 +369,4 @@ def facts(smoothing_table: pd.DataFrame, slot: int, weight_smooth: float = Plann
         numbers += f"; but {cut} of its segments cut into the grown obstacles"
     return {"claims": [dict(
         claim="Path smoothing (Eq. 6-7) eases the sharp turns of the A* path and shortens it (Section 3.1, Conclusion)",
-        verdict="holds" if ok else "fails", where=where, numbers=numbers)]}
+        verdict=judge({f"path to slot {slot}": ok}).word, where=where, numbers=numbers)]}
