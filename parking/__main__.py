@@ -20,7 +20,8 @@
         park once, or let the mission choose the slot, in the physics world.
 
     python -m parking tpcap data/benchmarks/tpcap/Case1.csv [--json]
-        plan a TPCAP benchmark case with Hybrid A* (car-like, Reeds-Shepp).
+        plan a TPCAP benchmark case with Hybrid A* (car-like, Reeds-Shepp), put the path in time within
+        TPCAP's limits, score it by TPCAP's cost and track it.
 
 Every command takes --json and then prints one JSON object on stdout whose
 keys for measured quantities are those of parking.quantities (the columns of
@@ -338,19 +339,28 @@ def _scenario(args) -> dict:
 
 
 def _tpcap(args) -> dict:
-    from parking.carlike.tpcap import read_case, solve_case, warm_up
+    from parking.carlike.tpcap import read_case, score_case, warm_up
 
     case = read_case(args.case)
     warm_up()  # pgt_ms then excludes numba's compilation / cache loading
-    result = solve_case(case)
+    result = score_case(case)
     if result["found"]:
         n = result["gear_switches"]
         text = (f"{case.name}: found, {result['path_length_m']:.2f} m, {n} gear switch{'es' if n != 1 else ''}, "
                 f"min clearance {result['min_clearance_m']:.3f} m, {result['pgt_ms']:.1f} ms, "
                 f"{len(result['poses'])} poses")
+        if result["t_f_s"] is None:
+            text += f"; no trajectory ({result['failure']})"
+        else:
+            text += (f"\ntrajectory: t_f {result['t_f_s']:.2f} s ({result['steer_dwell_s']:.1f} s steering at rest), "
+                     f"J {result['tpcap_cost']:.1f}, peaks |v| {result['peak_speed_m_s']:.3f} m/s, "
+                     f"|a| {result['peak_accel_m_s2']:.3f} m/s2, |steer| {result['peak_steer_rad']:.3f} rad, "
+                     f"steer rate {result['peak_steer_rate_rad_s']:.3f} rad/s, clearance at 1 ms "
+                     f"{result['trajectory_clearance_m']:.3f} m, tracked final error "
+                     f"{result['final_position_error_m']:.3f} m, {result['final_heading_error_deg']:.2f} deg")
     else:
         text = f"{case.name}: not found ({result['failure']}), {result['pgt_ms']:.1f} ms"
-    return {**result, "_text": [text], "_status": 0 if result["found"] else 1}
+    return {**result, "_text": text.split("\n"), "_status": 0 if result["found"] else 1}
 
 
 # ---------------------------------------------------------------- the parser
@@ -445,7 +455,8 @@ def _parser() -> argparse.ArgumentParser:
     c.set_defaults(run=_scenario)
     t = sub.add_parser("tpcap", parents=[common], help="solve a TPCAP parking case with Hybrid A*",
                        description="Plan a TPCAP benchmark case (data/benchmarks/tpcap/CaseN.csv) with Hybrid A* "
-                                   "for the cases' car; exit status 0 when a path is found, 1 when not.")
+                                   "for the cases' car, then time it within TPCAP's limits, score it by TPCAP's cost and "
+                                   "track it; exit status 0 when a path is found, 1 when not.")
     t.add_argument("case", help="a TPCAP case file (CaseN.csv)")
     t.set_defaults(run=_tpcap)
     return parser

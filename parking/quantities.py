@@ -22,7 +22,8 @@ class Quantity:
     """One measured quantity. ``key`` ends in its ``unit`` (none for a count, a ratio or a flag)."""
 
     key: str
-    unit: str          # "cm", "m", "min", "s", "ms", "J", "deg", "" (a count, a ratio, a flag or a text)
+    unit: str          # "cm", "m", "min", "s", "ms", "J", "deg", "rad", "m/s", "m/s2", "rad/s", "" (a count, a
+    #                    ratio, a flag, a text or a score); the key ends in it with "/" written "_"
     header: str        # the book's table header, unit in brackets
     definition: str    # what it is, in one or two sentences
     paper: str = ""    # the paper's name for it, when the paper has one (TD, TT, PGT, F_D, F_t)
@@ -52,9 +53,11 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("braking_j", "J", "braking energy (J)",
              "The mechanical energy the wheels took out of the robot's motion while braking."),
     Quantity("final_position_error_m", "m", "final position error (m)",
-             "The distance from where the robot stopped to the slot's target pose."),
+             "The distance from where the robot stopped to the slot's target pose. For a TPCAP trajectory, where "
+             "the tracking controller left the single-track model, to the trajectory's end (the goal)."),
     Quantity("final_heading_error_deg", "deg", "final heading error (deg)",
-             "The angle between the robot's final heading and the slot's target heading."),
+             "The angle between the robot's final heading and the slot's target heading (for a TPCAP trajectory, "
+             "the tracked model's final heading and the goal's)."),
     Quantity("contacts", "", "contacts",
              "Each new touch of the robot's body with a wall or a parked car in the physics world; a run with "
              "any contact has failed."),
@@ -92,6 +95,39 @@ QUANTITIES: tuple[Quantity, ...] = (
              "How many times a car-like path changes between forward and reverse."),
     Quantity("min_clearance_m", "m", "min clearance (m)",
              "The smallest distance from the vehicle's footprint, along the path, to an obstacle."),
+    # A car-like path in time, as TPCAP scored it (parking.carlike.trajectory).
+    Quantity("t_f_s", "s", "t_f (s)",
+             "The duration of a car-like trajectory, from rest at the start to rest at the goal: TPCAP's t_f."),
+    Quantity("trajectory_length_m", "m", "trajectory length (m)",
+             "The distance a car-like trajectory drives, the integral of |v| over time."),
+    Quantity("steer_dwell_s", "s", "steering at rest (s)",
+             "The time a car-like trajectory spends turning its wheels at rest, where the path's curvature jumps "
+             "(and at the start and end, wheels straight)."),
+    Quantity("peak_speed_m_s", "m/s", "peak |v| (m/s)", "The largest speed of a car-like trajectory (limit 2.5 m/s)."),
+    Quantity("peak_accel_m_s2", "m/s2", "peak |a| (m/s2)",
+             "The largest acceleration or deceleration along a car-like trajectory (limit 1 m/s2)."),
+    Quantity("peak_steer_rad", "rad", "peak |steer| (rad)",
+             "The largest steering angle of a car-like trajectory (limit 0.75 rad)."),
+    Quantity("peak_steer_rate_rad_s", "rad/s", "peak steer rate (rad/s)",
+             "The largest rate of change of a car-like trajectory's steering angle (limit 0.5 rad/s)."),
+    Quantity("trajectory_clearance_m", "m", "trajectory clearance (m)",
+             "The smallest distance from the exact footprint to an obstacle or the map's edge over a car-like "
+             "trajectory's samples 1 ms apart."),
+    Quantity("terminal_position_error_m", "m", "terminal position error (m)",
+             "The distance from a car-like trajectory's last sample to the goal."),
+    Quantity("terminal_heading_error_deg", "deg", "terminal heading error (deg)",
+             "The angle between a car-like trajectory's last heading and the goal's."),
+    Quantity("tpcap_cost", "", "J (TPCAP)",
+             "TPCAP's score of a trajectory, J = 100 t_f + 10 int(a^2 + (v omega)^2) dt + 10 int(steer^2) dt + "
+             "5 (gear changes), omega the yaw rate; the sum of the four tpcap_*_term quantities."),
+    Quantity("tpcap_time_term", "", "J: time term", "TPCAP's cost's first term, 100 t_f (t_f in seconds)."),
+    Quantity("tpcap_comfort_term", "", "J: comfort term",
+             "TPCAP's cost's second term, 10 int(a^2 + (v omega)^2) dt: longitudinal and lateral acceleration."),
+    Quantity("tpcap_steer_term", "", "J: steering term",
+             "TPCAP's cost's third term, 10 int(steer^2) dt (steering in radians)."),
+    Quantity("tpcap_gear_term", "", "J: gear term", "TPCAP's cost's fourth term, 5 per gear change."),
+    Quantity("trajectory_ms", "ms", "speed profile (ms)",
+             "The CPU time of putting a car-like path in time (the speed profile), after the search."),
 )
 
 #: key -> Quantity.
@@ -136,6 +172,10 @@ LABELS: dict[str, str] = {
     "t_s": "time (s)", "x_m": "x (m)", "y_m": "y (m)", "theta_rad": "heading (rad)", "v_m_s": "speed (m/s)",
     "omega_rad_s": "turn rate (rad/s)", "error_to_goal_m": "distance to the target pose (m)",
     "segment": "route segment (0: the planned path)",
+    # a TPCAP case's output (python -m parking tpcap CASE --json)
+    "case": "a TPCAP case's name", "tries": "the search settings tried on a TPCAP case until one found a path",
+    "poses": "a car-like path's rows [x_m, y_m, heading_rad, direction]",
+    "trajectory": "a car-like trajectory's rows [t_s, x_m, y_m, heading_rad, v_m_s, steer_rad, gear]",
     # readings of one study
     "smoothed_length_cm": "length of the smoothed path (cm)", "smoother_converged": "the smoother converged",
     "pinned_share": "share of the smoothed path's points held at A*'s", "converged": "the smoother converged",

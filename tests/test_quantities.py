@@ -33,7 +33,8 @@ ALLOWED = {
 def test_every_quantity_carries_its_unit_and_a_definition():
     for q in quantities.QUANTITIES:
         if q.unit:
-            assert q.key.endswith("_" + q.unit.lower()), q.key       # names in lower case: energy_j for J
+            # names in lower case, "/" as "_": energy_j for J, peak_speed_m_s for m/s
+            assert q.key.endswith("_" + q.unit.lower().replace("/", "_")), q.key
             assert f"({q.unit})" in q.header, q.header
         assert q.definition.endswith(".") and len(q.definition) > 30, q.key
     assert len(quantities.QUANTITY) == len(quantities.QUANTITIES)

@@ -2,8 +2,9 @@
 
 :mod:`~parking.carlike.reeds_shepp` gives the shortest forward-and-reverse
 paths of bounded curvature; :mod:`~parking.carlike.hybrid_astar` searches
-with them over polygon obstacles; :mod:`~parking.carlike.tpcap` reads and
-solves the TPCAP automated-parking benchmark's cases.
+with them over polygon obstacles; :mod:`~parking.carlike.trajectory` puts a
+path in time within TPCAP's limits and scores it; :mod:`~parking.carlike.tpcap`
+reads, solves and scores the TPCAP automated-parking benchmark's cases.
 """
 
 from parking.carlike.hybrid_astar import HybridConfig, HybridResult, Obstacles, plan_hybrid

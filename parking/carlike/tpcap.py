@@ -11,8 +11,9 @@ width 1.942 m, steering limit 0.75 rad, so R_min = 2.8 / tan(0.75) = 3.006 m.
 
 :func:`solve_case` plans with :func:`parking.carlike.hybrid_astar.plan_hybrid` against
 the exact polygons and reports the exact minimum clearance of the footprint
-along the returned poses. The command line's ``python -m parking tpcap CASE.csv
-[--json]`` (:mod:`parking.__main__`) prints the result; it first plans a tiny
+along the returned poses. :func:`score_case` then puts the path in time within TPCAP's limits and scores it
+by TPCAP's cost (:mod:`parking.carlike.trajectory`). The command line's ``python -m parking tpcap CASE.csv
+[--json]`` (:mod:`parking.__main__`) prints :func:`score_case`'s result; it first plans a tiny
 made-up case (:func:`warm_up`) so that the reported pgt_ms excludes numba's
 compilation and cache loading.
 """
@@ -27,14 +28,20 @@ from pathlib import Path
 import numpy as np
 
 from parking.carlike.hybrid_astar import HybridConfig, Obstacles, min_clearance_m, plan_hybrid
+from parking.carlike.trajectory import TPCAP_LIMITS, time_trajectory, tpcap_cost, track
+from parking.mission.metrics import heading_error_deg
 from parking.vehicle import Vehicle
 from parking.paths import TPCAP
 
-__all__ = ["TpcapCase", "read_case", "solve_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
-           "TPCAP_SCHEDULE", "CASES_DIR", "warm_up"]
+__all__ = ["TpcapCase", "read_case", "solve_case", "score_case", "obstacles_of", "TPCAP_VEHICLE", "TPCAP_CONFIG",
+           "TPCAP_SCHEDULE", "CASES_DIR", "warm_up", "TRAJECTORY_STEP_S", "CLEARANCE_STEP_S"]
 
 CASES_DIR = TPCAP
 MAP_MARGIN_M = 8.0
+#: The trajectory's rows in ``score_case``'s output are at most this far apart in time (TPCAP's submissions).
+TRAJECTORY_STEP_S = 0.1
+#: The exact-footprint clearance of a trajectory is checked on samples this far apart in time.
+CLEARANCE_STEP_S = 0.001
 #: The cases' car (README of the cases).
 TPCAP_VEHICLE = Vehicle(wheelbase_m=2.8, front_overhang_m=0.96, rear_overhang_m=0.929, width_m=1.942,
                         max_steer_rad=0.75)
@@ -145,6 +152,12 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     excepted. Also: failure (why not, when not found; empty otherwise), expanded, tries. The keys are
     quantities of :mod:`parking.quantities`, as the other commands' ``--json`` keys are.
     """
+    return _solve(case, config)[0]
+
+
+def _solve(case: TpcapCase, config=None):
+    """:func:`solve_case`'s dict, and the path's poses in the start's frame with the obstacles of that frame
+    (None, None when not found)."""
     schedule = TPCAP_SCHEDULE if config is None else (HybridConfig.from_options(config),)
     ox, oy = case.start[0], case.start[1]
     start = (0.0, 0.0, case.start[2])
@@ -165,7 +178,7 @@ def solve_case(case: TpcapCase, config=None) -> dict:
            "pgt_ms": round(pgt_ms, 3), "expanded": expansions, "tries": tries}
     if not result.found:
         out.update(path_length_m=None, gear_switches=None, min_clearance_m=None, poses=[])
-        return out
+        return out, None, None
     local = np.array(result.poses)
     clearance = min_clearance_m(obs, local, TPCAP_VEHICLE)
     poses = local.copy()
@@ -175,6 +188,53 @@ def solve_case(case: TpcapCase, config=None) -> dict:
     poses[-1, :2] = case.goal[:2]
     out.update(path_length_m=result.length_m, gear_switches=result.gear_switches, min_clearance_m=clearance,
                poses=poses.tolist())
+    return out, local, obs
+
+
+#: The keys :func:`score_case` adds to :func:`solve_case`'s (None each when there is no trajectory).
+TRAJECTORY_KEYS = ("trajectory", "t_f_s", "trajectory_length_m", "steer_dwell_s", "peak_speed_m_s",
+                   "peak_accel_m_s2", "peak_steer_rad", "peak_steer_rate_rad_s", "trajectory_clearance_m",
+                   "terminal_position_error_m", "terminal_heading_error_deg", "tpcap_cost", "tpcap_time_term",
+                   "tpcap_comfort_term", "tpcap_steer_term", "tpcap_gear_term", "final_position_error_m",
+                   "final_heading_error_deg", "trajectory_ms")
+
+
+def score_case(case: TpcapCase, config=None) -> dict:
+    """:func:`solve_case`, then the path in time as TPCAP scored it (:mod:`parking.carlike.trajectory`).
+
+    Adds :data:`TRAJECTORY_KEYS`: the trajectory's rows [t_s, x_m, y_m, heading_rad, v_m_s, steer_rad, gear]
+    at most :data:`TRAJECTORY_STEP_S` apart (case frame), t_f_s, its length and steering time at rest, the four
+    limited quantities' worst values, the exact-footprint clearance on samples :data:`CLEARANCE_STEP_S` apart,
+    the last sample's error to the goal, J and its four terms, and the tracked drive's final errors
+    (:func:`~parking.carlike.trajectory.track`). trajectory_ms is the CPU time of the speed profile alone. A
+    trajectory that touches an obstacle at the fine check is not given: the keys are None and failure says why
+    (the profile keeps the checked path's geometry, so this would be a fault of the check, not a choice).
+    """
+    out, local, obs = _solve(case, config)
+    out.update(dict.fromkeys(TRAJECTORY_KEYS))
+    out["trajectory"] = []
+    if local is None:
+        return out
+    t0 = time.thread_time()
+    traj = time_trajectory(local, TPCAP_VEHICLE, TPCAP_LIMITS)
+    trajectory_ms = (time.thread_time() - t0) * 1e3
+    fine = traj.samples_every(CLEARANCE_STEP_S)
+    clearance = min_clearance_m(obs, fine[:, 1:4], TPCAP_VEHICLE)
+    if clearance <= 0.0:
+        out["failure"] = "the timed trajectory touches an obstacle at the 1 ms check"
+        return out
+    gx, gy = case.goal[0] - case.start[0], case.goal[1] - case.start[1]
+    end = fine[-1]
+    tracked = track(traj, TPCAP_LIMITS)
+    rows = traj.samples_every(TRAJECTORY_STEP_S)
+    rows[:, 1] += case.start[0]
+    rows[:, 2] += case.start[1]
+    out.update(trajectory=rows.tolist(), t_f_s=traj.t_f_s, trajectory_length_m=traj.length_m,
+               steer_dwell_s=traj.dwell_s, **traj.peaks(), trajectory_clearance_m=clearance,
+               terminal_position_error_m=math.hypot(end[1] - gx, end[2] - gy),
+               terminal_heading_error_deg=heading_error_deg(end[3], case.goal[2]), **tpcap_cost(traj),
+               final_position_error_m=tracked.final_position_error_m,
+               final_heading_error_deg=tracked.final_heading_error_deg, trajectory_ms=round(trajectory_ms, 3))
     return out
 
 

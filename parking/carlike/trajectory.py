@@ -1,0 +1,391 @@
+"""From a Hybrid A* path to a trajectory in time within TPCAP's limits, its cost, and a tracking check.
+
+Beyond the paper (whose robot turns on the spot): the TPCAP competition (IEEE ITSC 2022) scored
+trajectories (t, x, y, heading) that a controller tracked on a single-track model with |v| <= 2.5 m/s,
+|a| <= 1 m/s^2, |steer| <= 0.75 rad and |d steer / dt| <= 0.5 rad/s, by
+J = 100 t_f + 10 int(a^2 + (v omega)^2) dt + 10 int(steer^2) dt + 5 (gear changes), omega being the yaw
+rate (so v omega is the lateral acceleration).
+
+:func:`time_trajectory` keeps the path's geometry exactly (so the collision-checked path is the driven
+one) and gives it the time-optimal speed profile for that geometry:
+
+* The path is piecewise constant in curvature (Hybrid A*'s arcs and Reeds-Shepp's words). A steering
+  change between two pieces is a jump no steering rate can follow while moving, so the car stops there
+  and turns its wheels at the rate limit (a dwell of |d steer| / 0.5 rad/s); it stops at every gear change
+  too. This is the simplest design that keeps every limit; its price in t_f is a stop and a dwell at every
+  change of steering (``TimedTrajectory.dwell_s`` and the stops' braking). A continuous-curvature smoother
+  would remove it (issue 24, item 1, not done yet).
+* Between the stops, a forward-backward pass over the arc length caps v^2 at each node by what
+  accelerating from the previous node and braking to the next allow (|a| <= a_max) and by v_max; each
+  interval is then driven accelerate-cruise-brake with its peak speed in closed form, which is the exact
+  time-optimal profile for the given node caps (the pass's v^2 is linear in s; the closed form keeps the
+  kink where accelerating and braking meet). The steering-rate bound, |d steer / ds| * v <= rate, needs no
+  other cap on this geometry: d steer / ds is 0 inside a piece and unbounded at a node where it changes,
+  where the car is stopped. (Steering values within 1e-6 rad are taken as one, so that the rounding of
+  curvatures recomputed from the poses makes no stop; each piece keeps its own, a step below 1e-6 rad.)
+* The car starts and ends at rest with its wheels at ``start_steer_rad`` / ``end_steer_rad`` (0 by
+  default), turning them at the rate limit at rest.
+
+The description is exact (phases of constant acceleration or of steering at rest), so the cost's
+integrals and the limits' worst values are computed in closed form from it; samples (at most 0.1 s apart
+for the output, 1 ms for the collision check) are read off it.
+
+:func:`track` drives a trajectory with pure pursuit and speed feedforward on a kinematic single-track
+model with the same limits, and reports where it stopped.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from parking.mission.metrics import heading_error_deg
+from parking.vehicle import Vehicle
+
+__all__ = ["Limits", "TPCAP_LIMITS", "TimedTrajectory", "time_trajectory", "tpcap_cost", "track", "Tracked"]
+
+_STEER_EQUAL_RAD = 1e-6  # steering values this close are one (rounding of curvatures recomputed from poses)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The vehicle's limits of motion (TPCAP's by default)."""
+
+    speed_m_s: float = 2.5
+    accel_m_s2: float = 1.0
+    steer_rad: float = 0.75
+    steer_rate_rad_s: float = 0.5
+
+    def __post_init__(self):
+        for name in ("speed_m_s", "accel_m_s2", "steer_rad", "steer_rate_rad_s"):
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not (
+                    math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0; got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+
+TPCAP_LIMITS = Limits()
+
+
+@dataclass(frozen=True, eq=False)
+class TimedTrajectory:
+    """A path in time: phases of constant acceleration (moving) or of steering at rest.
+
+    Per phase k: start time t0[k], duration dur[k], the path interval it lies on (interval[k], -1 for a
+    dwell at rest), arc length s0[k] into that interval at its start, speed v0[k] >= 0 and acceleration
+    acc[k] along the path, steering steer0[k] at its start and steer rate rate[k] (nonzero only at rest).
+    The path: node poses (N, 3), per interval its arc length ds (N - 1), curvature kappa (N - 1, signed as
+    d heading / d signed arc length), gear (N - 1, +1 / -1) and steering (N - 1).
+    """
+
+    t0: np.ndarray
+    dur: np.ndarray
+    interval: np.ndarray
+    s0: np.ndarray
+    v0: np.ndarray
+    acc: np.ndarray
+    steer0: np.ndarray
+    rate: np.ndarray
+    nodes: np.ndarray
+    ds: np.ndarray
+    kappa: np.ndarray
+    gear: np.ndarray
+    steer: np.ndarray
+    wheelbase_m: float
+    dwell_s: float
+
+    @property
+    def t_f_s(self) -> float:
+        return float(self.t0[-1] + self.dur[-1]) if len(self.t0) else 0.0
+
+    @property
+    def length_m(self) -> float:
+        """Arc length driven, int |v| dt (exact on the phases)."""
+        return float(np.sum(self.v0 * self.dur + 0.5 * self.acc * self.dur ** 2))
+
+    @property
+    def gear_changes(self) -> int:
+        g = self.gear[self.ds > 0]
+        return int(np.count_nonzero(g[1:] != g[:-1]))
+
+    def sample(self, times) -> np.ndarray:
+        """Rows [t, x, y, heading, v, steer, gear] at ``times`` (s, within [0, t_f]); v is signed (negative in
+        reverse), gear +1 / -1 (the gear of the phase; at rest, that of the motion to come)."""
+        times = np.clip(np.asarray(times, dtype=np.float64), 0.0, self.t_f_s)
+        k = np.clip(np.searchsorted(self.t0, times, side="right") - 1, 0, len(self.t0) - 1)
+        tau = np.clip(times - self.t0[k], 0.0, self.dur[k])
+        moving = self.interval[k] >= 0
+        iv = np.where(moving, self.interval[k], 0)
+        speed = np.where(moving, np.maximum(self.v0[k] + self.acc[k] * tau, 0.0), 0.0)  # no -1e-15 at a stop
+        s_in = np.where(moving, np.minimum(self.s0[k] + self.v0[k] * tau + 0.5 * self.acc[k] * tau ** 2,
+                                           self.ds[iv]), 0.0)
+        # At rest the car sits at a node: a dwell's interval field holds -(node + 2).
+        node = np.where(moving, iv, -self.interval[k] - 2)
+        gear = np.where(moving, self.gear[iv], self._gear_after(node))
+        base = self.nodes[node]
+        th0 = base[:, 2]
+        kap = np.where(moving, self.kappa[iv], 0.0)
+        signed = gear * s_in
+        th = th0 + kap * signed
+        small = np.abs(kap) < 1e-12
+        safe = np.where(small, 1.0, kap)
+        x = np.where(small, base[:, 0] + signed * np.cos(th0), base[:, 0] + (np.sin(th) - np.sin(th0)) / safe)
+        y = np.where(small, base[:, 1] + signed * np.sin(th0), base[:, 1] + (np.cos(th0) - np.cos(th)) / safe)
+        steer = self.steer0[k] + self.rate[k] * tau
+        return np.column_stack([times, x, y, th, gear * speed, steer, gear])
+
+    def _gear_after(self, node):
+        """The gear of the first interval of positive length from each node on (the last one's at the end)."""
+        n = len(self.ds)
+        nxt = np.full(n + 1, self.gear[-1] if n else 1.0)
+        for i in range(n - 1, -1, -1):
+            nxt[i] = self.gear[i] if self.ds[i] > 0 else nxt[i + 1]
+        return nxt[np.clip(node, 0, n)]
+
+    def samples_every(self, step_s: float) -> np.ndarray:
+        """:meth:`sample` at equal steps of at most ``step_s`` from 0 to t_f (both included)."""
+        n = max(1, int(math.ceil(self.t_f_s / step_s - 1e-12)))
+        return self.sample(np.linspace(0.0, self.t_f_s, n + 1))
+
+    def peaks(self) -> dict:
+        """The worst values of the four limited quantities, exact on the phases."""
+        moving = self.interval >= 0
+        v_end = self.v0 + self.acc * self.dur
+        steer_end = self.steer0 + self.rate * self.dur
+        return {"peak_speed_m_s": float(max(np.max(self.v0, initial=0.0), np.max(v_end, initial=0.0))),
+                "peak_accel_m_s2": float(np.max(np.abs(self.acc[moving]), initial=0.0)),
+                "peak_steer_rad": float(max(np.max(np.abs(self.steer0), initial=0.0),
+                                            np.max(np.abs(steer_end), initial=0.0))),
+                "peak_steer_rate_rad_s": float(np.max(np.abs(self.rate), initial=0.0))}
+
+
+def _path_intervals(poses, wheelbase_m):
+    """Per interval between consecutive poses: arc length, signed curvature, gear and steering."""
+    poses = np.asarray(poses, dtype=np.float64)
+    if poses.ndim != 2 or poses.shape[1] < 4 or len(poses) < 2:
+        raise ValueError(f"poses must be an (N >= 2, 4) array of x, y, heading, direction; got shape {poses.shape}")
+    if not np.all(np.isfinite(poses[:, :4])):
+        raise ValueError("poses must be finite")
+    gear = poses[:-1, 3]
+    if not np.all(np.isin(gear, (-1.0, 1.0))):
+        raise ValueError("the poses' direction (column 4) must be +1 or -1")
+    d_xy = np.diff(poses[:, :2], axis=0)
+    chord = np.hypot(d_xy[:, 0], d_xy[:, 1])
+    d_th = np.diff(poses[:, 2])
+    if np.any(np.abs(d_th) > 0.5):
+        raise ValueError("consecutive poses turn by more than 0.5 rad: sample the path more finely "
+                         "(or unwrap its headings)")
+    half = 0.5 * np.abs(d_th)
+    ratio = np.where(half > 1e-9, half / np.where(half > 1e-9, np.sin(half), 1.0), 1.0)
+    ds = chord * ratio  # arc length of the circular arc through both poses
+    with np.errstate(invalid="ignore", divide="ignore"):
+        kappa = np.where(ds > 1e-9, d_th / (gear * ds), 0.0)
+    # A motion against the stated direction is malformed input, not a path.
+    mean = poses[:-1, 2] + 0.5 * d_th
+    along = np.cos(mean) * d_xy[:, 0] + np.sin(mean) * d_xy[:, 1]
+    if np.any((chord > 1e-6) & (np.sign(along) != gear)):
+        raise ValueError("a pose's direction (column 4) disagrees with the motion to the next pose")
+    steer = np.arctan(wheelbase_m * kappa)
+    return poses[:, :3].copy(), ds, kappa, gear, steer
+
+
+def _interval_time(v0, v1, length, vcap, accel):
+    """Exact accelerate-cruise-brake over ``length`` from v0 to v1 within vcap and accel: (peak, t_acc, t_cruise,
+    t_brake). v0, v1 must be reachable (the pass guarantees it)."""
+    peak_sq = min(vcap * vcap, 0.5 * (v0 * v0 + v1 * v1) + accel * length)
+    peak = math.sqrt(max(peak_sq, max(v0, v1) ** 2))
+    d_acc = max(0.0, (peak * peak - v0 * v0) / (2 * accel))
+    d_brk = max(0.0, (peak * peak - v1 * v1) / (2 * accel))
+    cruise = max(0.0, length - d_acc - d_brk)
+    return peak, (peak - v0) / accel, (cruise / peak if peak > 0 else 0.0), (peak - v1) / accel
+
+
+def time_trajectory(poses, vehicle: Vehicle, limits: Limits = TPCAP_LIMITS, start_steer_rad: float = 0.0,
+                    end_steer_rad: float = 0.0) -> TimedTrajectory:
+    """The time-optimal trajectory along ``poses`` (N, 4: x, y, heading, direction of the motion to the next pose,
+    as :class:`~parking.carlike.hybrid_astar.HybridResult` gives them) within ``limits``; see the module docstring.
+
+    Bad input (a malformed path, a curvature or steering beyond the limits) raises ValueError naming it.
+    """
+    if not isinstance(vehicle, Vehicle):
+        raise ValueError(f"vehicle must be a Vehicle; got {type(vehicle).__name__}")
+    if not isinstance(limits, Limits):
+        raise ValueError(f"limits must be a Limits; got {type(limits).__name__}")
+    for name, value in (("start_steer_rad", start_steer_rad), ("end_steer_rad", end_steer_rad)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or abs(
+                value) > limits.steer_rad:
+            raise ValueError(f"{name} must be a finite number within +-{limits.steer_rad} rad; got {value!r}")
+    nodes, ds, kappa, gear, steer = _path_intervals(poses, vehicle.wheelbase_m)
+    if np.max(np.abs(steer)) > limits.steer_rad * (1 + 1e-6):
+        worst = int(np.argmax(np.abs(steer)))
+        raise ValueError(f"the path's curvature {kappa[worst]:.4g} 1/m after pose {worst} needs steering "
+                         f"{steer[worst]:.4f} rad, beyond the limit {limits.steer_rad} rad")
+    steer = np.clip(steer, -limits.steer_rad, limits.steer_rad)
+    moving = ds > 1e-9
+    n = len(ds)
+    # The steering of the motion before and after each node (over zero-length intervals).
+    before = np.full(n + 1, np.nan)
+    after = np.full(n + 1, np.nan)
+    last, last_gear = float(start_steer_rad), None
+    gear_before = np.zeros(n + 1)
+    for i in range(n):
+        before[i] = last
+        gear_before[i] = 0.0 if last_gear is None else last_gear
+        if moving[i]:
+            last, last_gear = steer[i], gear[i]
+    before[n] = last
+    gear_before[n] = 0.0 if last_gear is None else last_gear
+    nxt, nxt_gear = float(end_steer_rad), 0.0
+    gear_after = np.zeros(n + 1)
+    for i in range(n, -1, -1):
+        after[i] = nxt
+        gear_after[i] = nxt_gear
+        if i > 0 and moving[i - 1]:
+            nxt, nxt_gear = steer[i - 1], gear[i - 1]
+    # Node speed caps: 0 at the ends, at gear changes and at steering jumps; rate / |d steer / ds| where the
+    # steering changes by less than a jump (between intervals it changes over half of each neighbour).
+    cap = np.full(n + 1, limits.speed_m_s)
+    jump = np.abs(after - before) > _STEER_EQUAL_RAD
+    change = (gear_before != gear_after) & (gear_before != 0) & (gear_after != 0)
+    cap[0] = cap[n] = 0.0
+    cap[jump | change] = 0.0
+    # The forward-backward pass over the arc length: v^2 <= v_prev^2 + 2 a ds both ways.
+    v2 = cap ** 2
+    two_a = 2 * limits.accel_m_s2
+    for i in range(n):
+        v2[i + 1] = min(v2[i + 1], v2[i] + two_a * ds[i])
+    for i in range(n - 1, -1, -1):
+        v2[i] = min(v2[i], v2[i + 1] + two_a * ds[i])
+    v = np.sqrt(v2)
+    # Phases: a dwell at every node whose steering jumps, then accelerate-cruise-brake on each interval.
+    rows = []  # (dur, interval, s0, v0, acc, steer0, rate)
+    dwell_total = 0.0
+    t_rate = limits.steer_rate_rad_s
+    for i in range(n + 1):
+        if jump[i]:
+            dur = abs(after[i] - before[i]) / t_rate
+            dwell_total += dur
+            rows.append((dur, -(i + 2), 0.0, 0.0, 0.0, before[i], math.copysign(t_rate, after[i] - before[i])))
+        if i == n or not moving[i]:
+            continue
+        peak, t_acc, t_cru, t_brk = _interval_time(v[i], v[i + 1], ds[i], limits.speed_m_s, limits.accel_m_s2)
+        s = 0.0
+        for dur, v_start, acc in ((t_acc, v[i], limits.accel_m_s2), (t_cru, peak, 0.0),
+                                  (t_brk, peak, -limits.accel_m_s2)):
+            if dur > 0:
+                rows.append((dur, i, s, v_start, acc, steer[i], 0.0))
+                s += v_start * dur + 0.5 * acc * dur * dur
+    if not rows:
+        raise ValueError("the path has no length and no steering to change: nothing to drive")
+    arr = np.array(rows, dtype=np.float64)
+    dur = arr[:, 0]
+    t0 = np.concatenate([[0.0], np.cumsum(dur)[:-1]])
+    # A dwell's "interval" is -(node + 2), so that sample() finds its node; moving phases hold the interval.
+    return TimedTrajectory(t0=t0, dur=dur, interval=arr[:, 1].astype(np.int64), s0=arr[:, 2], v0=arr[:, 3],
+                           acc=arr[:, 4], steer0=arr[:, 5], rate=arr[:, 6], nodes=nodes, ds=ds, kappa=kappa,
+                           gear=gear, steer=steer, wheelbase_m=vehicle.wheelbase_m, dwell_s=dwell_total)
+
+
+def tpcap_cost(traj: TimedTrajectory) -> dict:
+    """TPCAP's J = 100 t_f + 10 int(a^2 + (v omega)^2) dt + 10 int(steer^2) dt + 5 (gear changes), with its terms,
+    integrated in closed form over the phases (omega = v tan(steer) / wheelbase, the yaw rate)."""
+    moving = traj.interval >= 0
+    iv = np.where(moving, traj.interval, 0)
+    kap = np.where(moving, traj.kappa[iv], 0.0)
+    a, v0, T = traj.acc, traj.v0, traj.dur
+    accel_sq = np.sum(np.where(moving, a * a * T, 0.0))
+    # (v omega)^2 = v^4 kappa^2, v = v0 + a t: int v^4 dt = ((v0 + a T)^5 - v0^5) / (5 a), or v0^4 T.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v4 = np.where(np.abs(a) > 1e-12, ((v0 + a * T) ** 5 - v0 ** 5) / (5 * np.where(np.abs(a) > 1e-12, a, 1.0)),
+                      v0 ** 4 * T)
+    lateral_sq = np.sum(np.where(moving, kap * kap * v4, 0.0))
+    s0, s1 = traj.steer0, traj.steer0 + traj.rate * T
+    steer_sq = np.sum(T * (s0 * s0 + s0 * s1 + s1 * s1) / 3.0)  # exact for steering linear in time
+    terms = {"tpcap_time_term": 100.0 * traj.t_f_s, "tpcap_comfort_term": 10.0 * float(accel_sq + lateral_sq),
+             "tpcap_steer_term": 10.0 * float(steer_sq), "tpcap_gear_term": 5.0 * traj.gear_changes}
+    return {"tpcap_cost": sum(terms.values()), **terms}
+
+
+@dataclass(frozen=True, eq=False)
+class Tracked:
+    """Where the tracking controller left the model: final pose, errors to the trajectory's end, the drive."""
+
+    final_pose: tuple[float, float, float]
+    final_position_error_m: float
+    final_heading_error_deg: float
+    max_tracking_error_m: float
+    states: np.ndarray  # rows t, x, y, heading, v, steer
+
+
+def track(traj: TimedTrajectory, limits: Limits = TPCAP_LIMITS, dt_s: float = 0.005, lookahead_m: float = 1.0,
+          k_speed: float = 2.0, k_along: float = 1.0, settle_s: float = 2.0) -> Tracked:
+    """Drive ``traj`` on a kinematic single-track model (rear axle, wheelbase of the trajectory) within ``limits``.
+
+    Speed: the trajectory's acceleration fed forward, plus feedback on the speed error and on the reference
+    point's distance ahead along the heading; clipped to |a| and |v|. Steering: pure pursuit on the reference
+    path ``lookahead_m`` ahead of the reference point in time, within its gear segment (the same circle formula
+    serves in reverse), or the trajectory's own steering once the segment's end is nearer than half that;
+    rate-limited and clipped. The drive runs to t_f + ``settle_s`` with the reference held at the end.
+    """
+    for name, value in (("dt_s", dt_s), ("lookahead_m", lookahead_m), ("settle_s", settle_s)):
+        if not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0; got {value!r}")
+    ref = traj.samples_every(dt_s)
+    n_ref = len(ref)
+    # Distance along the reference (unsigned) and the gear segment of each sample, to place the lookahead point.
+    step = np.hypot(np.diff(ref[:, 1]), np.diff(ref[:, 2]))
+    dist = np.concatenate([[0.0], np.cumsum(step)])
+    seg = np.concatenate([[0], np.cumsum(ref[1:, 6] != ref[:-1, 6])])
+    seg_end = np.zeros(seg[-1] + 1, dtype=np.int64)
+    for k in range(n_ref):
+        seg_end[seg[k]] = k
+    acc_ref = np.concatenate([np.diff(ref[:, 4]) / dt_s, [0.0]])
+    x, y, th = ref[0, 1], ref[0, 2], ref[0, 3]
+    v, phi = 0.0, ref[0, 5]
+    L = traj.wheelbase_m
+    n_steps = n_ref + int(math.ceil(settle_s / dt_s))
+    states = np.empty((n_steps, 6))
+    worst = 0.0
+    for k in range(n_steps):
+        r = min(k, n_ref - 1)
+        states[k] = (k * dt_s, x, y, th, v, phi)
+        rx, ry, rth, rv, rphi = ref[r, 1], ref[r, 2], ref[r, 3], ref[r, 4], ref[r, 5]
+        c, s = math.cos(th), math.sin(th)
+        ex, ey = rx - x, ry - y
+        worst = max(worst, math.hypot(ex, ey))
+        along = ex * c + ey * s
+        a_ref = acc_ref[r] if k < n_ref - 1 else 0.0
+        a_cmd = a_ref + k_speed * (rv - v) + k_along * along
+        a_cmd = max(-limits.accel_m_s2, min(limits.accel_m_s2, a_cmd))
+        # Pure pursuit target.
+        end = seg_end[seg[r]]
+        target = int(np.searchsorted(dist, dist[r] + lookahead_m))
+        if dist[end] - dist[r] < 0.5 * lookahead_m or target > end:
+            phi_cmd = rphi
+        else:
+            tx, ty = ref[target, 1] - x, ref[target, 2] - y
+            xl, yl = tx * c + ty * s, -tx * s + ty * c
+            curv = 2.0 * yl / max(xl * xl + yl * yl, 1e-9)
+            phi_cmd = math.atan(L * curv)
+        phi_cmd = max(-limits.steer_rad, min(limits.steer_rad, phi_cmd))
+        dphi = max(-limits.steer_rate_rad_s * dt_s, min(limits.steer_rate_rad_s * dt_s, phi_cmd - phi))
+        # Kinematic single-track model, exact over the step for constant speed and steering (midpoint speed).
+        v_new = max(-limits.speed_m_s, min(limits.speed_m_s, v + a_cmd * dt_s))
+        v_mid = 0.5 * (v + v_new)
+        phi = phi + dphi
+        w = v_mid * math.tan(phi) / L
+        th_new = th + w * dt_s
+        if abs(w) > 1e-12:
+            x += v_mid / w * (math.sin(th_new) - math.sin(th))
+            y += v_mid / w * (math.cos(th) - math.cos(th_new))
+        else:
+            x += v_mid * dt_s * c
+            y += v_mid * dt_s * s
+        th = th_new
+        v = v_new
+    end_x, end_y, end_th = ref[-1, 1], ref[-1, 2], ref[-1, 3]
+    return Tracked((x, y, th), math.hypot(x - end_x, y - end_y), heading_error_deg(th, end_th), worst, states)

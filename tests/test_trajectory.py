@@ -1,0 +1,183 @@
+"""The path-to-trajectory step (parking.carlike.trajectory) against closed forms and independent quadrature.
+
+References: the time-optimal rest-to-rest profile on a straight line within |v| <= v_max, |a| <= a_max
+(a triangle, t = 2 sqrt(D / a), or a trapezoid, t = D / v + v / a); on a circular arc, the same profile
+plus the steering turned at its rate limit at rest before and after, whose TPCAP terms are integrals of
+polynomials. The numerical checks differentiate the sampled trajectory (1 ms) instead of reading the
+phases the code integrates.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from parking.carlike.trajectory import Limits, TPCAP_LIMITS, time_trajectory, tpcap_cost, track
+from parking.vehicle import Vehicle
+
+CAR = Vehicle()  # the TPCAP car: wheelbase 2.8 m, steering limit 0.75 rad
+
+
+def straight(length_m, spacing, direction=1.0):
+    """Poses along +x at the given spacings (a list of steps or one step), driven in ``direction``."""
+    steps = np.full(int(round(length_m / spacing)), spacing) if np.isscalar(spacing) else np.asarray(spacing)
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    poses = np.zeros((len(s), 4))
+    poses[:, 0] = direction * s
+    poses[:, 3] = direction
+    return poses
+
+
+def arc(length_m, steer_rad, step_m=0.05, direction=1.0):
+    """Poses along a circle of curvature tan(steer) / wheelbase from the origin, heading 0."""
+    kappa = math.tan(steer_rad) / CAR.wheelbase_m
+    n = int(round(length_m / step_m))
+    s = direction * np.linspace(0.0, length_m, n + 1)
+    th = kappa * s
+    return np.column_stack([np.sin(th) / kappa, (1 - np.cos(th)) / kappa, th, np.full(n + 1, direction)])
+
+
+def rest_to_rest_time(length_m, v_max=2.5, a_max=1.0):
+    if length_m >= v_max ** 2 / a_max:
+        return length_m / v_max + v_max / a_max
+    return 2 * math.sqrt(length_m / a_max)
+
+
+def finite_differences(traj, step_s=0.001):
+    rows = traj.samples_every(step_s)
+    dt = np.diff(rows[:, 0])
+    d_xy = np.diff(rows[:, 1:3], axis=0)
+    speed = np.hypot(d_xy[:, 0], d_xy[:, 1]) / dt             # from positions, not from the v column
+    accel = np.diff(speed) / dt[1:]
+    yaw_rate = np.diff(rows[:, 3]) / dt
+    steer_mid = 0.5 * (rows[1:, 5] + rows[:-1, 5])
+    steer_rate = np.diff(rows[:, 5]) / dt
+    return rows, dt, speed, accel, yaw_rate, steer_mid, steer_rate
+
+
+@pytest.mark.parametrize("length_m", [0.4, 2.0, 6.25, 20.0])
+def test_straight_line_takes_the_closed_form_time(length_m):
+    traj = time_trajectory(straight(length_m, 0.05), CAR)
+    assert traj.t_f_s == pytest.approx(rest_to_rest_time(length_m), rel=1e-9)
+    assert traj.length_m == pytest.approx(length_m, rel=1e-9)
+    assert traj.dwell_s == 0 and traj.gear_changes == 0
+    # J: 100 t_f; a^2 = 1 while speeding up and braking (each v_peak / a long); no lateral term, no steering.
+    v_peak = min(2.5, math.sqrt(length_m))
+    cost = tpcap_cost(traj)
+    assert cost["tpcap_time_term"] == pytest.approx(100 * rest_to_rest_time(length_m))
+    assert cost["tpcap_comfort_term"] == pytest.approx(10 * 2 * v_peak, rel=1e-9)
+    assert cost["tpcap_steer_term"] == 0 and cost["tpcap_gear_term"] == 0
+    assert cost["tpcap_cost"] == pytest.approx(sum(v for k, v in cost.items() if k.endswith("_term")))
+
+
+def test_uneven_spacing_does_not_change_the_time():
+    # The exact profile does not depend on where the nodes fall (the peak lies between nodes here).
+    rng = np.random.default_rng(3)
+    steps = rng.uniform(0.01, 0.1, 97)
+    length = float(steps.sum())
+    traj = time_trajectory(straight(length, steps), CAR)
+    assert traj.t_f_s == pytest.approx(rest_to_rest_time(length), rel=1e-9)
+
+
+def test_reverse_is_the_mirror_of_forward():
+    fwd = time_trajectory(straight(5.0, 0.05), CAR)
+    rev = time_trajectory(straight(5.0, 0.05, direction=-1.0), CAR)
+    assert rev.t_f_s == pytest.approx(fwd.t_f_s)
+    rows = rev.samples_every(0.1)
+    assert np.all(rows[:, 4] <= 0) and np.all(rows[:, 6] == -1) and rows[-1, 1] == pytest.approx(-5.0)
+
+
+def test_arc_steer_term_and_lateral_term_in_closed_form():
+    steer, length = 0.5, 10.0
+    kappa = math.tan(steer) / CAR.wheelbase_m
+    traj = time_trajectory(arc(length, steer), CAR)
+    t_move = rest_to_rest_time(length)   # 10 m >= 6.25 m: a trapezoid, 2.5 s up, 1.5 s cruise, 2.5 s down
+    t_dwell = steer / 0.5                # wheels turned from straight at 0.5 rad/s, before and after
+    assert traj.t_f_s == pytest.approx(t_move + 2 * t_dwell, rel=1e-9)
+    assert traj.dwell_s == pytest.approx(2 * t_dwell)
+    cost = tpcap_cost(traj)
+    # int steer^2: steer^2 while moving, and steer^2 t / 3 over each linear ramp at rest.
+    assert cost["tpcap_steer_term"] == pytest.approx(10 * steer ** 2 * (t_move + 2 * t_dwell / 3), rel=1e-9)
+    # int (v omega)^2 = kappa^2 int v^4: 2 * 2.5^5 / 5 over the ramps plus 2.5^4 * 1.5 cruising; int a^2 = 5.
+    v4 = 2 * 2.5 ** 5 / 5 + 2.5 ** 4 * 1.5
+    assert cost["tpcap_comfort_term"] == pytest.approx(10 * (5.0 + kappa ** 2 * v4), rel=1e-9)
+    # The same integrals by quadrature of the differentiated 1 ms samples.
+    rows, dt, speed, accel, yaw_rate, steer_mid, _ = finite_differences(traj)
+    assert np.sum(steer_mid ** 2 * dt) * 10 == pytest.approx(cost["tpcap_steer_term"], rel=1e-3)
+    lateral = np.sum((speed * yaw_rate) ** 2 * dt)
+    assert lateral == pytest.approx(kappa ** 2 * v4, rel=1e-3)
+    # The motion agrees with the steering reported: yaw rate = v tan(steer) / wheelbase at every sample.
+    assert np.allclose(yaw_rate, speed * np.tan(steer_mid) / CAR.wheelbase_m, atol=1e-6)
+
+
+def test_steering_jumps_are_taken_at_rest_within_every_limit():
+    # Left, straight, right, reversing right: three steering jumps and a gear change.
+    a = arc(3.0, 0.75)
+    end = a[-1, :3]
+    b = straight(2.0, 0.05)
+    c, s = math.cos(end[2]), math.sin(end[2])
+    b = np.column_stack([end[0] + c * b[:, 0], end[1] + s * b[:, 0], np.full(len(b), end[2]), b[:, 3]])
+    k = math.tan(-0.4) / CAR.wheelbase_m
+    x0, y0, th0 = b[-1, :3]
+    th = th0 + k * np.linspace(0, 2.0, 41)
+    r = np.column_stack([x0 + (np.sin(th) - np.sin(th0)) / k, y0 + (np.cos(th0) - np.cos(th)) / k, th,
+                         np.ones(len(th))])
+    back = r[::-1].copy()
+    back[:, 3] = -1.0
+    poses = np.vstack([a[:-1], b[:-1], r[:-1], back])
+    traj = time_trajectory(poses, CAR)
+    assert traj.gear_changes == 1
+    # Dwells: 0 -> 0.75 -> 0 -> -0.4 (the reversal keeps -0.4) -> 0 at the end.
+    assert traj.dwell_s == pytest.approx((0.75 + 0.75 + 0.4 + 0.4) / 0.5)
+    rows, dt, speed, accel, yaw_rate, steer_mid, steer_rate = finite_differences(traj)
+    assert speed.max() <= 2.5 * (1 + 1e-9) and np.abs(accel).max() <= 1.0 + 1e-6
+    assert np.abs(rows[:, 5]).max() <= 0.75 + 1e-12 and np.abs(steer_rate).max() <= 0.5 + 1e-9
+    # Signed speed from the displacement along the heading; the yaw rate follows the steering reported.
+    along = np.diff(rows[:, 1]) * np.cos(rows[:-1, 3]) + np.diff(rows[:, 2]) * np.sin(rows[:-1, 3])
+    signed = np.where(along < 0, -speed, speed)
+    assert np.allclose(yaw_rate, signed * np.tan(steer_mid) / CAR.wheelbase_m, atol=1e-5)
+    same = rows[:-1, 6] == rows[1:, 6]  # a step across the stop at the gear change moves both ways
+    gear = rows[:-1, 6]
+    assert np.all(signed[same & (gear < 0)] <= 1e-12) and np.all(signed[same & (gear > 0)] >= -1e-12)
+    assert traj.peaks() == pytest.approx({"peak_speed_m_s": speed.max(), "peak_accel_m_s2": 1.0,
+                                          "peak_steer_rad": 0.75, "peak_steer_rate_rad_s": 0.5}, abs=2e-3)
+    # It ends where the path ends, at rest with the wheels straight.
+    assert rows[-1, 1:4] == pytest.approx(poses[-1, :3], abs=1e-9)
+    assert rows[-1, 4] == 0 and abs(rows[-1, 5]) < 1e-12 and rows[0, 4] == 0
+
+
+def test_tracking_a_clean_trajectory_ends_near_its_end():
+    traj = time_trajectory(arc(8.0, 0.3), CAR)
+    tracked = track(traj)
+    assert tracked.final_position_error_m < 0.05 and tracked.final_heading_error_deg < 2.0
+    states = tracked.states
+    assert np.abs(states[:, 4]).max() <= 2.5 and np.abs(states[:, 5]).max() <= 0.75
+    assert np.abs(np.diff(states[:, 5])).max() <= 0.5 * 0.005 + 1e-12
+    assert np.abs(np.diff(states[:, 4])).max() <= 1.0 * 0.005 + 1e-12
+
+
+@pytest.mark.parametrize("poses, match", [
+    (np.zeros((1, 4)), "N >= 2"),
+    (np.zeros((5, 3)), "N >= 2"),
+    (np.column_stack([np.arange(5) * 0.05, np.zeros(5), np.zeros(5), np.zeros(5)]), r"\+1 or -1"),
+    (np.column_stack([np.arange(5) * 0.05, np.zeros(5), np.full(5, np.nan), np.ones(5)]), "finite"),
+    (np.column_stack([np.arange(5) * 0.05, np.zeros(5), np.zeros(5), -np.ones(5)]), "disagrees"),
+    (np.column_stack([np.arange(5) * 0.05, np.zeros(5), np.arange(5) * 0.6, np.ones(5)]), "more than 0.5 rad"),
+])
+def test_bad_paths_are_refused(poses, match):
+    with pytest.raises(ValueError, match=match):
+        time_trajectory(poses, CAR)
+
+
+def test_a_curve_too_tight_and_bad_settings_are_refused():
+    with pytest.raises(ValueError, match=r"needs steering 0\.9.* beyond the limit 0\.75"):
+        time_trajectory(arc(2.0, 0.9), CAR)
+    with pytest.raises(ValueError, match="accel_m_s2 must be a finite number > 0"):
+        Limits(accel_m_s2=0.0)
+    with pytest.raises(ValueError, match="start_steer_rad"):
+        time_trajectory(straight(2.0, 0.05), CAR, start_steer_rad=1.0)
+    with pytest.raises(ValueError, match="nothing to drive"):
+        time_trajectory(np.array([[0.0, 0, 0, 1], [0.0, 0, 0, 1]]), CAR)
+    with pytest.raises(ValueError, match="vehicle must be a Vehicle"):
+        time_trajectory(straight(2.0, 0.05), "car")
+    assert TPCAP_LIMITS == Limits(2.5, 1.0, 0.75, 0.5)
