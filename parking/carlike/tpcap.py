@@ -29,7 +29,7 @@ import numpy as np
 
 from parking.carlike.hybrid_astar import HybridConfig, Obstacles, min_clearance_m, plan_hybrid
 from parking.carlike.trajectory import TPCAP_LIMITS, time_trajectory, tpcap_cost, track
-from parking.mission.metrics import heading_error_deg
+from parking.geometry import wrap_angle
 from parking.vehicle import Vehicle
 from parking.paths import TPCAP
 
@@ -232,7 +232,7 @@ def score_case(case: TpcapCase, config=None) -> dict:
     out.update(trajectory=rows.tolist(), t_f_s=traj.t_f_s, trajectory_length_m=traj.length_m,
                steer_dwell_s=traj.dwell_s, **traj.peaks(), trajectory_clearance_m=clearance,
                terminal_position_error_m=math.hypot(end[1] - gx, end[2] - gy),
-               terminal_heading_error_deg=heading_error_deg(end[3], case.goal[2]), **tpcap_cost(traj),
+               terminal_heading_error_deg=abs(math.degrees(wrap_angle(end[3] - case.goal[2]))), **tpcap_cost(traj),
                final_position_error_m=tracked.final_position_error_m,
                final_heading_error_deg=tracked.final_heading_error_deg, trajectory_ms=round(trajectory_ms, 3))
     return out

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from parking.mission.metrics import heading_error_deg
+from parking.geometry import wrap_angle
 from parking.vehicle import Vehicle
 
 __all__ = ["Limits", "TPCAP_LIMITS", "TimedTrajectory", "time_trajectory", "tpcap_cost", "track", "Tracked"]
@@ -388,4 +388,5 @@ def track(traj: TimedTrajectory, limits: Limits = TPCAP_LIMITS, dt_s: float = 0.
         th = th_new
         v = v_new
     end_x, end_y, end_th = ref[-1, 1], ref[-1, 2], ref[-1, 3]
-    return Tracked((x, y, th), math.hypot(x - end_x, y - end_y), heading_error_deg(th, end_th), worst, states)
+    return Tracked((x, y, th), math.hypot(x - end_x, y - end_y), abs(math.degrees(wrap_angle(th - end_th))),
+                   worst, states)
