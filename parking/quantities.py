@@ -96,7 +96,7 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("min_clearance_m", "m", "min clearance (m)",
              "The smallest distance from the vehicle's footprint, along the path, to an obstacle."),
     # A car-like path in time, as TPCAP scored it (parking.carlike.trajectory).
-    Quantity("t_f_s", "s", "t_f (s)",
+    Quantity("t_f_s", "s", "trajectory duration (s)",
              "The duration of a car-like trajectory, from rest at the start to rest at the goal: TPCAP's t_f."),
     Quantity("trajectory_length_m", "m", "trajectory length (m)",
              "The distance a car-like trajectory drives, the integral of |v| over time."),
