@@ -89,6 +89,7 @@ book: $(STAMP)
 # typeset, links inside the book resolve. Builds everything first if needed.
 check-book: $(STAMP) browser
 	test -f book/_build/html/index.html || $(MAKE) reproduce
+	$(PY) tools/check_book.py book/_build/html
 	$(PY) tools/check_book_browser.py book/_build/html
 
 # Debian's Chromium and its driver (root, as on the project's machines).

@@ -184,3 +184,27 @@ def test_notebook_numbers_must_follow_the_chapters(tmp_path, monkeypatch):
     (experiments / "02_perf.ipynb").rename(experiments / "03_perf.ipynb")
     (book / "perf.md").write_text("`experiments/03_perf.ipynb` and `experiments/04_extra.ipynb`")
     assert check_book.order_problems(book) == []
+
+
+@pytest.mark.parametrize("sentence", [
+    "The issue's aim of a held-out TD of at least 0.9 is met.",
+    "the times the project's issue 14 measured with warthog",
+    "An earlier version of this chapter reported that the scans were slower.",
+    "a rise of TD which this project once read into the paper",
+    "Under the earlier reading both ways planned the same path.",
+    "What changed to get there:",
+    "as measured in this session",
+    "the trivial query's time before these changes",
+])
+def test_project_history_in_the_text_fails(sentence):
+    html = f"<html><body><article class='bd-article'><p>{sentence}</p></article></body></html>"
+    found = check_book.history_problems(check_book.page_text(html))
+    assert len(found) == 1 and "CHANGELOG.md" in found[0], found
+
+
+def test_the_same_words_in_code_furniture_or_ordinary_prose_pass():
+    html = ("<html><body><nav>issue 14</nav><article class='bd-article'>"
+            "<p>The two readings differ in the issue of where the path ends; an earlier slot is met first.</p>"
+            "<div class='highlight'><pre># see issue 14\nrun()</pre></div>"
+            "<footer>built from the commit before the change</footer></article></body></html>")
+    assert check_book.history_problems(check_book.page_text(html)) == []

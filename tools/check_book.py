@@ -13,7 +13,11 @@ reader may follow them, the page does not need them to render. Also fails
   (``download_problems``; book/_ext/downloads.py writes both);
 * when the notebooks do not follow the chapters: read in the table of
   contents' order, the chapters must name the notebooks of experiments/ in the
-  order of their numbers, each notebook in one chapter (``order_problems``).
+  order of their numbers, each notebook in one chapter (``order_problems``);
+* on words that only make sense to the project's own contributors, such as
+  "issue 14", "an earlier version of this chapter" or "this session", in the
+  text a reader sees (``history_problems``): what changed and why belongs in
+  CHANGELOG.md, which the book links.
 """
 
 import importlib.util
@@ -117,6 +121,39 @@ def notebook_page_problems(page) -> list[str]:
     return problems
 
 
+# Words that tell the project's history rather than the reproduction: the book says what is, CHANGELOG.md
+# what changed. Case-insensitive, on whole words.
+CONTRIBUTOR_WORDS = re.compile("|".join(rf"\b(?:{w})\b" for w in (
+    r"issues? #?\d+", r"(?:the|this|our|project['’]s) issue['’]s", r"the issue (?:asked|asks|measured|quotes?)",
+    r"pull requests?", r"PR #?\d+",
+    r"this session", r"(?:an? |the )?(?:earlier|previous|older|former) (?:versions?|readings?|code|runs?|commits?)",
+    r"once read", r"what changed", r"until (?:the|this) (?:change|commit|planner had)",
+    r"before (?:these|the|this) (?:changes?|commit|study|study layer|speed-up)", r"now uses",
+)), re.IGNORECASE)
+# What is not the page's text: code (notebook cells' inputs and printed outputs included) and the site's
+# furniture (navigation, footers).
+_NOT_TEXT = re.compile(r"<(script|style|pre|nav|footer|header)\b.*?</\1>", re.S | re.IGNORECASE)
+
+
+def page_text(html: str) -> str:
+    """The text a reader sees in a page's article: no markup, code, navigation or footers."""
+    main = re.search(r"<article\b.*</article>", html, re.S)
+    text = _NOT_TEXT.sub(" ", main.group(0) if main else html)
+    text = re.sub(r"<[^>]+>", " ", text)
+    from html import unescape
+    return re.sub(r"\s+", " ", unescape(text))
+
+
+def history_problems(text: str) -> list[str]:
+    """Phrases of ``text`` that speak of the project's history or its contributors' work, with their context."""
+    problems = []
+    for m in CONTRIBUTOR_WORDS.finditer(text):
+        context = text[max(0, m.start() - 40):m.end() + 40].strip()
+        problems.append(f"project history in the text ({m.group(0)!r}: \"...{context}...\"); "
+                        f"say what is, and put what changed in CHANGELOG.md")
+    return problems
+
+
 NOTEBOOK_MENTION = re.compile(r"experiments/(\d\d_\w+)\.ipynb")
 EXPERIMENTS = Path(__file__).resolve().parent.parent / "experiments"
 _spec = importlib.util.spec_from_file_location("downloads", EXPERIMENTS.parent / "book" / "_ext" / "downloads.py")
@@ -182,6 +219,9 @@ def page_problems(root: Path, page: Path) -> list[str]:
     parsed.feed(html)
     problems = alt_problems(parsed.images)
     rel = page.relative_to(root)
+    # The API reference is the package's docstrings, which speak to the code's contributors as well.
+    if rel.stem not in {"search", "genindex", "py-modindex", "api"}:
+        problems += history_problems(page_text(html))
     if rel.parts[0] == "notebooks":
         problems += notebook_page_problems(parsed)
     elif len(rel.parts) == 1 and rel.stem not in {"search", "genindex", "py-modindex", "index"} | NOT_CHAPTERS:
@@ -213,7 +253,8 @@ def main(root: str) -> None:
         sys.exit("book check failed:\n  " + "\n  ".join(problems))
     print(f"book check: {len(pages)} pages, every script, style and image is local and present, every image has "
           f"a description, the notebook pages are folded, uncut, free of build paths and float noise, and every chapter "
-          f"links the notebooks it names and offers them for download, in the order of their numbers")
+          f"links the notebooks it names and offers them for download, in the order of their numbers, and no page "
+          f"tells the project's history")
 
 
 if __name__ == "__main__":
