@@ -18,6 +18,10 @@ parts:
       - file: carlike
       - file: performance
       - file: notes
+  - caption: Appendix
+    numbered: 1
+    chapters:
+      - file: performance_details
   - caption: The executed notebooks
     numbered: 1
     chapters:
