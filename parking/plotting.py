@@ -16,6 +16,33 @@ from .scene import Lot  # noqa: E402
 from .topview import camera_scale  # noqa: E402
 
 
+def plain_log_ticks(ax, axis: str = "both", max_ticks: int = 6):
+    """Label a logarithmic axis with plain numbers (20, 50, 100, 200 000), never "4×10⁴" or "3×10⁰".
+
+    Matplotlib labels the minor ticks of a log axis that spans less than a decade in mantissa-exponent
+    form, and they run into each other. Ticks go at 1, 2 and 5 times the powers of ten, fewer (1 and
+    every power of ten only) when that would give more than ``max_ticks``, with plain labels and no
+    minor labels; thousands are grouped with a thin space.
+    """
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    def label(value, _pos):
+        return f"{value:,.0f}".replace(",", "\u2009") if value >= 1 else f"{value:g}"
+
+    for name in ("x", "y") if axis == "both" else (axis,):
+        axis_obj = ax.xaxis if name == "x" else ax.yaxis
+        low, high = sorted(ax.get_xlim() if name == "x" else ax.get_ylim())
+        decades = range(int(np.floor(np.log10(low))), int(np.ceil(np.log10(high))) + 1)
+        for subs in ((1, 2, 5), (1, 3), (1,)):
+            ticks = [m * 10.0 ** d for d in decades for m in subs if low <= m * 10.0 ** d <= high]
+            if len(ticks) <= max_ticks and len(ticks) >= 2 or subs == (1,):
+                break
+        axis_obj.set_major_locator(FixedLocator(ticks))
+        axis_obj.set_major_formatter(FuncFormatter(label))
+        axis_obj.set_minor_formatter(NullFormatter())
+    return ax
+
+
 def _axis(ax):
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 5))

@@ -56,3 +56,20 @@ def test_every_header_given_is_human():
     headers = list(display.HEADERS.values())
     for header in headers:
         assert not snake.search(re.sub(r"`[^`]*`", "", header)), header
+
+
+def test_booleans_are_ticks_empty_columns_go_and_a_zero_has_no_sign():
+    rows = _table("x.csv", "slot,success,error,cost difference\n1,True,,-0.0000 to 0.0000\n2,False,,-1.7574 to -0.0\n"
+                           "3,,,0\n")
+    assert rows[0] == ["slot", "success", "cost difference"]       # the "error" column held nothing
+    assert [r[1] for r in rows[1:]] == ["\u2713", "\u2717", ""]
+    assert [r[2] for r in rows[1:]] == ["0.0000 to 0.0000", "-1.7574 to 0.0", "0"]
+    # A column of text that merely contains True is left alone, and a table without rows keeps its header.
+    assert _table("y.csv", "note\nTrue story\n")[1] == ["True story"]
+    assert _table("z.csv", "a,error\n") == [["a", "error"]]
+
+
+def test_a_rounded_ratio_is_not_printed_as_if_exact():
+    rows = _table("table1_more.csv", "slot,pgt_ratio\n1,160000\n2,293803\n3,9800\n4,0.5\n")
+    assert rows[0] == ["slot", "PGT, paper / ours"]
+    assert [r[1] for r in rows[1:]] == ["1.6 \u00d7 10\u2075", "2.9 \u00d7 10\u2075", "9800", "0.5"]

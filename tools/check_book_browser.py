@@ -28,8 +28,9 @@ would for a reader) it checks that
   the paper's Table 1 and Figures 4 and 5 are shown once each, under the
   paper's name ("Table 1 (reproduced)") and with no automatic number beside it
   (book/_ext/papernumbers.py);
-* no table of a chapter has a snake_case header (``paper_td_cm``) or prints
-  whole numbers as "22.0" (parking/studies/display.py formats them; the
+* no table of a chapter has a snake_case header (``paper_td_cm``), prints
+  whole numbers as "22.0" or booleans as "True" / "False", or has a column
+  empty in every row (parking/studies/display.py formats them; the
   executed notebooks' pages show the code's own frames and are left out);
 * every table caption wraps within the visible width of its table (at 1280,
   1400 and 390 px);
@@ -347,7 +348,8 @@ def check_paper_names(captions: dict[str, list[dict]]) -> list[str]:
 
 
 def check_table_format(driver, rel: str) -> list[str]:
-    """No rendered table of a chapter shows a snake_case header (``paper_td_cm``) or a whole number as "22.0".
+    """No rendered table of a chapter shows a snake_case header (``paper_td_cm``), a whole number as "22.0",
+    "True" or "False" for a yes or no, or a column empty in every row.
 
     A whole number with a decimal point is allowed only in a column that also has a fraction at that
     precision (0.5, 1.0, 1.5). The executed notebooks' pages show the code's own frames and are left out.
@@ -365,6 +367,13 @@ def check_table_format(driver, rel: str) -> list[str]:
             for i, cell in enumerate(row):
                 columns.setdefault(i, []).append(cell)
         for i, cells in columns.items():
+            header = table["headers"][i] if i < len(table["headers"]) else f"column {i + 1}"
+            booleans = [c for c in cells if c.strip() in ("True", "False")]
+            if booleans:
+                problems.append(f"table {table['name']!r}: column {header!r} prints {booleans[0]!r} "
+                                f"({len(booleans)} cells); a reader's table says \u2713 / \u2717 or yes / no")
+            if cells and not any(c.strip() for c in cells):
+                problems.append(f"table {table['name']!r}: column {header!r} is empty in every row")
             whole = [c for c in cells if WHOLE_AS_FLOAT.fullmatch(c)]
             if whole and not any(FRACTION.fullmatch(c) for c in cells):
                 header = table["headers"][i] if i < len(table["headers"]) else f"column {i + 1}"

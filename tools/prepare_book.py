@@ -113,13 +113,59 @@ FIGURE_BLOCK = re.compile(r"^(`{3,}|:{3,})\{figure\}\s*(\S+)\n((?::[\w-]+:.*\n)*
 
 def chapter_alts() -> dict[str, str]:
     """The alt text (``:alt:``) the chapters give each generated figure, by file name."""
-    alts = {}
+    return {name: figure["alt"] for name, figure in chapter_figures().items() if figure["alt"]}
+
+
+def chapter_figures() -> dict[str, dict]:
+    """Each generated figure a chapter shows, by file name: its chapter, label (``:name:``), alt text, width and caption.
+
+    The first chapter (in file order) that shows a figure is the one it belongs to.
+    """
+    found = {}
     for page in sorted(BOOK.glob("*.md")):
-        for _, target, options in FIGURE_BLOCK.findall(page.read_text(encoding="utf-8")):
-            alt = re.search(r"^:alt:\s*(.+)$", options, re.MULTILINE)
-            if alt and "generated/figures/" in target:
-                alts.setdefault(Path(target).name, alt.group(1).strip())
-    return alts
+        text = page.read_text(encoding="utf-8")
+        for m in FIGURE_BLOCK.finditer(text):
+            fence, target, options = m.groups()
+            if "generated/figures/" not in target:
+                continue
+            end = re.compile(rf"^{re.escape(fence)}\s*$", re.MULTILINE).search(text, m.end())
+            body = text[m.end():end.start() if end else len(text)].strip()
+            option = lambda key: (re.search(rf"^:{key}:\s*(.+)$", options, re.MULTILINE) or [None, ""])[1].strip()
+            found.setdefault(Path(target).name, {
+                "chapter": page.stem, "label": option("name"), "alt": option("alt"), "width": option("width"),
+                "paper_numbered": "paper-numbered" in option("figclass"),
+                "caption": re.sub(r"\s+", " ", body.split("\n\n")[0]) if body else ""})
+    return found
+
+
+def figures_cell(names: list[str], figures: dict[str, dict]) -> str:
+    """The notebook page's last cell: each figure the run saved, unnumbered, under its chapter's number and caption.
+
+    The chapter shows the figure as a numbered figure; the notebook page shows the same image with a
+    reference to that number and the chapter's caption (what to look at), so that one figure never has
+    two numbers.
+    """
+    lines = ["## Figures this run saved", "",
+             "The notebook saves its figures to files (in `book/generated/figures/`) rather than showing them; "
+             "each is shown here with the number and caption it has in its chapter.", ""]
+    for name in names:
+        figure = figures.get(name, {})
+        alt = [f":alt: {figure['alt']}"] if figure.get("alt") else []
+        width = [f":width: {figure['width']}"] if figure.get("width") else []
+        lines += [f"```{{image}} ../generated/figures/{name}", *alt, *width, "```", ""]
+        caption = figure.get("caption", "")
+        if figure.get("label") and figure.get("paper_numbered"):
+            # Shown under the paper's name, with no number of ours (book/_ext/papernumbers.py): named, not numbered.
+            name_of, _, caption = caption.partition(". ")
+            where = f"{{ref}}`{name_of.rstrip('.')} <{figure['label']}>` in {{doc}}`../{figure['chapter']}`"
+        elif figure.get("label"):
+            where = f"{{numref}}`{figure['label']}` in {{doc}}`../{figure['chapter']}`"
+        elif figure:
+            where = f"In {{doc}}`../{figure['chapter']}`"
+        else:
+            where = f"`{name}`, shown in no chapter"
+        lines += [f"{where}: {caption}".rstrip(": "), ""]
+    return "\n".join(lines)
 
 
 def run_figures(nb: dict, figures: Path) -> list[str]:
@@ -196,18 +242,9 @@ def polish(notebooks: dict) -> dict:
             cell["source"] = source.replace(heading, f"{heading} (run `{path.stem}`)", 1)
             cell["source"] += f"\n\nThis page is the run `{path.stem}` of `experiments/runs.yaml`, with parameters `{run}`."
         figures = run_figures(nb, BOOK / "generated" / "figures")
-        alts = chapter_alts() if figures else {}
         if figures:
-            lines = ["## Figures this run saved", "",
-                     "The notebook saves its figures to files rather than showing them; these are the files it wrote "
-                     "(in `book/generated/figures/`).", ""]
-            for name in figures:
-                # The chapter's description of the figure; without one Sphinx falls back to the file's path,
-                # which tools/check_book.py refuses.
-                alt = [f":alt: {alts[name]}"] if name in alts else []
-                lines += [f"```{{figure}} ../generated/figures/{name}", *alt, "", f"`{name}`", "```", ""]
             nb["cells"].append({"cell_type": "markdown", "id": "book-figures", "metadata": {},
-                                "source": "\n".join(lines)})
+                                "source": figures_cell(figures, chapter_figures())})
         pages[path] = (json.dumps(nb, indent=1, ensure_ascii=False) + "\n").encode("utf-8")
     return pages
 

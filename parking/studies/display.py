@@ -17,7 +17,14 @@ can assert on them. When the workflow publishes a table into the book
 * a column whose numbers are all whole is printed without a decimal point (22,
   not 22.0: pandas writes a count as a float once it has held a NaN), and a
   whole number in a column of mixed text and numbers likewise;
-* floating-point noise (0.29700000000000004) is cut to 12 significant digits.
+* floating-point noise (0.29700000000000004) is cut to 12 significant digits,
+  and a negative zero ("-0.0000") loses its sign;
+* a column of booleans is printed as ✓ and ✗, never "True" and "False";
+* a column with no value in any row is left out (an "error" column of a run
+  without errors);
+* a column of :data:`ROUNDED` holds values rounded to a few significant digits:
+  one of 10 000 or more is printed as a power of ten, "1.6 × 10⁵", never as
+  "160000", which reads as if it were exact.
 
 The machine-readable results in ``data/results`` keep their column names; only
 the book's display tables are rewritten. ``tools/check_book_browser.py`` fails
@@ -158,6 +165,24 @@ PER_CELL = ("value", "measured")
 #: to significant figures, and padding would invent precision).
 MAX_PADDED = 4
 NOISE = re.compile(r"-?\d+\.\d{12,}(?:e[-+]?\d+)?")
+NEGATIVE_ZERO = re.compile(r"(?<![\w.])-(0(?:\.0+)?)(?![\d.])")
+#: Columns whose values are rounded to this many significant digits (the paper's PGT over ours, a ratio of a
+#: time in minutes to one in milliseconds).
+ROUNDED = {"pgt_ratio": 2}
+_SUPERSCRIPT = str.maketrans("0123456789-", "\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079\u207b")
+
+
+def significant(value: float, digits: int) -> str:
+    """``value`` to ``digits`` significant digits: plain under 10 000, else as a power of ten ("1.6 × 10⁵")."""
+    if abs(value) < 1e4:
+        rounded = float(f"{value:.{digits}g}")
+        return str(int(rounded)) if rounded == int(rounded) else f"{rounded:g}"
+    mantissa, exponent = f"{value:.{digits - 1}e}".split("e")
+    return f"{mantissa} \u00d7 10{str(int(exponent)).translate(_SUPERSCRIPT)}"
+
+
+#: How a boolean cell is printed.
+BOOLEAN = {"True": "\u2713", "False": "\u2717"}
 WHOLE = re.compile(r"-?\d+\.0+")
 
 
@@ -183,17 +208,21 @@ def _number(text: str) -> float | None:
 
 
 def _clean(text: str) -> str:
-    """One cell: float noise cut to 12 significant digits."""
-    return NOISE.sub(lambda m: f"{float(m.group(0)):.12g}", text)
+    """One cell: float noise cut to 12 significant digits, and no sign on a zero."""
+    return NEGATIVE_ZERO.sub(r"\1", NOISE.sub(lambda m: f"{float(m.group(0)):.12g}", text))
 
 
 def format_column(header: str, cells: list[str]) -> list[str]:
     """The cells of one column (the CSV's text), printed for the book."""
     cells = [_clean(c) for c in cells]
+    if any(c.strip() for c in cells) and all(c.strip() in BOOLEAN for c in cells if c.strip()):
+        return [BOOLEAN.get(c.strip(), c) for c in cells]
     values = [_number(c) for c in cells if c.strip()]
     numeric = bool(values) and all(v is not None for v in values)
     if header in PER_CELL:
         numeric = False      # each row its own quantity: no precision common to the column
+    if numeric and header in ROUNDED:
+        return [significant(float(c), ROUNDED[header]) if c.strip() else c for c in cells]
     if numeric and header in PAPER_COLUMNS:
         decimals = paper_decimals()[PAPER_COLUMNS[header]]
         return [f"{float(c):.{decimals}f}" if c.strip() else c for c in cells]
@@ -217,6 +246,9 @@ def display_rows(name: str, rows: list[list[str]]) -> list[list[str]]:
     names = headers_for(header)
     columns = [list(col) for col in zip(*body)] if body else [[] for _ in header]
     columns = [format_column(h, col) for h, col in zip(header, columns)]
+    if body:  # a column with no value in any row says nothing: leave it out
+        keep = [i for i, col in enumerate(columns) if any(c.strip() for c in col)]
+        header, columns = [header[i] for i in keep], [columns[i] for i in keep]
     for i, h in enumerate(header):
         if h in NAME_CELLS.get(name, ()):
             cells = headers_for()
