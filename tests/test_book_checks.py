@@ -208,3 +208,16 @@ def test_the_same_words_in_code_furniture_or_ordinary_prose_pass():
             "<div class='highlight'><pre># see issue 14\nrun()</pre></div>"
             "<footer>built from the commit before the change</footer></article></body></html>")
     assert check_book.history_problems(check_book.page_text(html)) == []
+
+
+@pytest.mark.skipif(browser is None, reason="selenium is not installed")
+def test_page_and_table_widths():
+    fits = {"page": 375, "screen": 375, "right": 0, "narrow": []}
+    assert browser.width_problems(fits, 390) == []
+    wide = dict(fits, page=448)   # an unbreakable file path widens the page on a phone
+    assert "the page is 448 px wide on a 390 px screen" in browser.width_problems(wide, 390)[0]
+    desktop = {"page": 1385, "screen": 1385, "right": 300,
+               "narrow": [{"table": "Table 10.2", "width": 744, "room": 1044}]}
+    found = browser.width_problems(desktop, 1400)
+    assert len(found) == 2 and "300 px of the window stay empty" in found[0] and "744 px of the 1044" in found[1]
+    assert browser.width_problems(desktop, 390) == []   # on a phone every table scrolls in what there is

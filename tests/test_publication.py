@@ -8,6 +8,7 @@ bookmarks, page labels and links), each check once passing and once failing.
 from __future__ import annotations
 
 import shutil
+from pathlib import Path
 import subprocess
 import sys
 import tomllib
@@ -203,3 +204,46 @@ def test_check_book_lets_only_the_pdfs_be_missing_until_they_are_built(tmp_path)
     for name in ("book.pdf", "book-appendix.pdf", "article.pdf"):
         assert check_book_browser._check_link(tmp_path, page, base, base + "intro.html", name) is None
     assert "does not exist" in check_book_browser._check_link(tmp_path, page, base, base + "intro.html", "other.pdf")
+
+
+@needs_poppler
+def test_a_table_cell_split_inside_a_word_or_a_number_fails(tmp_path):
+    # A cell "True" printed as "Tr" over "ue", and "15,320" as "15,32" over "0"; "True" once in the prose.
+    split = [(0.9, 0.1, "A sentence that is True."), (0.8, 0.1, "Tr"), (0.78, 0.1, "ue"), (0.7, 0.1, "15,32"),
+             (0.68, 0.1, "0"), (0.6, 0.1, "(slot 11) 2.30"), (0.05, 0.5, "2")]
+    path = _pdf(tmp_path / "split.pdf", [COVER, split])
+    text = " ".join(check_pdf.page_texts(path))
+    tables = [{"name": "Table 4.2", "cells": ["True", "True", "15,320", "slot 11", "2.30"]}]
+    problems = check_pdf.cell_problems(text, tables)
+    assert len(problems) == 2, problems
+    assert "'True' is printed whole 1 of 2 times" in problems[0] and "'15,320'" in problems[1]
+    # Printed whole, every cell passes; brackets and one-character words do not count.
+    whole = [(0.9, 0.1, "True True 15,320 slot (11) 2.30 ✓"), (0.05, 0.5, "2")]
+    path = _pdf(tmp_path / "whole.pdf", [COVER, whole])
+    assert check_pdf.cell_problems(" ".join(check_pdf.page_texts(path)), tables + [
+        {"name": "t", "cells": ["✓"]}]) == []
+    assert check_pdf.cells_path(Path("/x/book.pdf")) == Path("/x/book.cells.json")
+
+
+def test_a_figure_whose_text_prints_under_7_pt_fails(tmp_path):
+    # A 100 x 50 px figure with 8 pt text at 100 dpi is 1 inch wide at its own size: drawn 2 inches wide its text
+    # prints at 16 pt, drawn half an inch wide at 4 pt. The PDF is read for where and how wide each image is drawn.
+    import numpy as np
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from pypdf import PdfReader
+
+    fig = plt.figure(figsize=(4, 4))
+    for left, width in ((0.0, 0.5), (0.5, 0.125)):
+        ax = fig.add_axes([left, 0, width, 0.25])
+        ax.imshow(np.zeros((50, 100)), aspect="auto", interpolation="none")
+        ax.axis("off")
+    fig.savefig(tmp_path / "figures.pdf")
+    plt.close(fig)
+    images = check_pdf.placed_images(PdfReader(tmp_path / "figures.pdf"))
+    assert [(i["pixels"], round(i["width_pt"])) for i in images] == [((100, 50), 144), ((100, 50), 36)]
+    problems, measured = check_pdf.figure_problems(images, {(100, 50): (8.0, 100.0)})
+    assert measured == 2 and len(problems) == 1 and "prints its smallest text (8 pt at 100 dpi) at 4.0 pt" in problems[0]
+    assert check_pdf.figure_problems(images, {}) == ([], 0)   # no figure of the book: nothing to measure

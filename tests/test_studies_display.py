@@ -64,9 +64,10 @@ def test_booleans_are_ticks_empty_columns_go_and_a_zero_has_no_sign():
     assert rows[0] == ["slot", "success", "cost difference"]       # the "error" column held nothing
     assert [r[1] for r in rows[1:]] == ["\u2713", "\u2717", ""]
     assert [r[2] for r in rows[1:]] == ["0.0000 to 0.0000", "-1.7574 to 0.0", "0"]
-    # A column of text that merely contains True is left alone, and a table without rows keeps its header.
+    # A text that merely contains True is left alone; a True among other values is a tick too.
     assert _table("y.csv", "note\nTrue story\n")[1] == ["True story"]
-    assert _table("z.csv", "a,error\n") == [["a", "error"]]
+    assert [r[1] for r in _table("z.csv", "quantity,value\nlimit,0.5\nenabled,True\n")[1:]] == ["0.5", "\u2713"]
+    assert _table("e.csv", "a,error\n") == [["a", "error"]]   # a table without rows keeps its header
 
 
 def test_a_rounded_ratio_is_not_printed_as_if_exact():

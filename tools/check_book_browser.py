@@ -37,7 +37,10 @@ would for a reader) it checks that
 * at 1400 px and at 390 px, every column of Table 1 (reproduced) can be
   scrolled into view: each header cell, scrolled to, lies in the window and
   is not covered. The screenshots go to ``book/_build/check-book/``. The same
-  holds, without screenshots, for every table of every chapter.
+  holds, without screenshots, for every table of every chapter;
+* no page, the notebooks' included, is wider than a 390 px phone's screen,
+  and at 1400 px a chapter's table that still scrolls sideways has the whole
+  text column, which reaches the window's right edge (``width_problems``).
 
     python tools/check_book_browser.py book/_build/html
 
@@ -347,6 +350,10 @@ def check_paper_names(captions: dict[str, list[dict]]) -> list[str]:
     return problems
 
 
+#: Sphinx's own pages, whose tables are its layout (the module index's empty spacer columns), not data.
+SPHINX_PAGES = ("genindex.html", "py-modindex.html", "search.html")
+
+
 def check_table_format(driver, rel: str) -> list[str]:
     """No rendered table of a chapter shows a snake_case header (``paper_td_cm``), a whole number as "22.0",
     "True" or "False" for a yes or no, or a column empty in every row.
@@ -354,7 +361,7 @@ def check_table_format(driver, rel: str) -> list[str]:
     A whole number with a decimal point is allowed only in a column that also has a fraction at that
     precision (0.5, 1.0, 1.5). The executed notebooks' pages show the code's own frames and are left out.
     """
-    if rel.startswith("notebooks/"):
+    if rel.startswith("notebooks/") or rel in SPHINX_PAGES:
         return []
     problems = []
     for table in driver.execute_script(TABLE_TEXT_JS):
@@ -485,6 +492,65 @@ return out;
 """
 
 
+# The page's width and its wide tables' (see check_widths).
+WIDTHS_JS = """
+const doc = document.documentElement;
+const article = document.querySelector('article.bd-article');
+const out = {page: doc.scrollWidth, screen: doc.clientWidth, right: 0, narrow: []};
+if (!article) return out;
+const box = article.getBoundingClientRect(), style = getComputedStyle(article);
+const content = box.width - parseFloat(style.paddingLeft) - parseFloat(style.paddingRight);
+out.right = doc.clientWidth - box.right;
+for (const w of article.querySelectorAll('.pst-scrollable-table-container')) {
+  if (w.closest('.cell_output, .output')) continue;
+  const t = w.querySelector('table');
+  if (!t || w.scrollWidth <= w.clientWidth + 1) continue;   // fits: nothing to scroll
+  const width = w.getBoundingClientRect().width;
+  if (width < content - 2) {
+    const c = t.querySelector('caption');
+    out.narrow.push({table: (c ? c.innerText : 'table').trim().slice(0, 50), width: Math.round(width),
+                     room: Math.round(content)});
+  }
+}
+return out;
+"""
+#: The phone's width: no page may be wider. The desktop's: a table that scrolls uses the whole text column,
+#: and the article reaches the right edge of the window (no empty column beside it).
+PHONE_PX, DESKTOP_PX, MAX_EMPTY_RIGHT_PX = 390, 1400, 40
+
+
+def width_problems(widths: dict, window: int) -> list[str]:
+    """What :data:`WIDTHS_JS` measured on one page at ``window`` px, as problems."""
+    problems = []
+    if widths["page"] > widths["screen"] + 1:
+        problems.append(f"the page is {widths['page']} px wide on a {window} px screen "
+                        f"({widths['screen']} px inside it): it scrolls sideways as a whole")
+    if window >= DESKTOP_PX:
+        if widths["right"] > MAX_EMPTY_RIGHT_PX:
+            problems.append(f"{round(widths['right'])} px of the window stay empty right of the text")
+        for t in widths["narrow"]:
+            problems.append(f"table {t['table']!r} scrolls in {t['width']} px of the {t['room']} px text column")
+    return problems
+
+
+def check_widths(driver, base_url: str, pages: list[str]) -> list[str]:
+    """At :data:`PHONE_PX` no page (notebooks included) is wider than the screen; at :data:`DESKTOP_PX` a chapter's
+    table that scrolls sideways has the page's whole text column, and the text reaches the window's right edge."""
+    problems = []
+    try:
+        for window in (PHONE_PX, DESKTOP_PX):
+            driver.set_window_size(window, 900)
+            for rel in pages:
+                if rel == "index.html" or (window == DESKTOP_PX and rel.startswith("notebooks/")):
+                    continue
+                driver.get(base_url + rel)
+                problems.extend(f"{rel} at {window} px: {p}"
+                                for p in width_problems(driver.execute_script(WIDTHS_JS), window))
+    finally:
+        driver.set_window_size(1280, 900)
+    return problems
+
+
 def check_columns_reachable(driver, base_url: str, pages: list[str]) -> list[str]:
     """At each of :data:`TABLE1_WIDTHS`, every caption wraps and every column of every chapter's table can be
     brought into view."""
@@ -528,6 +594,7 @@ def main(root: str) -> int:
         problems.extend(check_paper_names(captions))
         problems.extend(check_table1_columns(driver, base_url, root.parent / "check-book"))
         problems.extend(check_columns_reachable(driver, base_url, sorted(captions)))
+        problems.extend(check_widths(driver, base_url, sorted(captions)))
     finally:
         driver.quit()
         server.shutdown()
@@ -544,7 +611,9 @@ def main(root: str) -> int:
           f"every figure's text at {MIN_TEXT_PX:g} px or more, "
           f"{len(titles)} distinct titles; tables and figures numbered per chapter and the paper's three by name, "
           f"human headers, every caption wrapped, every column of every table, and of Table 1 (reproduced), brought into view at "
-          f"{' and '.join(f'{w} px' for w in TABLE1_WIDTHS)} (screenshots in {root.parent / 'check-book'})")
+          f"{' and '.join(f'{w} px' for w in TABLE1_WIDTHS)} (screenshots in {root.parent / 'check-book'}); "
+          f"no page wider than a {PHONE_PX} px screen, and at {DESKTOP_PX} px every table that scrolls has the "
+          f"whole text column")
     return 0
 
 

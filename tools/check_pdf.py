@@ -18,7 +18,16 @@ With Debian's poppler-utils (pdfinfo, pdftoppm, pdftotext) and pypdf, for each P
   title; a contents line for every bookmark of the two top levels;
 * no interface and no local link: no "Show code cell source" (nor "Hide", nor
   "Copy to clipboard") in the text, no link annotation to the local server or
-  to a file, and the text names no ``127.0.0.1`` or ``localhost``.
+  to a file, and the text names no ``127.0.0.1`` or ``localhost``;
+* no table cell split inside a word or a number: every word of every printed
+  table cell (as tools/make_pdf.py recorded them, ``book.cells.json`` beside
+  ``book.pdf``) is found whole in the PDF's text, as often as the cells hold it
+  (``cell_problems``). A cell printed "Tr" over "ue" leaves "True" short;
+* every figure's smallest text at 7 pt or more as printed (``figure_problems``):
+  each image drawn on a page is measured in the PDF (its width on the page,
+  from the transformation it is drawn with) and matched by its pixel size to
+  the figure file it came from, which records its smallest text and its
+  resolution (as for tools/check_book_browser.py's 9 px on screen).
 """
 
 from __future__ import annotations
@@ -26,6 +35,8 @@ from __future__ import annotations
 import json
 import re
 import subprocess
+import unicodedata
+from collections import Counter
 import sys
 import tempfile
 from pathlib import Path
@@ -256,6 +267,140 @@ def link_problems(reader: PdfReader) -> tuple[list[str], int, int]:
     return problems, internal, external
 
 
+def cells_path(pdf: Path) -> Path:
+    """Where tools/make_pdf.py records the printed table cells of ``pdf``: book.pdf -> book.cells.json."""
+    return pdf.with_name(pdf.stem + ".cells.json")
+
+
+#: What may stand around a word in a cell without being part of it.
+_EDGES = ".!?()[]{},;:\"'\u201c\u201d\u2018\u2019"
+
+
+def words(text: str) -> list[str]:
+    """The words of a text as the PDF's text would give them: NFKC-normalised, split at white space, stripped of
+    brackets and punctuation at their edges (a word of one character is too common to tell anything)."""
+    out = []
+    text = text.replace("\u2060", "").replace("\u00ad", "")   # the word joiners of make_pdf, soft hyphens
+    for word in unicodedata.normalize("NFKC", text).split():
+        word = word.strip(_EDGES)
+        if len(word) > 1:
+            out.append(word)
+    return out
+
+
+def cell_problems(pdf_text: str, tables: list[dict]) -> list[str]:
+    """Words of table cells that the PDF's text holds fewer times, whole, than the cells do: split ones.
+
+    Each word must occur in the PDF's text at least as often as in all the cells together (the prose may
+    hold it too, never less). A cell wrapped inside a word ("Tr" / "ue") or a number ("15,32" / "0")
+    leaves its word short.
+    """
+    found = Counter(words(pdf_text))
+    wanted, where = Counter(), {}
+    for table in tables:
+        for cell in table["cells"]:
+            for word in words(cell):
+                wanted[word] += 1
+                where.setdefault(word, (table["name"], cell))
+    problems = []
+    for word, n in wanted.items():
+        if found[word] < n:
+            name, cell = where[word]
+            problems.append(f"table {name!r}: {word!r} is printed whole {found[word]} of {n} times "
+                            f"(split inside a word or a number?); first in the cell {cell[:60]!r}")
+    return problems
+
+
+#: The smallest text a figure may print, in pt (tools/make_pdf.py sets wide figures on landscape pages for it).
+MIN_FIGURE_PT = 7.0
+#: Where the figures the PDF shows come from: the built book's images, which record their text's size.
+FIGURE_DIRS = (BOOK / "_build" / "singlehtml" / "_images", BOOK / "_build" / "html" / "_images")
+
+
+def _multiply(m, n):
+    a, b, c, d, e, f = m
+    a2, b2, c2, d2, e2, f2 = n
+    return (a * a2 + b * c2, a * b2 + b * d2, c * a2 + d * c2, c * b2 + d * d2,
+            e * a2 + f * c2 + e2, e * b2 + f * d2 + f2)
+
+
+def placed_images(reader: PdfReader) -> list[dict]:
+    """Every image drawn on every page: its page (from 1), pixel size and drawn width on the page (pt).
+
+    The content streams are read with their transformations (``cm``, ``q``/``Q``, and the matrices of the
+    form XObjects an image may be drawn inside); an image fills the unit square of the transformation it
+    is drawn with, so its drawn width is the length of that transformation's first row.
+    """
+    from pypdf.generic import ContentStream
+
+    found = []
+
+    def walk(contents, resources, ctm, page_number, depth=0):
+        xobjects = resources.get("/XObject", {}) if resources else {}
+        xobjects = xobjects.get_object() if hasattr(xobjects, "get_object") else xobjects
+        stack, m = [], ctm
+        for operands, op in ContentStream(contents, reader).operations:
+            if op == b"q":
+                stack.append(m)
+            elif op == b"Q":
+                m = stack.pop() if stack else ctm
+            elif op == b"cm":
+                m = _multiply(tuple(float(x) for x in operands), m)
+            elif op == b"Do" and operands[0] in xobjects:
+                x = xobjects[operands[0]].get_object()
+                if x.get("/Subtype") == "/Image":
+                    found.append({"page": page_number, "pixels": (int(x["/Width"]), int(x["/Height"])),
+                                  "width_pt": (m[0] ** 2 + m[1] ** 2) ** 0.5})
+                elif x.get("/Subtype") == "/Form" and depth < 8:
+                    matrix = tuple(float(v) for v in x.get("/Matrix", [1, 0, 0, 1, 0, 0]))
+                    walk(x, x.get("/Resources"), _multiply(matrix, m), page_number, depth + 1)
+
+    for number, page in enumerate(reader.pages, 1):
+        contents = page.get_contents()
+        if contents is not None:
+            walk(contents, page.get("/Resources").get_object() if page.get("/Resources") else None,
+                 (1, 0, 0, 1, 0, 0), number)
+    return found
+
+
+def figure_records(dirs=FIGURE_DIRS) -> dict[tuple[int, int], tuple[float, float]]:
+    """(width, height) in pixels -> (smallest text in pt, dpi) of the book's figure files (the smallest text
+    of any two files of one size)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from check_book_browser import figure_text
+
+    records = {}
+    for folder in dirs:
+        for path in sorted(folder.glob("*")) if folder.is_dir() else ():
+            if path.suffix.lower() not in (".png", ".gif", ".jpg", ".jpeg"):
+                continue
+            record = figure_text(path)
+            if record is None:
+                continue
+            with Image.open(path) as image:
+                size = image.size
+            if size not in records or record[0] * record[1] < records[size][0] * records[size][1]:
+                records[size] = record
+    return records
+
+
+def figure_problems(images: list[dict], records: dict) -> tuple[list[str], int]:
+    """Images whose smallest text prints under MIN_FIGURE_PT, and how many images were measured."""
+    problems, measured = [], 0
+    for image in images:
+        record = records.get(image["pixels"])
+        if record is None:
+            continue   # not one of the book's figures (or one that records no text: the HTML check fails it)
+        measured += 1
+        smallest_pt, dpi = record
+        printed = smallest_pt * (image["width_pt"] / 72) / (image["pixels"][0] / dpi)
+        if printed < MIN_FIGURE_PT - 0.05:
+            problems.append(f"page {image['page']}: a figure of {image['pixels'][0]} x {image['pixels'][1]} px prints "
+                            f"its smallest text ({smallest_pt:g} pt at {dpi:g} dpi) at {printed:.1f} pt, "
+                            f"under {MIN_FIGURE_PT:g} pt")
+    return problems, measured
+
+
 def check(path: Path, kind: str) -> tuple[list[str], str]:
     """What is wrong with the PDF ``path`` of the given kind, and a summary of what was checked."""
     problems = []
@@ -293,11 +438,22 @@ def check(path: Path, kind: str) -> tuple[list[str], str]:
             problems.append(f"the text names {host}")
     links, internal, external = link_problems(reader)
     problems += links
+    record = cells_path(path)
+    if record.is_file():
+        tables = json.loads(record.read_text(encoding="utf-8"))
+        problems += cell_problems(" ".join(texts), tables)
+    else:
+        tables = []
+        problems.append(f"no record of the printed table cells ({record.name}, written by tools/make_pdf.py)")
+    n_cells = sum(len(t["cells"]) for t in tables)
+    small, n_figures = figure_problems(placed_images(reader), figure_records())
+    problems += small
     summary = (f"{pages} pages, every page renders and has ink; the cover names the title, contributors, version, "
                f"commit, date and licence; page labels Cover, 2-{pages} printed at every foot; {len(marks)} "
                f"bookmarks, one for each of its {len(toc_titles(kind))} documents; {len(lines)} contents lines with "
                f"the pages of their bookmarks; {internal} links inside the PDF, {external} to other sites, none "
-               f"local; no interface text")
+               f"local; no interface text; {n_cells} cells of {len(tables)} tables read back whole; "
+               f"{n_figures} figures measured, their text at {MIN_FIGURE_PT:g} pt or more")
     return problems, summary
 
 

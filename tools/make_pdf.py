@@ -19,9 +19,17 @@ code cells' "Show code cell source" toggles (their code is in the notebooks)
 and every button are removed and other folded blocks opened; a link inside
 the PDF stays a link to its target, any other link to the local server (a
 download, an image, a page of the other PDF) is printed as its text, and links
-to other sites are kept. Then the page is laid out as for print and checked:
-a table or image wider than the printed text column fails the build (a cut
-table), with its caption.
+to other sites are kept. Then the page is laid out as for print: a table
+wider than the text column (its cells wrap between words only) is set in a
+smaller type, down to 5 pt, and if it still does not fit, on a landscape page
+of its own, split there into tables of fewer columns if need be, each
+repeating the first (``FIT_JS``); a table or image still wider than its text column
+fails the build (a cut table), with its caption. The text of every printed
+table cell is written beside the PDF (``book.cells.json``), for
+tools/check_pdf.py to find each of its words whole in the PDF's text. A
+figure whose smallest text (as its file records it, see
+tools/check_book_browser.py) would print under 7 pt in the text column goes
+on a landscape page too; one that still prints it smaller fails the build.
 
 What Chromium does itself: the bookmarks (``generateDocumentOutline`` of
 ``Page.printToPDF``, from the headings) and the page numbers (the CSS page
@@ -39,10 +47,12 @@ from __future__ import annotations
 
 import base64
 import io
+import json
 import logging
 import sys
 import time
 from pathlib import Path
+from urllib.parse import unquote, urljoin, urlsplit
 
 from pypdf import PdfReader, PdfWriter
 from pypdf.generic import NameObject, TextStringObject
@@ -197,12 +207,89 @@ spans.forEach((s, i) => { s.textContent = numbers[i]; });
 return -1;
 """
 
-# Laid out for print: what sticks out of the text column.
+#: The text column of a landscape A4 page at 96 px per inch: less the margins of @page and the body's own 8 px
+#: each side (measured in a PDF: a landscape page's full-width image is drawn 762 pt wide).
+LANDSCAPE_PX = int((297 - 24) / 25.4 * 96) - 16
+#: The smallest type a table is set in to fit the page, and the steps down to it (pt).
+TABLE_PT, MIN_TABLE_PT, STEP_PT = 6.5, 5.0, 0.5
+
+# Laid out for print: a table wider than the text column, whose cells wrap only between words, is set in a
+# smaller type, step by step down to the smallest; if it still does not fit it goes on a landscape page of
+# its own (the named page of book/_static/publish.css), where the same steps are tried again. Arguments:
+# the landscape column (px), the type's size, its smallest and the step (pt). Returns what it did.
+FIT_JS = """
+const [landscapePx, startPt, minPt, stepPt] = arguments;
+const column = (document.querySelector('article') || document.body).getBoundingClientRect().width;
+const done = {smaller: [], landscape: [], split: []};
+// A table too wide even so is split into tables of fewer columns, each repeating the first (the row's
+// name), one under the other; a table with merged cells (colspan) is left whole, and fails.
+const split = (t, room) => {
+  const rows = Array.from(t.rows);
+  if (!rows.length || rows.some(r => Array.from(r.cells).some(c => c.colSpan > 1))) return 0;
+  const n = rows[0].cells.length;
+  if (rows.some(r => r.cells.length !== n) || n < 3) return 0;
+  const widths = Array.from(rows[0].cells).map((_, i) => Math.max(...rows.map(r => r.cells[i].getBoundingClientRect().width)));
+  const groups = [];
+  let group = [], used = widths[0];
+  for (let i = 1; i < n; i++) {
+    if (group.length && used + widths[i] > room - 4) { groups.push(group); group = []; used = widths[0]; }
+    group.push(i); used += widths[i];
+  }
+  groups.push(group);
+  let anchor = t;
+  groups.forEach((cols, g) => {
+    const copy = t.cloneNode(true);
+    const keep = new Set([0, ...cols]);
+    for (const r of Array.from(copy.rows))
+      Array.from(r.cells).forEach((c, i) => { if (!keep.has(i)) c.remove(); });
+    const caption = copy.querySelector('caption');
+    if (caption && g > 0) caption.textContent = '(continued, ' + (g + 1) + ' of ' + groups.length + ')';
+    anchor.parentNode.insertBefore(copy, anchor.nextSibling);
+    anchor = copy;
+  });
+  t.remove();
+  return groups.length;
+};
+const fits = (t, room) => t.scrollWidth <= room + 2 && t.getBoundingClientRect().width <= room + 2;
+const shrink = (t, room) => {
+  let pt = startPt;
+  t.style.fontSize = pt + 'pt';
+  while (!fits(t, room) && pt - stepPt >= minPt - 1e-9) { pt -= stepPt; t.style.fontSize = pt + 'pt'; }
+  return pt;
+};
+// A hyphen or dash inside a word or a number range ("0.75-0.79", "random512-10-0") is no place to break:
+// a word joiner after it keeps the cell's words whole (tools/check_pdf.py reads the text without it).
+const joinable = /([\\w.%])([-\u2013\u2212/])(?=[\\w.])/g;
+for (const cell of document.querySelectorAll('article table td, article table th')) {
+  const walker = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);
+  for (let n = walker.nextNode(); n; n = walker.nextNode())
+    n.nodeValue = n.nodeValue.replace(joinable, '$1$2\u2060');
+}
+for (const t of document.querySelectorAll('article table')) {
+  if (fits(t, column)) continue;
+  const name = (t.querySelector('caption') ? t.querySelector('caption').innerText : t.className).slice(0, 70);
+  let pt = shrink(t, column);
+  if (fits(t, column)) { done.smaller.push([name, pt]); continue; }
+  const box = document.createElement('div');
+  box.className = 'pdf-landscape';
+  box.style.width = landscapePx + 'px';
+  t.parentNode.insertBefore(box, t);
+  box.appendChild(t);
+  pt = shrink(t, landscapePx);
+  done.landscape.push([name, pt]);
+  if (!fits(t, landscapePx)) done.split.push([name, split(t, landscapePx)]);
+}
+return done;
+"""
+
+# Laid out for print: what sticks out of the text column (of its landscape page, for a table on one).
 OVERFLOW_JS = """
-const column = (document.querySelector('article') || document.body).getBoundingClientRect();
+const page = (document.querySelector('article') || document.body).getBoundingClientRect();
 const out = [];
 for (const t of document.querySelectorAll('article table')) {
   const r = t.getBoundingClientRect();
+  const wide = t.closest('.pdf-landscape');
+  const column = wide ? wide.getBoundingClientRect() : page;
   if (r.width > column.width + 2 || t.scrollWidth > t.clientWidth + 2) {
     const c = t.querySelector('caption');
     out.push('table ' + JSON.stringify((c ? c.innerText : t.className).slice(0, 70)) + ': ' + Math.round(t.scrollWidth)
@@ -210,9 +297,88 @@ for (const t of document.querySelectorAll('article table')) {
   }
 }
 for (const i of document.querySelectorAll('article img')) {
+  const wide = i.closest('.pdf-landscape');
+  const column = wide ? wide.getBoundingClientRect() : page;
   if (i.getBoundingClientRect().width > column.width + 2) out.push('image ' + i.getAttribute('src'));
 }
 return out;
+"""
+
+#: The smallest text a figure may print (pt), as tools/check_book_browser.py asks 9 CSS px on screen.
+MIN_FIGURE_PT = 7.0
+
+# Laid out for print: every image of the article, its source, natural and printed width (CSS px).
+IMAGES_JS = """
+return Array.from(document.querySelectorAll('article img')).map((img, i) => {
+  img.dataset.pdfIndex = i;
+  return {index: i, src: img.getAttribute('src'), natural: img.naturalWidth,
+          printed: img.getBoundingClientRect().width, landscape: !!img.closest('.pdf-landscape')};
+});
+"""
+
+# A figure whose text would print too small in the text column goes on a landscape page of its own, where
+# the column is wider (arguments: the images' indices, the landscape column in px).
+LANDSCAPE_FIGURES_JS = """
+const [indices, landscapePx] = arguments;
+for (const i of indices) {
+  const img = document.querySelector('article img[data-pdf-index="' + i + '"]');
+  const figure = img.closest('figure') || img;
+  const box = document.createElement('div');
+  box.className = 'pdf-landscape';
+  box.style.width = landscapePx + 'px';
+  figure.parentNode.insertBefore(box, figure);
+  box.appendChild(figure);
+}
+return indices.length;
+"""
+
+
+def printed_text_pt(record: tuple[float, float] | None, natural_px: float, printed_px: float) -> float | None:
+    """The size in print (pt) of a figure's smallest text: ``record`` is (pt, dpi) as the figure file records
+    it, the figure is ``natural_px`` wide and printed ``printed_px`` CSS px wide (96 to the inch)."""
+    if record is None or not natural_px:
+        return None
+    smallest_pt, dpi = record
+    return smallest_pt * (printed_px / 96) / (natural_px / dpi)
+
+
+def figure_problems(driver, root: Path, page_url: str) -> tuple[list[str], int]:
+    """Put each figure whose text would print under MIN_FIGURE_PT on a landscape page; what still does.
+
+    Returns the problems (figures whose text is still too small, or records no size) and the number of
+    figures moved to landscape pages.
+    """
+    def record(src):
+        path = (root / unquote(urlsplit(urljoin(page_url, src)).path).lstrip("/")).resolve()
+        return browser.figure_text(path) if path.is_file() else None
+
+    small = [im["index"] for im in driver.execute_script(IMAGES_JS)
+             if (pt := printed_text_pt(record(im["src"]), im["natural"], im["printed"])) is not None
+             and pt < MIN_FIGURE_PT]
+    moved = driver.execute_script(LANDSCAPE_FIGURES_JS, small, LANDSCAPE_PX) if small else 0
+    problems = []
+    for im in driver.execute_script(IMAGES_JS):
+        if im["src"].endswith(".svg"):
+            continue  # vector: its text is as large as the page sets it
+        text = record(im["src"])
+        pt = printed_text_pt(text, im["natural"], im["printed"])
+        if text is None:
+            problems.append(f"image {im['src']}: records no text size, so its printed text cannot be measured")
+        elif pt < MIN_FIGURE_PT:
+            problems.append(f"image {im['src']}: its smallest text ({text[0]:g} pt at {text[1]:g} dpi) prints at "
+                            f"{pt:.1f} pt, under {MIN_FIGURE_PT:g} pt")
+    return problems, moved
+
+
+RELEASE_JS = "document.querySelectorAll('.pdf-landscape').forEach(b => { b.style.width = ''; });"
+
+# Laid out for print: the text of every table cell, as printed (tools/check_pdf.py finds each word of it
+# whole in the PDF's text). A cell with an equation (typeset by MathJax, not text) is left out.
+CELLS_JS = """
+return Array.from(document.querySelectorAll('article table')).map(t => ({
+  name: (t.querySelector('caption') ? t.querySelector('caption').innerText : t.className).trim().slice(0, 70),
+  cells: Array.from(t.querySelectorAll('th, td')).filter(c => !c.querySelector('.math, mjx-container, .MathJax'))
+    .map(c => c.innerText.replace(/\\s+/g, ' ').trim()).filter(c => c)}));
 """
 
 TIMEOUT_S = 180
@@ -323,7 +489,7 @@ def load(driver, url: str) -> dict:
         time.sleep(0.5)
 
 
-def make(driver, url: str, kind: str, subtitle: str, p: dict) -> tuple[bytes, dict]:
+def make(driver, url: str, kind: str, subtitle: str, p: dict, root: Path) -> tuple[bytes, dict]:
     state = load(driver, url)
     if state["typeset"] < state["maths"] or not state["images"]:
         raise RuntimeError(f"page not ready after {TIMEOUT_S} s: {state}")
@@ -332,9 +498,17 @@ def make(driver, url: str, kind: str, subtitle: str, p: dict) -> tuple[bytes, di
     driver.execute_cdp_cmd("Emulation.setEmulatedMedia", {"media": "print"})
     driver.set_window_size(int((210 - 24) / 25.4 * 96) + 16, 1200)
     time.sleep(1.0)
+    done["fit"] = driver.execute_script(FIT_JS, LANDSCAPE_PX, TABLE_PT, MIN_TABLE_PT, STEP_PT)
+    small_text, done["fit"]["figures"] = figure_problems(driver, root, url)
+    if small_text:
+        raise RuntimeError("figure text too small in print:\n  " + "\n  ".join(small_text))
     overflow = driver.execute_script(OVERFLOW_JS)
     if overflow:
         raise RuntimeError("wider than the printed page (cut in the PDF):\n  " + "\n  ".join(overflow))
+    done["tables"] = driver.execute_script(CELLS_JS)
+    # Measured: now each landscape box takes the width of its page. An explicit width wider than the portrait
+    # pages would make Chromium shrink the whole document to fit them.
+    driver.execute_script(RELEASE_JS)
     first = finish(print_pdf(driver), p, subtitle, done["headings"])
     numbers = contents_numbers(first, done["entries"])
     if any(len(n) > len(PLACEHOLDER) for n in numbers):
@@ -398,17 +572,24 @@ def main(site: str, outdir: str) -> int:
     try:
         for name, (kind, subtitle) in PARTS.items():
             try:
-                pdf, done = make(driver, base_url + pages[0].name, kind, subtitle, p)
+                pdf, done = make(driver, base_url + pages[0].name, kind, subtitle, p, root)
             except RuntimeError as exc:
                 print(f"error: {name}: {exc}", file=sys.stderr)
                 return 1
             tmp = out / (name + ".tmp")
             tmp.write_bytes(pdf)
             tmp.replace(out / name)
+            # What each table's cells say, for tools/check_pdf.py to find in the PDF's text.
+            check_pdf.cells_path(out / name).write_text(json.dumps(done["tables"], ensure_ascii=False, indent=0),
+                                                        encoding="utf-8")
             print(f"wrote {out / name} ({len(pdf) / 1e6:.1f} MB, {len(done['entries'])} contents entries, "
                   f"{done['maths']} equations typeset; {done['toggles']} code toggles removed; links: "
                   f"{done['internal']} inside the PDF, {done['external']} to other sites, "
-                  f"{done['unwrapped']} printed as text)")
+                  f"{done['unwrapped']} printed as text; {len(done['tables'])} tables, "
+                  f"{len(done['fit']['smaller'])} set smaller, {len(done['fit']['landscape'])} on landscape pages, "
+                  f"{len(done['fit']['split'])} of them split; "
+                  f"{done['fit']['figures']} figures on landscape pages, every figure's text at "
+                  f"{MIN_FIGURE_PT:g} pt or more)")
     finally:
         driver.quit()
         server.shutdown()

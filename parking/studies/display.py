@@ -19,7 +19,7 @@ can assert on them. When the workflow publishes a table into the book
   whole number in a column of mixed text and numbers likewise;
 * floating-point noise (0.29700000000000004) is cut to 12 significant digits,
   and a negative zero ("-0.0000") loses its sign;
-* a column of booleans is printed as ✓ and ✗, never "True" and "False";
+* a boolean is printed as ✓ or ✗, never "True" or "False";
 * a column with no value in any row is left out (an "error" column of a run
   without errors);
 * a column of :data:`ROUNDED` holds values rounded to a few significant digits:
@@ -214,9 +214,8 @@ def _clean(text: str) -> str:
 
 def format_column(header: str, cells: list[str]) -> list[str]:
     """The cells of one column (the CSV's text), printed for the book."""
-    cells = [_clean(c) for c in cells]
-    if any(c.strip() for c in cells) and all(c.strip() in BOOLEAN for c in cells if c.strip()):
-        return [BOOLEAN.get(c.strip(), c) for c in cells]
+    # A yes or no is a tick or a cross, in a column of booleans and in a "quantity, value" table alike.
+    cells = [BOOLEAN.get(c.strip(), c) for c in (_clean(c) for c in cells)]
     values = [_number(c) for c in cells if c.strip()]
     numeric = bool(values) and all(v is not None for v in values)
     if header in PER_CELL:
