@@ -277,11 +277,12 @@ _EDGES = ".!?()[]{},;:\"'\u201c\u201d\u2018\u2019"
 
 
 def words(text: str) -> list[str]:
-    """The words of a text as the PDF's text would give them: NFKC-normalised, split at white space, stripped of
-    brackets and punctuation at their edges (a word of one character is too common to tell anything)."""
+    """The words of a text as the PDF's text would give them: NFKC-normalised, split at white space and
+    brackets, stripped of punctuation at their edges (a word of one character is too common to tell anything)."""
     out = []
     text = text.replace("\u2060", "").replace("\u00ad", "")   # the word joiners of make_pdf, soft hyphens
-    for word in unicodedata.normalize("NFKC", text).split():
+    # Brackets separate words too: pdftotext may set a space where a code name meets its "(" in another font.
+    for word in re.split(r"[\s()\[\]{}]+", unicodedata.normalize("NFKC", text)):
         word = word.strip(_EDGES)
         if len(word) > 1:
             out.append(word)
