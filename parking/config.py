@@ -255,15 +255,15 @@ class ManoeuvreConfig:
     # Where the planned path of a forward parking ends (turning on the spot only): "into_slot" (the
     # paper's reading, Section 4: the path runs "to the closest available slot", between its lines;
     # the planner enters the slot and the robot drives one continuous path to the slot's centre) or
-    # "to_mouth" (this project's reading before issue 12: the path stops in front of the slot, the
+    # "to_mouth" (the mouth reading: the path stops in front of the slot, the
     # robot turns on the spot and drives straight in, as for backward parking).
-    forward_path: ForwardPath = _p("into_slot", "–", "Section 4 and Section 3.1 (issue 12)")
+    forward_path: ForwardPath = _p("into_slot", "–", "Section 4 and Section 3.1")
     # Where the planned path of a parallel parking ends (turning on the spot only): "beyond_slot" (the robot
-    # stops beyond the slot and reverses in) or "facing_slot" (a reading of Table 1's repeated TDs, issue 22: the
+    # stops beyond the slot and reverses in) or "facing_slot" (a reading of Table 1's repeated TDs: the
     # path ends where the backward path of the facing perpendicular slot of ``facing_pairing`` ends, and the
     # robot drives on along the aisle to the point beyond the slot before reversing in).
-    parallel_path: ParallelPath = _p("beyond_slot", "–", "Section 3.2 (ours); facing_slot: Table 1 (issue 22)")
-    facing_pairing: FacingPairing = _p("table1", "–", "Table 1's repeated TDs (issue 22)")
+    parallel_path: ParallelPath = _p("beyond_slot", "–", "Section 3.2 (ours); facing_slot: Table 1's repeated TDs")
+    facing_pairing: FacingPairing = _p("table1", "–", "Table 1's repeated TDs")
 
 
 @_record

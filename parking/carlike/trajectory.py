@@ -14,7 +14,7 @@ one) and gives it the time-optimal speed profile for that geometry:
   and turns its wheels at the rate limit (a dwell of |d steer| / 0.5 rad/s); it stops at every gear change
   too. This is the simplest design that keeps every limit; its price in t_f is a stop and a dwell at every
   change of steering (``TimedTrajectory.dwell_s`` and the stops' braking). A continuous-curvature smoother
-  would remove it (issue 24, item 1, not done yet).
+  would remove it (not built yet).
 * Between the stops, a forward-backward pass over the arc length caps v^2 at each node by what
   accelerating from the previous node and braking to the next allow (|a| <= a_max) and by v_max; each
   interval is then driven accelerate-cruise-brake with its peak speed in closed form, which is the exact

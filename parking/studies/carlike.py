@@ -1,4 +1,4 @@
-"""Car-like parking on the paper's lot: Hybrid A* with Reeds-Shepp shots, driven in the physics world (issue 13).
+"""Car-like parking on the paper's lot: Hybrid A* with Reeds-Shepp shots, driven in the physics world.
 
 Section 3.2 of the paper plans with A* on a grid and lets the Pioneer turn on
 the spot. A car cannot: with a minimum turning radius R the grid planner, which

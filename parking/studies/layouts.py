@@ -1,4 +1,4 @@
-"""The lot's layout inferred from part of Table 1 and tested on the rest (Section 3.2 and Table 1; issue 12).
+"""The lot's layout inferred from part of Table 1 and tested on the rest (Section 3.2 and Table 1).
 
 Our copy of the paper has no image of its lot, so any layout is a
 reconstruction. What the text fixes: fourteen slots, 1-4 and 11-14

@@ -1,5 +1,4 @@
-"""Every reading of Table 1 side by side, and the baselines beside every rank correlation (Section 4, Table 1;
-issue 22).
+"""Every reading of Table 1 side by side, and the baselines beside every rank correlation (Section 4, Table 1).
 
 The paper leaves open what TD is, where the paths end, the lot and the robot's speeds; this project chose one
 reading of each (:data:`BASELINE`). :data:`READINGS` changes one choice at a time: TD as Eq. 10 with Manhattan

@@ -168,7 +168,7 @@ def _end(world) -> tuple:
 
 def comparable_config():
     """The mission's configuration with the forward path ending at the slot's mouth, where this tree has the
-    choice (``ManoeuvreConfig.forward_path``, issue 12): the code before that choice always drove so, and the
+    choice (``ManoeuvreConfig.forward_path``): the code before that choice always drove so, and the
     trees compared must drive the same parkings."""
     from dataclasses import fields
 

@@ -42,7 +42,7 @@ MORE_COLUMNS = ("slot", "way", "f_d_driven_m", "driven_cm", "driven_manhattan_cm
 #: The readings of the paper's TD that the claims can compare with it (:func:`td_reading_column`), and the column
 #: (a Metrics field) each is. "path" (the default, the faithful reading): Eq. 10 on the planned, smoothed path, the
 #: "static index ... of the optimal path" and "distance on a path" of Sections 3.3 and 4. "driven": Eq. 10 on
-#: the trajectory the robot drove, manoeuvre included (this project's reading before issue 12).
+#: the trajectory the robot drove, manoeuvre included (the other reading of TD).
 #: "driven_length": the length of the driven trajectory, in cm.
 TD_READINGS = {"path": "f_d_path_m", "driven": "f_d_driven_m", "driven_length": "driven_cm"}
 #: How the paper's unit label "TD (cm)" is read: its numbers are compared as they stand with F_D, a sum of

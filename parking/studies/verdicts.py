@@ -137,7 +137,7 @@ def parkings(table: pd.DataFrame, ok: pd.Series) -> pd.Series:
 
 #: Which column each reading of TD takes (:class:`parking.studies.multiverse.Reading`'s ``td``): on the planned
 #: path (the TD column, the "distance on a path") and on the whole drive (the "traveled distance ... the same").
-#: "eq10_driven" is this project's reading before issue 12 (Eq. 10 on the driven trajectory for both).
+#: "eq10_driven" is the other reading of TD (Eq. 10 on the driven trajectory for both).
 TD_ON_PATH = {"eq10_euclidean": "f_d_path_m", "eq10_manhattan": "f_d_path_manhattan_m", "length_driven": "driven_cm",
               "eq10_driven": "f_d_driven_m"}
 TD_IN_ALL = {"eq10_euclidean": "f_d_driven_m", "eq10_manhattan": "f_d_driven_manhattan_m", "length_driven": "driven_cm",
